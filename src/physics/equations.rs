@@ -1,0 +1,326 @@
+//! Equations of motion (design.md §2; the paper's Eqs. 54–57 with their lost signs
+//! restored, re-derived by Lagrange).
+//!
+//! Generalised coordinates q = (x, y, η, s). With ρ = R(η)(x_sp + s cos σ, y_sp + s sin σ)
+//! the TMV CoM relative to the UUV CoM (A components), e = (cos(η+σ), sin(η+σ)) the tube
+//! axis, k = x_sp sin σ − y_sp cos σ, c = s + x_sp cos σ + y_sp sin σ, m = m_u + m_t:
+//!
+//! ```text
+//! [ m        0        −m_t ρ_y               m_t e_x ] [ẍ]   [F_x + m_t η̇² ρ_x + 2 m_t η̇ ṡ e_y    ]
+//! [ 0        m         m_t ρ_x               m_t e_y ] [ÿ] = [F_y + m_t η̇² ρ_y − 2 m_t η̇ ṡ e_x    ]
+//! [−m_t ρ_y  m_t ρ_x   J_u+J_t+m_t|ρ|²       m_t k   ] [η̈]   [ρ×F_t + M_u + M_t − 2 m_t η̇ ṡ c     ]
+//! [ m_t e_x  m_t e_y   m_t k                 m_t     ] [s̈]   [F_t·e + m_t η̇² c + f                ]
+//! ```
+//!
+//! The separation force f is an internal pair: it does virtual work through δs only.
+//! Locked (stowed, or tail on the bottom stop): s̈ = 0 and row 4 gives the reaction λ
+//! that the latch or stop exerts on the TMV along +e.
+
+use nalgebra::{Matrix3, Matrix4, Vector3, Vector4};
+
+use super::frames::{cross, dot, omega_cross, rotate, Vec2};
+use super::loads::{
+    free_tmv_water_load, tmv_in_tube_water_load, uuv_hydrodynamics, uuv_load, ExitedPart, Inputs,
+    UuvHydro, Wrench,
+};
+use super::params::Params;
+
+/// Length of the state vector shared by all phases.
+pub const N_STATE: usize = 15;
+
+/// Indices into the state vector. Coupled phases integrate 0..8 and 14; the separated
+/// phase integrates 0..3, 4..7 (UUV) and 8..14 (free TMV); s and ṡ then hold their exit
+/// values in the state (the outputs report the TMV's coordinate along the tube axis).
+pub mod ix {
+    pub const X: usize = 0;
+    pub const Y: usize = 1;
+    pub const ETA: usize = 2;
+    pub const S: usize = 3;
+    pub const VX: usize = 4;
+    pub const VY: usize = 5;
+    pub const ETAD: usize = 6;
+    pub const SD: usize = 7;
+    pub const XT: usize = 8;
+    pub const YT: usize = 9;
+    pub const PITCH_T: usize = 10;
+    pub const VXT: usize = 11;
+    pub const VYT: usize = 12;
+    pub const QT: usize = 13;
+    /// ∫ f dt while the TMV is in the tube (the separation impulse J_h), N s.
+    pub const JH: usize = 14;
+}
+
+pub type State = [f64; N_STATE];
+
+/// How the slide degree of freedom is constrained.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Slide {
+    /// Held by the latch (stowed, tube closed) or by the bottom stop: s̈ = 0.
+    Locked { tube_open: bool },
+    /// Free to slide (tube open).
+    Free,
+}
+
+/// Kinematic quantities of the coupled configuration at (q, q̇).
+#[derive(Debug, Clone, Copy)]
+pub struct Coupled {
+    /// ρ, TMV CoM relative to UUV CoM, A components, m.
+    pub rho: Vec2,
+    /// Tube axis e in A.
+    pub e: Vec2,
+    /// Tube angle η + σ, rad.
+    pub phi: f64,
+    /// k = x_sp sin σ − y_sp cos σ, m (= ρ × e).
+    pub k: f64,
+    /// c = s + x_sp cos σ + y_sp sin σ, m (= ρ · e).
+    pub c: f64,
+    /// TMV CoM velocity in A, m/s.
+    pub v_t: Vec2,
+}
+
+impl Coupled {
+    pub fn new(p: &Params, y: &State) -> Self {
+        let (eta, s) = (y[ix::ETA], y[ix::S]);
+        let (ss, cs) = p.sigma.sin_cos();
+        let rho = rotate(eta, [p.x_sp + s * cs, p.y_sp + s * ss]);
+        let phi = eta + p.sigma;
+        let e = [phi.cos(), phi.sin()];
+        let w = omega_cross(y[ix::ETAD], rho);
+        let sd = y[ix::SD];
+        Self {
+            rho,
+            e,
+            phi,
+            k: p.x_sp * ss - p.y_sp * cs,
+            c: s + p.x_sp * cs + p.y_sp * ss,
+            v_t: [y[ix::VX] + w[0] + sd * e[0], y[ix::VY] + w[1] + sd * e[1]],
+        }
+    }
+
+    /// TMV CoM position in A, m.
+    pub fn r_t(&self, y: &State) -> Vec2 {
+        [y[ix::X] + self.rho[0], y[ix::Y] + self.rho[1]]
+    }
+
+    /// Depth of the tube-mouth centre o_C + tube_length·e, m.
+    pub fn mouth_depth(&self, p: &Params, y: &State) -> f64 {
+        let o_c = rotate(y[ix::ETA], [p.x_sp, p.y_sp]);
+        -(y[ix::Y] + o_c[1] + p.tube_length * self.e[1])
+    }
+
+    /// The generalised mass matrix M(q).
+    pub fn mass_matrix(&self, p: &Params) -> Matrix4<f64> {
+        let m = p.m_u + p.m_t;
+        let mt = p.m_t;
+        let (r, e) = (self.rho, self.e);
+        let j = p.J_u + p.J_t + mt * dot(r, r);
+        Matrix4::new(
+            m,
+            0.0,
+            -mt * r[1],
+            mt * e[0],
+            0.0,
+            m,
+            mt * r[0],
+            mt * e[1],
+            -mt * r[1],
+            mt * r[0],
+            j,
+            mt * self.k,
+            mt * e[0],
+            mt * e[1],
+            mt * self.k,
+            mt,
+        )
+    }
+}
+
+/// All loads of the coupled phases, kept for the outputs.
+#[derive(Debug, Clone, Copy)]
+pub struct CoupledLoads {
+    pub hydro: UuvHydro,
+    /// UUV external load (hydro, buoyancy, weight, thrust, elevator), A.
+    pub uuv: Wrench,
+    /// TMV water load (pressure + exited-part hydrodynamics), A, about the TMV CoM.
+    pub tmv_water: Wrench,
+}
+
+pub fn coupled_loads(
+    p: &Params,
+    y: &State,
+    kin: &Coupled,
+    slide: Slide,
+    u: &Inputs,
+) -> CoupledLoads {
+    let cur = u.current();
+    let hydro = uuv_hydrodynamics(p, y[ix::ETA], [y[ix::VX] - cur[0], y[ix::VY] - cur[1]]);
+    let uuv = uuv_load(p, y[ix::ETA], &hydro, u);
+    let open = !matches!(slide, Slide::Locked { tube_open: false });
+    let tmv_water = if open {
+        let part = ExitedPart::new(p, y[ix::S]);
+        tmv_in_tube_water_load(
+            p,
+            &part,
+            kin.phi,
+            y[ix::ETAD],
+            kin.v_t,
+            kin.mouth_depth(p, y),
+            cur,
+        )
+    } else {
+        Wrench::default()
+    };
+    CoupledLoads {
+        hydro,
+        uuv,
+        tmv_water,
+    }
+}
+
+/// Right-hand side vector of the coupled equations (see the module docs).
+pub fn coupled_generalised_forces(
+    p: &Params,
+    y: &State,
+    kin: &Coupled,
+    loads: &CoupledLoads,
+    f_sep: f64,
+) -> Vector4<f64> {
+    let mt = p.m_t;
+    let weight_t = if p.hydrostatics_enabled {
+        -mt * p.g
+    } else {
+        0.0
+    };
+    let f_t = [
+        loads.tmv_water.force[0],
+        loads.tmv_water.force[1] + weight_t,
+    ];
+    let f = [loads.uuv.force[0] + f_t[0], loads.uuv.force[1] + f_t[1]];
+    let (w, sd) = (y[ix::ETAD], y[ix::SD]);
+    let (r, e) = (kin.rho, kin.e);
+    Vector4::new(
+        f[0] + mt * w * w * r[0] + 2.0 * mt * w * sd * e[1],
+        f[1] + mt * w * w * r[1] - 2.0 * mt * w * sd * e[0],
+        cross(r, f_t) + loads.uuv.moment + loads.tmv_water.moment - 2.0 * mt * w * sd * kin.c,
+        dot(f_t, e) + mt * w * w * kin.c + f_sep,
+    )
+}
+
+/// Generalised accelerations of the coupled plant and, when locked, the reaction λ
+/// (N, on the TMV along +e).
+#[derive(Debug, Clone, Copy)]
+pub struct CoupledAccel {
+    pub qdd: [f64; 4],
+    pub reaction: f64,
+}
+
+pub fn coupled_accelerations(
+    p: &Params,
+    kin: &Coupled,
+    q_force: &Vector4<f64>,
+    slide: Slide,
+) -> CoupledAccel {
+    let mm = kin.mass_matrix(p);
+    match slide {
+        Slide::Free => {
+            // M is symmetric positive definite; fall back to LU only if rounding says otherwise.
+            let sol = mm
+                .cholesky()
+                .map(|c| c.solve(q_force))
+                .or_else(|| mm.lu().solve(q_force))
+                .unwrap_or_else(|| Vector4::repeat(f64::NAN));
+            CoupledAccel {
+                qdd: [sol[0], sol[1], sol[2], sol[3]],
+                reaction: 0.0,
+            }
+        }
+        Slide::Locked { .. } => {
+            let m3: Matrix3<f64> = mm.fixed_view::<3, 3>(0, 0).into_owned();
+            let rhs = Vector3::new(q_force[0], q_force[1], q_force[2]);
+            let sol = m3
+                .cholesky()
+                .map(|c| c.solve(&rhs))
+                .or_else(|| m3.lu().solve(&rhs))
+                .unwrap_or_else(|| Vector3::repeat(f64::NAN));
+            let lhs4 = mm[(3, 0)] * sol[0] + mm[(3, 1)] * sol[1] + mm[(3, 2)] * sol[2];
+            CoupledAccel {
+                qdd: [sol[0], sol[1], sol[2], 0.0],
+                reaction: lhs4 - q_force[3],
+            }
+        }
+    }
+}
+
+/// dy/dt in a coupled phase; returns the reaction λ (0 when sliding).
+pub fn coupled_rhs(p: &Params, y: &State, slide: Slide, u: &Inputs, dy: &mut State) -> f64 {
+    let kin = Coupled::new(p, y);
+    let loads = coupled_loads(p, y, &kin, slide, u);
+    let qf = coupled_generalised_forces(p, y, &kin, &loads, u.f_sep);
+    let acc = coupled_accelerations(p, &kin, &qf, slide);
+    *dy = [0.0; N_STATE];
+    dy[ix::X] = y[ix::VX];
+    dy[ix::Y] = y[ix::VY];
+    dy[ix::ETA] = y[ix::ETAD];
+    dy[ix::S] = y[ix::SD];
+    dy[ix::VX] = acc.qdd[0];
+    dy[ix::VY] = acc.qdd[1];
+    dy[ix::ETAD] = acc.qdd[2];
+    dy[ix::SD] = acc.qdd[3];
+    if !matches!(slide, Slide::Locked { tube_open: false }) {
+        dy[ix::JH] = u.f_sep;
+    }
+    acc.reaction
+}
+
+/// Loads of the separated phase: the UUV alone and the free TMV.
+#[derive(Debug, Clone, Copy)]
+pub struct SeparatedLoads {
+    pub hydro: UuvHydro,
+    pub uuv: Wrench,
+    pub tmv_water: Wrench,
+}
+
+pub fn separated_loads(p: &Params, y: &State, u: &Inputs) -> SeparatedLoads {
+    let cur = u.current();
+    let hydro = uuv_hydrodynamics(p, y[ix::ETA], [y[ix::VX] - cur[0], y[ix::VY] - cur[1]]);
+    let uuv = uuv_load(p, y[ix::ETA], &hydro, u);
+    let tmv_water =
+        free_tmv_water_load(p, y[ix::PITCH_T], y[ix::QT], [y[ix::VXT], y[ix::VYT]], cur);
+    SeparatedLoads {
+        hydro,
+        uuv,
+        tmv_water,
+    }
+}
+
+/// dy/dt after separation: diag(m_u, m_u, J_u) q̈_u = (F_u, M_u); the free TMV
+/// m_t r̈_t = F_t + m_t g, J_t θ̈_t = M_t, integrated while `tmv_free`.
+pub fn separated_rhs(p: &Params, y: &State, u: &Inputs, tmv_free: bool, dy: &mut State) {
+    let l = separated_loads(p, y, u);
+    *dy = [0.0; N_STATE];
+    dy[ix::X] = y[ix::VX];
+    dy[ix::Y] = y[ix::VY];
+    dy[ix::ETA] = y[ix::ETAD];
+    dy[ix::VX] = l.uuv.force[0] / p.m_u;
+    dy[ix::VY] = l.uuv.force[1] / p.m_u;
+    dy[ix::ETAD] = l.uuv.moment / p.J_u;
+    if tmv_free {
+        let g = if p.hydrostatics_enabled { p.g } else { 0.0 };
+        dy[ix::XT] = y[ix::VXT];
+        dy[ix::YT] = y[ix::VYT];
+        dy[ix::PITCH_T] = y[ix::QT];
+        dy[ix::VXT] = l.tmv_water.force[0] / p.m_t;
+        dy[ix::VYT] = l.tmv_water.force[1] / p.m_t - g;
+        dy[ix::QT] = l.tmv_water.moment / p.J_t;
+    }
+}
+
+/// Total kinetic energy of the two bodies in the coupled configuration, J:
+/// T = ½ m_u |ṙ_u|² + ½ m_t |ṙ_t|² + ½ (J_u + J_t) η̇².
+pub fn coupled_kinetic_energy(p: &Params, y: &State) -> f64 {
+    let kin = Coupled::new(p, y);
+    let vu = [y[ix::VX], y[ix::VY]];
+    0.5 * p.m_u * dot(vu, vu)
+        + 0.5 * p.m_t * dot(kin.v_t, kin.v_t)
+        + 0.5 * (p.J_u + p.J_t) * y[ix::ETAD].powi(2)
+}

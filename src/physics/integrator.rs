@@ -1,0 +1,343 @@
+//! Error-controlled explicit Runge–Kutta integration: Dormand–Prince 8(5,3) with its
+//! 7th-order dense output (Hairer, Nørsett & Wanner, *Solving Ordinary Differential
+//! Equations I*, §II.10; the algorithm of Hairer's `dop853`).
+//!
+//! One accepted step from (t, y) with f0 = f(t, y):
+//!
+//! ```text
+//! k_0 = f0,  k_i = f(t + c_i h, y + h Σ_{j<i} a_ij k_j)  (i = 1..11)
+//! y_new = y + h Σ_{j<12} b_j k_j,                 k_12 = f(t + h, y_new)  (FSAL)
+//! err = |h| ‖e5·k/sc‖² / sqrt(N (‖e5·k/sc‖² + 0.01 ‖e3·k/sc‖²)),  sc_i = atol + rtol max(|y_i|, |y_new,i|)
+//! ```
+//!
+//! accepted when err ≤ 1; the next step is h·clamp(0.9 err^(−1/8), 0.2, 10).
+//! The dense output costs three more evaluations and is built only when asked for
+//! (the event locator needs it only in steps where an event function changes sign).
+
+#[allow(clippy::excessive_precision, clippy::unreadable_literal)]
+#[path = "dop853_tableau.rs"]
+mod tableau;
+use tableau::{A, C, D, E3_B0, E3_B11, E3_B8, E5};
+
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+const SAFETY: f64 = 0.9;
+const MIN_FACTOR: f64 = 0.2;
+const MAX_FACTOR: f64 = 10.0;
+/// Rejected-step limit before giving up on one step.
+const MAX_REJECTIONS: u32 = 60;
+
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum IntegrationError {
+    #[error("step size underflow at t = {t} s (h = {h} s): the equations are too stiff or singular here")]
+    StepSizeUnderflow { t: f64, h: f64 },
+    #[error("the right-hand side is not finite at t = {t} s")]
+    NotFinite { t: f64 },
+}
+
+/// Step-size controller state; carried across calls so that the way a caller chops
+/// time does not change the step sequence more than necessary.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Controller {
+    pub rtol: f64,
+    pub atol: f64,
+    /// Proposed size of the next step, s (0: choose one from the derivatives).
+    pub h_next: f64,
+    pub n_rhs: u64,
+    pub n_accepted: u64,
+    pub n_rejected: u64,
+}
+
+impl Controller {
+    pub fn new(rtol: f64, atol: f64) -> Self {
+        Self {
+            rtol,
+            atol,
+            h_next: 0.0,
+            n_rhs: 0,
+            n_accepted: 0,
+            n_rejected: 0,
+        }
+    }
+}
+
+/// One accepted step, with what the dense output needs.
+#[derive(Debug, Clone)]
+pub struct Step<const N: usize> {
+    pub t0: f64,
+    pub h: f64,
+    pub y0: [f64; N],
+    pub y1: [f64; N],
+    /// f(t0 + h, y1), valid as the next step's f0 when nothing switches in between.
+    pub f1: [f64; N],
+    k: [[f64; N]; 16],
+}
+
+/// The 7th-order interpolant over one step: y(t0 + θh) = y0 + Σ rows (Horner in θ, 1−θ).
+#[derive(Debug, Clone)]
+pub struct Dense<const N: usize> {
+    t0: f64,
+    h: f64,
+    y0: [f64; N],
+    rows: [[f64; N]; 7],
+}
+
+impl<const N: usize> Dense<N> {
+    pub fn eval(&self, t: f64) -> [f64; N] {
+        let x = (t - self.t0) / self.h;
+        let mut y = [0.0; N];
+        for (i, row) in self.rows.iter().rev().enumerate() {
+            let w = if i % 2 == 0 { x } else { 1.0 - x };
+            for (yi, ri) in y.iter_mut().zip(row) {
+                *yi = (*yi + ri) * w;
+            }
+        }
+        for (yi, y0) in y.iter_mut().zip(&self.y0) {
+            *yi += y0;
+        }
+        y
+    }
+}
+
+#[inline]
+fn combine<const N: usize>(
+    y: &[f64; N],
+    h: f64,
+    k: &[[f64; N]; 16],
+    a: &[f64; 16],
+    n: usize,
+) -> [f64; N] {
+    let mut out = *y;
+    for (j, kj) in k.iter().enumerate().take(n) {
+        let c = h * a[j];
+        if c != 0.0 {
+            for (o, kv) in out.iter_mut().zip(kj) {
+                *o += c * kv;
+            }
+        }
+    }
+    out
+}
+
+/// Hairer's starting-step heuristic (`hinit` of dop853), order 8.
+fn initial_step<const N: usize, F>(
+    ctl: &mut Controller,
+    f: &mut F,
+    t: f64,
+    y: &[f64; N],
+    f0: &[f64; N],
+    h_max: f64,
+) -> f64
+where
+    F: FnMut(f64, &[f64; N], &mut [f64; N]),
+{
+    let sc = |i: usize| ctl.atol + ctl.rtol * y[i].abs();
+    let (mut d0, mut d1) = (0.0, 0.0);
+    for i in 0..N {
+        d0 += (y[i] / sc(i)).powi(2);
+        d1 += (f0[i] / sc(i)).powi(2);
+    }
+    let (d0, d1) = ((d0 / N as f64).sqrt(), (d1 / N as f64).sqrt());
+    let mut h0 = if d0 < 1e-5 || d1 < 1e-5 {
+        1e-6
+    } else {
+        0.01 * d0 / d1
+    };
+    h0 = h0.min(h_max);
+    let mut y1 = *y;
+    for i in 0..N {
+        y1[i] += h0 * f0[i];
+    }
+    let mut f1 = [0.0; N];
+    f(t + h0, &y1, &mut f1);
+    ctl.n_rhs += 1;
+    let mut d2 = 0.0;
+    for i in 0..N {
+        d2 += ((f1[i] - f0[i]) / sc(i)).powi(2);
+    }
+    let d2 = (d2 / N as f64).sqrt() / h0;
+    let h1 = if d1.max(d2) <= 1e-15 {
+        (h0 * 1e-3).max(1e-6)
+    } else {
+        (0.01 / d1.max(d2)).powf(1.0 / 8.0)
+    };
+    (100.0 * h0).min(h1).min(h_max)
+}
+
+/// Take one accepted step from (t, y), f0 = f(t, y), no further than `t_end`; the step
+/// lands exactly on `t_end` when it reaches it.
+pub fn step<const N: usize, F>(
+    ctl: &mut Controller,
+    f: &mut F,
+    t: f64,
+    y: &[f64; N],
+    f0: &[f64; N],
+    t_end: f64,
+) -> Result<Step<N>, IntegrationError>
+where
+    F: FnMut(f64, &[f64; N], &mut [f64; N]),
+{
+    let span = t_end - t;
+    if ctl.h_next <= 0.0 || !ctl.h_next.is_finite() {
+        ctl.h_next = initial_step(ctl, f, t, y, f0, span);
+    }
+    let mut h_prop = ctl.h_next;
+    let mut rejected = 0;
+    loop {
+        // Land on t_end, and do not leave a sliver shorter than 1% of a step behind.
+        let clipped = h_prop >= span * 0.99;
+        let h = if clipped { span } else { h_prop };
+        let t1 = if clipped { t_end } else { t + h };
+        if h <= 1e-14 * t.abs().max(1.0) {
+            return Err(IntegrationError::StepSizeUnderflow { t, h });
+        }
+        let mut k = [[0.0; N]; 16];
+        k[0] = *f0;
+        for i in 1..12 {
+            let yi = combine(y, h, &k, &A[i], i);
+            f(t + C[i] * h, &yi, &mut k[i]);
+        }
+        let y1 = combine(y, h, &k, &A[12], 12);
+        let mut f1 = [0.0; N];
+        f(t1, &y1, &mut f1);
+        k[12] = f1;
+        ctl.n_rhs += 12;
+
+        let (mut e5, mut e3) = (0.0, 0.0);
+        for i in 0..N {
+            let sc = ctl.atol + ctl.rtol * y[i].abs().max(y1[i].abs());
+            let mut s5 = 0.0;
+            let mut s3 = 0.0;
+            for j in 0..12 {
+                s5 += E5[j] * k[j][i];
+                s3 += A[12][j] * k[j][i];
+            }
+            s3 -= E3_B0 * k[0][i] + E3_B8 * k[8][i] + E3_B11 * k[11][i];
+            e5 += (s5 / sc).powi(2);
+            e3 += (s3 / sc).powi(2);
+        }
+        if !e5.is_finite() || !e3.is_finite() {
+            if y1.iter().chain(f1.iter()).any(|v| !v.is_finite()) && h_prop < 1e-10 {
+                return Err(IntegrationError::NotFinite { t });
+            }
+            h_prop *= MIN_FACTOR;
+            rejected += 1;
+            ctl.n_rejected += 1;
+            if rejected > MAX_REJECTIONS {
+                return Err(IntegrationError::NotFinite { t });
+            }
+            continue;
+        }
+        let err = if e5 == 0.0 && e3 == 0.0 {
+            0.0
+        } else {
+            h.abs() * e5 / ((e5 + 0.01 * e3) * N as f64).sqrt()
+        };
+        if err <= 1.0 {
+            let mut fac = if err == 0.0 {
+                MAX_FACTOR
+            } else {
+                (SAFETY * err.powf(-1.0 / 8.0)).clamp(MIN_FACTOR, MAX_FACTOR)
+            };
+            if rejected > 0 {
+                fac = fac.min(1.0);
+            }
+            let h_new = h * fac;
+            // A step shortened to land on t_end says little about the right size.
+            ctl.h_next = if clipped { h_new.max(h_prop) } else { h_new };
+            ctl.n_accepted += 1;
+            return Ok(Step {
+                t0: t,
+                h,
+                y0: *y,
+                y1,
+                f1,
+                k,
+            });
+        }
+        h_prop = h * (SAFETY * err.powf(-1.0 / 8.0)).max(MIN_FACTOR);
+        rejected += 1;
+        ctl.n_rejected += 1;
+        if rejected > MAX_REJECTIONS {
+            return Err(IntegrationError::StepSizeUnderflow { t, h: h_prop });
+        }
+    }
+}
+
+impl<const N: usize> Step<N> {
+    pub fn t1(&self) -> f64 {
+        self.t0 + self.h
+    }
+
+    /// Build the dense output (three more evaluations of `f`).
+    pub fn dense<F>(&self, ctl: &mut Controller, f: &mut F) -> Dense<N>
+    where
+        F: FnMut(f64, &[f64; N], &mut [f64; N]),
+    {
+        let mut k = self.k;
+        let h = self.h;
+        for s in 13..16 {
+            let ys = combine(&self.y0, h, &k, &A[s], s);
+            f(self.t0 + C[s] * h, &ys, &mut k[s]);
+        }
+        ctl.n_rhs += 3;
+        let mut rows = [[0.0; N]; 7];
+        for i in 0..N {
+            let dy = self.y1[i] - self.y0[i];
+            let bspl = h * k[0][i] - dy;
+            rows[0][i] = dy;
+            rows[1][i] = bspl;
+            rows[2][i] = dy - h * k[12][i] - bspl;
+            for r in 0..4 {
+                let mut acc = 0.0;
+                for j in 0..16 {
+                    acc += D[r][j] * k[j][i];
+                }
+                rows[3 + r][i] = h * acc;
+            }
+        }
+        Dense {
+            t0: self.t0,
+            h,
+            y0: self.y0,
+            rows,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Harmonic oscillator: error at t = 10 well inside tolerance; dense output of
+    /// 7th order between steps.
+    #[test]
+    fn oscillator_accuracy_and_dense_output() {
+        let mut f = |_t: f64, y: &[f64; 2], dy: &mut [f64; 2]| {
+            dy[0] = y[1];
+            dy[1] = -y[0];
+        };
+        let mut ctl = Controller::new(1e-10, 1e-12);
+        let (mut t, mut y) = (0.0, [1.0, 0.0]);
+        let mut f0 = [0.0; 2];
+        f(t, &y, &mut f0);
+        let mut worst_dense: f64 = 0.0;
+        while t < 10.0 {
+            let st = step(&mut ctl, &mut f, t, &y, &f0, 10.0).unwrap();
+            let d = st.dense(&mut ctl, &mut f);
+            for j in 1..5 {
+                let tm = st.t0 + st.h * j as f64 / 5.0;
+                worst_dense = worst_dense.max((d.eval(tm)[0] - tm.cos()).abs());
+            }
+            t = st.t1();
+            y = st.y1;
+            f0 = st.f1;
+        }
+        assert_eq!(t, 10.0);
+        assert!((y[0] - 10f64.cos()).abs() < 1e-9, "{}", y[0] - 10f64.cos());
+        assert!(worst_dense < 1e-9, "dense error {worst_dense}");
+        // An 8th-order method needs few steps for this.
+        assert!(ctl.n_accepted < 200, "{} steps", ctl.n_accepted);
+    }
+}

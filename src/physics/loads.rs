@@ -1,0 +1,327 @@
+//! External loads (design.md §3; the paper's §3).
+//!
+//! Every force is returned in A components and applies at the named body's CoM;
+//! every moment is about that CoM, positive nose up (b3 out of the page).
+
+use super::frames::{cross, dot, omega_cross, rotate, unrotate, wrap_angle, Vec2};
+use super::params::{Params, WaterPressureModel};
+
+/// The master's inputs, piecewise constant over a communication step.
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
+pub struct Inputs {
+    /// Separation force f along the tube axis on the TMV (reaction on the UUV), N.
+    pub f_sep: f64,
+    /// Elevator pitch moment M_δe on the UUV, N m.
+    pub M_elev: f64,
+    /// Thrust T along x_B through the UUV CoM, N.
+    pub T_thrust: f64,
+    /// Water current in A, m/s (hydrodynamic loads use velocities relative to it).
+    pub current_x: f64,
+    pub current_y: f64,
+}
+
+impl Inputs {
+    pub fn current(&self) -> Vec2 {
+        [self.current_x, self.current_y]
+    }
+}
+
+/// UUV hydrodynamic state and load (paper Eqs. 58–65, 69–73).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct UuvHydro {
+    /// Trajectory angle θ = atan2(v_rel,y, v_rel,x), rad.
+    pub theta: f64,
+    /// Angle of attack α = wrap(η − θ), rad.
+    pub alpha: f64,
+    /// Drag Q and lift Y, N (D frame: Q along −x_D, Y along +y_D).
+    pub drag: f64,
+    pub lift: f64,
+    /// Hydrodynamic force in A, N.
+    pub force_a: Vec2,
+    /// Hydrodynamic pitch moment q S l C_M(α), N m.
+    pub moment: f64,
+}
+
+/// Q = q S C_Q(α), Y = q S C_Y(α), M = q S l C_M(α), q = ½ρ|v_rel|²; the force in D is
+/// (−Q, Y), rotated to A by θ (so in B it is (−Q cos α + Y sin α, Q sin α + Y cos α)).
+pub fn uuv_hydrodynamics(p: &Params, eta: f64, v_rel: Vec2) -> UuvHydro {
+    let v2 = dot(v_rel, v_rel);
+    let theta = if v2 > 0.0 {
+        v_rel[1].atan2(v_rel[0])
+    } else {
+        eta
+    };
+    let alpha = wrap_angle(eta - theta);
+    let mut out = UuvHydro {
+        theta,
+        alpha,
+        ..UuvHydro::default()
+    };
+    if !p.hydrodynamics_enabled || v2 == 0.0 {
+        return out;
+    }
+    let q_s = 0.5 * p.rho * v2 * p.S_ref;
+    let c_q = p.C_Q0 + alpha * (p.C_Qa + alpha * p.C_Qa2);
+    let c_y = alpha * (p.C_Ya + alpha * (p.C_Ya2 + alpha * p.C_Ya3));
+    let c_m = p.C_M0 + p.C_Ma * alpha;
+    out.drag = q_s * c_q;
+    out.lift = q_s * c_y;
+    out.moment = q_s * p.l_ref * c_m;
+    out.force_a = rotate(theta, [-out.drag, out.lift]);
+    out
+}
+
+/// A force in A and a moment about the CoM of the body it acts on.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Wrench {
+    pub force: Vec2,
+    pub moment: f64,
+}
+
+impl Wrench {
+    #[inline]
+    pub fn add(self, o: Wrench) -> Wrench {
+        Wrench {
+            force: [self.force[0] + o.force[0], self.force[1] + o.force[1]],
+            moment: self.moment + o.moment,
+        }
+    }
+    /// A force `f` (A components) applied at `r` from the CoM.
+    #[inline]
+    pub fn at(r: Vec2, f: Vec2) -> Wrench {
+        Wrench {
+            force: f,
+            moment: cross(r, f),
+        }
+    }
+}
+
+/// Geometry of the TMV inside the tube at slide coordinate s (design.md §3).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ExitedPart {
+    /// Exited length ℓ = clip(s + b − tube_length, 0, L_t), m.
+    pub length: f64,
+    /// Exited volume V2 = S_t ℓ, m³.
+    pub volume: f64,
+    /// Exited centroid from the TMV CoM along e, δ_V = b − ℓ/2, m.
+    pub centroid: f64,
+    /// Tube mouth from the TMV CoM along e, δ_m = tube_length − s, m.
+    pub mouth: f64,
+}
+
+impl ExitedPart {
+    pub fn new(p: &Params, s: f64) -> Self {
+        let b = p.tmv_nose();
+        let length = (s + b - p.tube_length).clamp(0.0, p.tmv_length);
+        Self {
+            length,
+            volume: p.tmv_area() * length,
+            centroid: b - 0.5 * length,
+            mouth: p.tube_length - s,
+        }
+    }
+}
+
+/// Water-relative velocity of a point of a body: v_cm + ω × r − current.
+#[inline]
+fn point_velocity(v_cm: Vec2, omega: f64, r: Vec2, current: Vec2) -> Vec2 {
+    let w = omega_cross(omega, r);
+    [v_cm[0] + w[0] - current[0], v_cm[1] + w[1] - current[1]]
+}
+
+/// Load on the TMV while it is in the opened tube (phase 1), about the TMV CoM.
+///
+/// * `e` the tube axis in A, `phi = η + σ` its angle, `omega = η̇`;
+/// * `v_t` the TMV CoM velocity in A; `h2` the depth of the mouth centre, m.
+///
+/// Hydrostatics (water pressure on the exited part):
+/// * paper: vertical ρ g (V2 − h2 S2), S2 = S_t sin φ; moment ρ g cos φ (V2 δ_V − h2 S2 δ_m);
+/// * exact: ρ g V2 up at δ_V, and ρ g h2 S_t along −e on the axis.
+///
+/// Hydrodynamics of the exited part, at its centroid δ_V: axial −½ρ C_Dt S_t |u_a| u_a e,
+/// cross-flow −½ρ C_Nt d_t ℓ |u_n| u_n n (n = b3 × e).
+pub fn tmv_in_tube_water_load(
+    p: &Params,
+    part: &ExitedPart,
+    phi: f64,
+    omega: f64,
+    v_t: Vec2,
+    h2: f64,
+    current: Vec2,
+) -> Wrench {
+    let (sphi, cphi) = phi.sin_cos();
+    let e = [cphi, sphi];
+    let n = [-sphi, cphi];
+    let mut w = Wrench::default();
+    if p.hydrostatics_enabled {
+        let rho_g = p.rho * p.g;
+        let h2 = h2.max(0.0); // gauge pressure vanishes above the free surface
+        match p.water_pressure_model {
+            WaterPressureModel::Paper => {
+                let s2 = p.tmv_area() * sphi;
+                let fy = rho_g * (part.volume - h2 * s2);
+                let m = rho_g * cphi * (part.volume * part.centroid - h2 * s2 * part.mouth);
+                w = w.add(Wrench {
+                    force: [0.0, fy],
+                    moment: m,
+                });
+            }
+            WaterPressureModel::Exact => {
+                let fb = rho_g * part.volume;
+                let fp = rho_g * h2 * p.tmv_area();
+                w = w.add(Wrench::at(
+                    [part.centroid * cphi, part.centroid * sphi],
+                    [0.0, fb],
+                ));
+                w = w.add(Wrench {
+                    force: [-fp * cphi, -fp * sphi],
+                    moment: 0.0,
+                });
+            }
+        }
+    }
+    if p.hydrodynamics_enabled && part.length > 0.0 {
+        let r = [part.centroid * e[0], part.centroid * e[1]];
+        let u = point_velocity(v_t, omega, r, current);
+        let u_a = dot(u, e);
+        let u_n = dot(u, n);
+        let f_a = -0.5 * p.rho * p.C_Dt * p.tmv_area() * u_a.abs() * u_a;
+        let f_n = -0.5 * p.rho * p.C_Nt * p.tmv_diameter * part.length * u_n.abs() * u_n;
+        w = w.add(Wrench {
+            force: [f_a * e[0] + f_n * n[0], f_a * e[1] + f_n * n[1]],
+            moment: part.centroid * f_n,
+        });
+    }
+    w
+}
+
+/// ∫_{ξ1}^{ξ2} |u| u dξ and ∫ ξ |u| u dξ for u(ξ) = a + b ξ, exactly: the interval is
+/// split where u changes sign and each piece is a polynomial.
+pub fn crossflow_integrals(a: f64, b: f64, xi1: f64, xi2: f64) -> (f64, f64) {
+    fn piece(a: f64, b: f64, x1: f64, x2: f64) -> (f64, f64) {
+        if x2 <= x1 {
+            return (0.0, 0.0);
+        }
+        let mid = a + b * 0.5 * (x1 + x2);
+        let sgn = if mid >= 0.0 { 1.0 } else { -1.0 };
+        let i0 = x2 - x1;
+        let i1 = (x2 * x2 - x1 * x1) / 2.0;
+        let i2 = (x2.powi(3) - x1.powi(3)) / 3.0;
+        let i3 = (x2.powi(4) - x1.powi(4)) / 4.0;
+        (
+            sgn * (a * a * i0 + 2.0 * a * b * i1 + b * b * i2),
+            sgn * (a * a * i1 + 2.0 * a * b * i2 + b * b * i3),
+        )
+    }
+    if b != 0.0 {
+        let xi0 = -a / b;
+        if xi0 > xi1 && xi0 < xi2 {
+            let (f1, m1) = piece(a, b, xi1, xi0);
+            let (f2, m2) = piece(a, b, xi0, xi2);
+            return (f1 + f2, m1 + m2);
+        }
+    }
+    piece(a, b, xi1, xi2)
+}
+
+/// Water load on the free TMV after it has left the tube (phase 2), about its CoM
+/// (its weight is added by the equations of motion): buoyancy ρ g V_t at the geometric centre, axial drag at the CoM and
+/// cross-flow drag −½ρ C_Nt d_t ∫ |u_n(ξ)| u_n(ξ) dξ over the whole length,
+/// u_n(ξ) = u_n(0) + ξ ω (ξ from the CoM along the axis, tail −cg to nose b).
+pub fn free_tmv_water_load(p: &Params, pitch: f64, omega: f64, v_t: Vec2, current: Vec2) -> Wrench {
+    let (sphi, cphi) = pitch.sin_cos();
+    let e = [cphi, sphi];
+    let n = [-sphi, cphi];
+    let mut w = Wrench::default();
+    if p.hydrostatics_enabled {
+        let centre = 0.5 * p.tmv_length - p.tmv_cg;
+        w = w.add(Wrench::at(
+            [centre * cphi, centre * sphi],
+            [0.0, p.rho * p.g * p.tmv_volume()],
+        ));
+    }
+    if p.hydrodynamics_enabled {
+        let u = [v_t[0] - current[0], v_t[1] - current[1]];
+        let u_a = dot(u, e);
+        let u_n = dot(u, n);
+        let f_a = -0.5 * p.rho * p.C_Dt * p.tmv_area() * u_a.abs() * u_a;
+        let k = -0.5 * p.rho * p.C_Nt * p.tmv_diameter;
+        let (i_f, i_m) = crossflow_integrals(u_n, omega, -p.tmv_cg, p.tmv_nose());
+        w = w.add(Wrench {
+            force: [f_a * e[0] + k * i_f * n[0], f_a * e[1] + k * i_f * n[1]],
+            moment: k * i_m,
+        });
+    }
+    w
+}
+
+/// The UUV's own external load: hydrodynamics (`hydro`), buoyancy ρ g V_u and weight
+/// at the CoM, thrust T along x_B, elevator moment M_δe.
+pub fn uuv_load(p: &Params, eta: f64, hydro: &UuvHydro, inputs: &Inputs) -> Wrench {
+    let (se, ce) = eta.sin_cos();
+    let mut fy = hydro.force_a[1];
+    if p.hydrostatics_enabled {
+        fy += p.rho * p.g * p.V_u - p.m_u * p.g;
+    }
+    Wrench {
+        force: [
+            hydro.force_a[0] + inputs.T_thrust * ce,
+            fy + inputs.T_thrust * se,
+        ],
+        moment: hydro.moment + inputs.M_elev,
+    }
+}
+
+/// The UUV's hydraulic load of the paper's Eq. 72 (hydrodynamics + buoyancy), B frame.
+pub fn uuv_hydraulic_b(p: &Params, eta: f64, hydro: &UuvHydro) -> Vec2 {
+    let buoy = if p.hydrostatics_enabled {
+        p.rho * p.g * p.V_u
+    } else {
+        0.0
+    };
+    unrotate(eta, [hydro.force_a[0], hydro.force_a[1] + buoy])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn crossflow_integrals_match_quadrature() {
+        for &(a, b) in &[
+            (0.7, 0.0),
+            (0.7, 2.0),
+            (-0.3, 1.1),
+            (0.0, -2.0),
+            (1e-9, 5.0),
+        ] {
+            let (x1, x2) = (-0.7265, 0.7265);
+            let n = 200_000;
+            let (mut f, mut m) = (0.0, 0.0);
+            let dx = (x2 - x1) / n as f64;
+            for i in 0..n {
+                let x = x1 + (i as f64 + 0.5) * dx;
+                let u: f64 = a + b * x;
+                f += u.abs() * u * dx;
+                m += x * u.abs() * u * dx;
+            }
+            let (fi, mi) = crossflow_integrals(a, b, x1, x2);
+            assert!((fi - f).abs() < 1e-8, "{a} {b}: {fi} vs {f}");
+            assert!((mi - m).abs() < 1e-8, "{a} {b}: {mi} vs {m}");
+        }
+    }
+
+    #[test]
+    fn uuv_hydraulic_force_matches_paper_eq72() {
+        let p = Params::default();
+        let eta = 0.2;
+        let v = [0.8, -0.1];
+        let h = uuv_hydrodynamics(&p, eta, v);
+        let f_b = uuv_hydraulic_b(&p, eta, &h);
+        let b = p.rho * p.g * p.V_u;
+        let (sa, ca) = h.alpha.sin_cos();
+        let fx = -h.drag * ca + h.lift * sa + b * eta.sin();
+        let fy = h.drag * sa + h.lift * ca + b * eta.cos();
+        assert!((f_b[0] - fx).abs() < 1e-9 && (f_b[1] - fy).abs() < 1e-9);
+    }
+}
