@@ -303,23 +303,23 @@ impl Plant {
                 target: t_end,
             });
         }
-        let mut events = Vec::new();
-        if self.mode.phase == Phase::Stowed && self.inputs.f_sep > 0.0 {
-            self.release();
-            events.push(Event {
-                kind: EventKind::Release,
-                t: self.t,
-            });
-        }
-        if self.mode.on_stop && self.event_value(EventKind::LeaveStop, &self.y) < 0.0 {
-            self.mode.on_stop = false;
-            events.push(Event {
-                kind: EventKind::LeaveStop,
-                t: self.t,
-            });
-        }
         // Work on a copy so that a failed advance leaves the plant as it was.
         let mut work = self.clone();
+        let mut events = Vec::new();
+        if work.mode.phase == Phase::Stowed && work.inputs.f_sep > 0.0 {
+            work.release();
+            events.push(Event {
+                kind: EventKind::Release,
+                t: work.t,
+            });
+        }
+        if work.mode.on_stop && work.event_value(EventKind::LeaveStop, &work.y) < 0.0 {
+            work.mode.on_stop = false;
+            events.push(Event {
+                kind: EventKind::LeaveStop,
+                t: work.t,
+            });
+        }
         work.advance_inner(t_end, &mut events)?;
         *self = work;
         Ok(events)

@@ -80,7 +80,7 @@ pub fn full_trim(p: &Params, eta_guess: f64) -> Result<Trim, TrimError> {
     let (mut a, mut b) = (eta_guess, eta_guess + 1e-3);
     let (mut ra, mut rb) = (r(a)?, r(b)?);
     for _ in 0..100 {
-        if rb.abs() < 1e-10 * (p.m_u + p.m_t) * p.g.max(1.0) {
+        if rb == 0.0 || (b - a).abs() < 1e-15 {
             return trim_at(p, b);
         }
         if rb == ra {
@@ -91,6 +91,10 @@ pub fn full_trim(p: &Params, eta_guess: f64) -> Result<Trim, TrimError> {
         ra = rb;
         b = c;
         rb = r(b)?;
+    }
+    // Converged to rounding unless the residual is still large.
+    if rb.abs() < 1e-9 * (p.m_u + p.m_t) * p.g.max(1.0) {
+        return trim_at(p, b);
     }
     Err(TrimError::NoConvergence(rb.abs()))
 }

@@ -1,0 +1,444 @@
+//! Invariants and paper checks of the physics core (issue #2).
+
+use uuv_tmv::physics::equations::{
+    coupled_generalised_forces, coupled_kinetic_energy, coupled_loads, ix, Coupled, Slide, State,
+    N_STATE,
+};
+use uuv_tmv::physics::scenario::{run, Scenario};
+use uuv_tmv::physics::trim::{full_trim, stowed_acceleration, trim_at};
+use uuv_tmv::physics::{EventKind, Inputs, MassRatioCase, Params, Phase, Plant};
+
+fn loads_off() -> Params {
+    Params {
+        hydrodynamics_enabled: false,
+        hydrostatics_enabled: false,
+        ..Params::default()
+    }
+}
+
+fn rel(a: f64, b: f64, scale: f64) -> f64 {
+    (a - b).abs() / scale
+}
+
+/// With all external loads off, the ejection force is internal: linear momentum and
+/// angular momentum about the inertial origin are conserved, and kinetic energy grows by
+/// exactly the work f Δs of the pulse. Checked over the pulse, the coast, a pull back
+/// onto the bottom stop (plastic impact), a push off it, the exit and the free flight.
+#[test]
+fn internal_ejection_force_conserves_momenta_and_energy_balances_work() {
+    let mut plant = Plant::new(loads_off()).unwrap();
+    let p0 = plant.linear_momentum();
+    let h0 = plant.angular_momentum();
+    let e0 = plant.kinetic_energy();
+    let p_scale = (p0[0].powi(2) + p0[1].powi(2)).sqrt().max(1.0);
+    let check_momenta = |plant: &Plant| {
+        let p = plant.linear_momentum();
+        assert!(rel(p[0], p0[0], p_scale) < 1e-9, "px {} vs {}", p[0], p0[0]);
+        assert!(rel(p[1], p0[1], p_scale) < 1e-9, "py {} vs {}", p[1], p0[1]);
+        let h = plant.angular_momentum();
+        let h_scale = h0.abs().max(p_scale * 10.0);
+        assert!(rel(h, h0, h_scale) < 1e-9, "H {h} vs {h0}");
+    };
+    let f = 5000.0;
+    // Release and a forward pulse of 0.05 s.
+    plant
+        .set_inputs(Inputs {
+            f_sep: f,
+            ..Inputs::default()
+        })
+        .unwrap();
+    let s_a = plant.state()[ix::S];
+    plant.advance(0.05).unwrap();
+    let s_b = plant.state()[ix::S];
+    check_momenta(&plant);
+    let work = f * (s_b - s_a);
+    let e1 = plant.kinetic_energy();
+    assert!(
+        rel(e1, e0 + work, e0 + work) < 1e-9,
+        "KE {e1} vs {}",
+        e0 + work
+    );
+    // Pull back: the TMV lands on the stop (energy lost in the plastic impact).
+    plant
+        .set_inputs(Inputs {
+            f_sep: -20000.0,
+            ..Inputs::default()
+        })
+        .unwrap();
+    let ev = plant.advance(0.5).unwrap();
+    assert!(ev.iter().any(|e| e.kind == EventKind::BottomStop), "{ev:?}");
+    assert!(plant.mode().on_stop);
+    assert!((plant.state()[ix::S] - plant.params().s_stop()).abs() < 1e-12);
+    check_momenta(&plant);
+    assert!(plant.kinetic_energy() < e1);
+    // Push off the stop and out of the tube, then fly on.
+    plant
+        .set_inputs(Inputs {
+            f_sep: 30000.0,
+            ..Inputs::default()
+        })
+        .unwrap();
+    let ev = plant.advance(1.2).unwrap();
+    assert!(ev.iter().any(|e| e.kind == EventKind::LeaveStop), "{ev:?}");
+    assert!(ev.iter().any(|e| e.kind == EventKind::Exit), "{ev:?}");
+    assert_eq!(plant.phase(), Phase::Separated);
+    check_momenta(&plant);
+    let e2 = plant.kinetic_energy();
+    plant.advance(2.0).unwrap();
+    check_momenta(&plant);
+    assert!(rel(plant.kinetic_energy(), e2, e2) < 1e-9);
+}
+
+/// With hydrostatics only, the stowed plant is conservative: T + U is constant with
+/// U = (m_u g − ρ g V_u) y_u + m_t g y_t.
+#[test]
+fn energy_is_conserved_under_conservative_forces() {
+    let p = Params {
+        hydrodynamics_enabled: false,
+        etad0: 0.05,
+        vy0: 0.3,
+        ..Params::default()
+    };
+    let energy = |plant: &Plant| {
+        let p = plant.params();
+        let y = plant.state();
+        plant.kinetic_energy()
+            + (p.m_u * p.g - p.rho * p.g * p.V_u) * y[ix::Y]
+            + p.m_t * p.g * y[ix::YT]
+    };
+    let mut plant = Plant::new(p).unwrap();
+    let e0 = energy(&plant);
+    let scale = plant.kinetic_energy();
+    for k in 1..=20 {
+        plant.advance(0.1 * k as f64).unwrap();
+        assert!(
+            rel(energy(&plant), e0, scale) < 1e-9,
+            "{} vs {e0}",
+            energy(&plant)
+        );
+    }
+}
+
+fn coupled_state() -> State {
+    let mut y = [0.0; N_STATE];
+    y[ix::X] = 1.3;
+    y[ix::Y] = -9.0;
+    y[ix::ETA] = 0.31;
+    y[ix::S] = 1.1;
+    y[ix::VX] = 0.7;
+    y[ix::VY] = -0.2;
+    y[ix::ETAD] = 0.4;
+    y[ix::SD] = 3.0;
+    y
+}
+
+/// Kinetic energy written independently from the body velocities (not via ρ, e).
+fn kinetic_energy_independent(p: &Params, q: [f64; 4], qd: [f64; 4]) -> f64 {
+    let (eta, s) = (q[2], q[3]);
+    let (ss, cs) = p.sigma.sin_cos();
+    let (bx, by) = (p.x_sp + s * cs, p.y_sp + s * ss);
+    // r_t = r_u + R(η)(bx, by); differentiate by hand.
+    let (se, ce) = eta.sin_cos();
+    let vtx = qd[0] + qd[2] * (-se * bx - ce * by) + qd[3] * (ce * cs - se * ss);
+    let vty = qd[1] + qd[2] * (ce * bx - se * by) + qd[3] * (se * cs + ce * ss);
+    0.5 * p.m_u * (qd[0] * qd[0] + qd[1] * qd[1])
+        + 0.5 * p.m_t * (vtx * vtx + vty * vty)
+        + 0.5 * (p.J_u + p.J_t) * qd[2] * qd[2]
+}
+
+/// M(q) = ∂²T/∂q̇² of an independently written T (finite differences), and the
+/// velocity terms equal −(Ṁ q̇ − ∂T/∂q) of the Lagrange form.
+#[test]
+fn mass_matrix_and_velocity_terms_match_lagrange() {
+    let p = Params::default();
+    let y = coupled_state();
+    let q = [y[0], y[1], y[2], y[3]];
+    let qd = [y[4], y[5], y[6], y[7]];
+    let kin = Coupled::new(&p, &y);
+    let mm = kin.mass_matrix(&p);
+    // Also the library's own T agrees with the independent one.
+    let t_lib = coupled_kinetic_energy(&p, &y);
+    let t_ind = kinetic_energy_independent(&p, q, qd);
+    assert!((t_lib - t_ind).abs() < 1e-9 * t_ind);
+    let h = 1e-3;
+    for i in 0..4 {
+        for j in 0..4 {
+            let te = |di: f64, dj: f64| {
+                let mut v = qd;
+                v[i] += di;
+                v[j] += dj;
+                kinetic_energy_independent(&p, q, v)
+            };
+            let hess = (te(h, h) - te(h, -h) - te(-h, h) + te(-h, -h)) / (4.0 * h * h);
+            assert!(
+                (hess - mm[(i, j)]).abs() < 1e-6 * mm.abs().max(),
+                "M[{i}][{j}] = {} vs Hessian {hess}",
+                mm[(i, j)]
+            );
+        }
+    }
+    // Lagrange: M q̈ + c = Q with c_i = Σ_jk ∂M_ij/∂q_k q̇_k q̇_j − ½ ∂(q̇ᵀMq̇)/∂q_i.
+    let mass_at = |qq: [f64; 4]| {
+        let mut yy = y;
+        yy[..4].copy_from_slice(&qq);
+        Coupled::new(&p, &yy).mass_matrix(&p)
+    };
+    let dq = 1e-6;
+    let mut dm = Vec::new();
+    for k in 0..4 {
+        let (mut qp, mut qm) = (q, q);
+        qp[k] += dq;
+        qm[k] -= dq;
+        dm.push((mass_at(qp) - mass_at(qm)) / (2.0 * dq));
+    }
+    let qdv = nalgebra::Vector4::from(qd);
+    let mut c = [0.0; 4];
+    for i in 0..4 {
+        for k in 0..4 {
+            for j in 0..4 {
+                c[i] += dm[k][(i, j)] * qd[k] * qd[j];
+            }
+        }
+        c[i] -= 0.5 * (qdv.transpose() * dm[i] * qdv)[(0, 0)];
+    }
+    let off = loads_off();
+    let kin_off = Coupled::new(&off, &y);
+    let loads = coupled_loads(&off, &y, &kin_off, Slide::Free, &Inputs::default());
+    let qf = coupled_generalised_forces(&off, &y, &kin_off, &loads, 0.0);
+    for i in 0..4 {
+        assert!(
+            (qf[i] + c[i]).abs() < 1e-5 * (1.0 + c[i].abs()),
+            "row {i}: {} vs {}",
+            qf[i],
+            -c[i]
+        );
+    }
+}
+
+/// At the full trim the stowed k_m = 5 plant keeps speed and pitch for 10 s.
+#[test]
+fn trim_holds_for_ten_seconds() {
+    let p0 = Params::for_mass_ratio(MassRatioCase::K5);
+    let trim = full_trim(&p0, p0.eta0).unwrap();
+    assert!(
+        (trim.eta.to_degrees() - 10.0).abs() < 1e-3,
+        "eta_trim {}",
+        trim.eta.to_degrees()
+    );
+    let p = Params {
+        eta0: trim.eta,
+        ..p0
+    };
+    let acc = stowed_acceleration(&p, &trim);
+    assert!(acc.iter().all(|a| a.abs() < 1e-10), "{acc:?}");
+    let mut plant = Plant::new(p.clone()).unwrap();
+    plant
+        .set_inputs(Inputs {
+            T_thrust: trim.thrust,
+            M_elev: trim.elevator_moment,
+            ..Inputs::default()
+        })
+        .unwrap();
+    plant.advance(10.0).unwrap();
+    let y = plant.state();
+    assert!((y[ix::VX] - p.vx0).abs() < 1e-9, "vx {}", y[ix::VX]);
+    assert!(y[ix::VY].abs() < 1e-9, "vy {}", y[ix::VY]);
+    assert!((y[ix::ETA] - p.eta0).abs() < 1e-9, "eta {}", y[ix::ETA]);
+    assert!(y[ix::ETAD].abs() < 1e-9);
+    assert!((y[ix::X] - p.vx0 * 10.0).abs() < 1e-8);
+}
+
+/// The trim at the published η0 reproduces the paper's T0 and reports its (small)
+/// vertical residual; the published M_δe0 of the three cases cannot all be matched.
+#[test]
+fn trim_at_published_pitch() {
+    let p = Params::default();
+    let t = trim_at(&p, p.eta0).unwrap();
+    assert!((t.thrust - 47.6496).abs() < 1e-3, "T0 {}", t.thrust);
+    assert!(
+        (t.elevator_moment - 529.37).abs() < 0.01,
+        "M {}",
+        t.elevator_moment
+    );
+    assert!(t.vertical_residual.abs() < 1e-3);
+    // k_m = 50's Table 2 masses sum to 7169 kg, not 7170: 9.81 N are left over.
+    let p50 = Params::for_mass_ratio(MassRatioCase::K50);
+    let t50 = trim_at(&p50, p50.eta0).unwrap();
+    assert!(
+        (t50.vertical_residual - p.g).abs() < 1e-3,
+        "{}",
+        t50.vertical_residual
+    );
+}
+
+fn run_chunked(chunk: f64) -> Plant {
+    let p = Params::default();
+    let trim = trim_at(&p, p.eta0).unwrap();
+    let mut plant = Plant::new(p).unwrap();
+    let base = Inputs {
+        T_thrust: trim.thrust,
+        M_elev: trim.elevator_moment,
+        ..Inputs::default()
+    };
+    let segments = [(0.3, 0.0), (0.36, 145_600.0), (0.83, 0.0)];
+    for (t_end, f) in segments {
+        plant.set_inputs(Inputs { f_sep: f, ..base }).unwrap();
+        while plant.time() < t_end {
+            let t = (plant.time() + chunk).min(t_end);
+            // Land on the segment end exactly even when the chunk does not divide it.
+            let t = if t_end - t < 1e-12 { t_end } else { t };
+            plant.advance(t).unwrap();
+        }
+    }
+    plant
+}
+
+/// Communication chunks of 1e-4, 1e-3 and 1e-2 s give the same exit and final state.
+#[test]
+fn results_do_not_depend_on_the_communication_step() {
+    let runs: Vec<Plant> = [1e-4, 1e-3, 1e-2].iter().map(|&c| run_chunked(c)).collect();
+    let r0 = &runs[0];
+    assert_eq!(r0.phase(), Phase::Separated);
+    for r in &runs[1..] {
+        assert!((r.metrics().t_exit - r0.metrics().t_exit).abs() < 1e-7);
+        for i in 0..N_STATE {
+            let (a, b) = (r.state()[i], r0.state()[i]);
+            assert!(
+                (a - b).abs() < 1e-7 * (1.0 + b.abs()),
+                "state {i}: {a} vs {b}"
+            );
+        }
+    }
+}
+
+/// The paper's Table 5 (k_m = 5, 10 m) within 2 %.
+#[test]
+fn paper_reference_case_reproduces_table_5() {
+    let r = run(&Scenario::paper(MassRatioCase::K5, 10.0)).unwrap();
+    let m = r.final_plant.metrics();
+    let d_eta = m.d_eta.to_degrees();
+    assert!(rel(d_eta, -0.26, 0.26) < 0.02, "Δη {d_eta}°");
+    assert!(rel(m.v_s, 6.03, 6.03) < 0.02, "v_s {}", m.v_s);
+    assert!(rel(m.t_L, 0.232, 0.232) < 0.02, "t_L {}", m.t_L);
+    assert!(rel(m.J_h, 8736.0, 8736.0) < 1e-9, "J_h {}", m.J_h);
+    let rate = r.min_pitch_rate.to_degrees();
+    assert!(rel(rate, -2.77, 2.77) < 0.02, "min pitch rate {rate}");
+}
+
+/// Fig. 12: |Δη| and t_L fall as k_m rises. Fig. 13: |Δη| and t_L rise and v_s falls
+/// with depth.
+#[test]
+fn paper_trends_hold() {
+    let m = |case, depth| {
+        *run(&Scenario::paper(case, depth))
+            .unwrap()
+            .final_plant
+            .metrics()
+    };
+    let (k300, k50, k5) = (
+        m(MassRatioCase::K300, 10.0),
+        m(MassRatioCase::K50, 10.0),
+        m(MassRatioCase::K5, 10.0),
+    );
+    assert!(k5.d_eta.abs() > k50.d_eta.abs() && k50.d_eta.abs() > k300.d_eta.abs());
+    assert!(k5.t_L > k50.t_L && k50.t_L > k300.t_L);
+    let (d20, d30) = (m(MassRatioCase::K5, 20.0), m(MassRatioCase::K5, 30.0));
+    assert!(d30.d_eta.abs() > d20.d_eta.abs() && d20.d_eta.abs() > k5.d_eta.abs());
+    assert!(d30.t_L > d20.t_L && d20.t_L > k5.t_L);
+    assert!(d30.v_s < d20.v_s && d20.v_s < k5.v_s);
+}
+
+/// After the exit the free TMV rises to the surface; the broach is latched there.
+/// (The k_m = 5 TMV, of density ≈ 82 t/m³, sinks back: the light k_m = 300 one at 3 m
+/// does broach.)
+#[test]
+fn free_tmv_reaches_the_surface() {
+    let mut sc = Scenario::paper(MassRatioCase::K300, 3.0);
+    sc.after_exit = 4.0;
+    sc.sample_dt = 0.05;
+    let r = run(&sc).unwrap();
+    let m = r.final_plant.metrics();
+    assert!(m.t_broach.is_finite() && m.t_broach > m.t_exit, "{m:?}");
+    let o = r.final_plant.outputs();
+    assert!(o.y_t.abs() < 1e-12, "TMV frozen at the surface: {}", o.y_t);
+    assert!(r.events.iter().any(|e| e.kind == EventKind::Broach));
+}
+
+#[test]
+fn bad_parameters_are_rejected_naming_the_field() {
+    let cases: Vec<(Params, &str)> = vec![
+        (
+            Params {
+                m_u: -1.0,
+                ..Params::default()
+            },
+            "m_u",
+        ),
+        (
+            Params {
+                m_t: f64::NAN,
+                ..Params::default()
+            },
+            "m_t",
+        ),
+        (
+            Params {
+                tube_length: 1.0,
+                ..Params::default()
+            },
+            "tube_length",
+        ),
+        (
+            Params {
+                sigma: 4.0,
+                ..Params::default()
+            },
+            "sigma",
+        ),
+        (
+            Params {
+                rtol: 0.0,
+                ..Params::default()
+            },
+            "rtol",
+        ),
+        (
+            Params {
+                s0: 0.1,
+                ..Params::default()
+            },
+            "s0",
+        ),
+        (
+            Params {
+                tmv_cg: 2.0,
+                ..Params::default()
+            },
+            "tmv_cg",
+        ),
+    ];
+    for (p, field) in cases {
+        let msg = Plant::new(p).unwrap_err().to_string();
+        assert!(msg.contains(field), "`{msg}` does not name `{field}`");
+    }
+    let msg = Params::from_json(r#"{"m_uu": 3}"#).unwrap_err().to_string();
+    assert!(msg.contains("m_uu"), "{msg}");
+    let p = Params::from_json(r#"{"m_u": 6000.0}"#).unwrap();
+    assert_eq!(p.m_u, 6000.0);
+    assert_eq!(p.m_t, Params::default().m_t);
+}
+
+/// A non-finite input is refused and leaves the plant as it was.
+#[test]
+fn bad_inputs_are_rejected_without_damage() {
+    let mut plant = Plant::new(Params::default()).unwrap();
+    let before = plant.clone();
+    assert!(plant
+        .set_inputs(Inputs {
+            f_sep: f64::NAN,
+            ..Inputs::default()
+        })
+        .is_err());
+    assert!(plant.advance(-1.0).is_err());
+    assert_eq!(format!("{plant:?}"), format!("{before:?}"));
+}
