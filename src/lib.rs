@@ -3,4 +3,5 @@
 //! as a Rust library ([`physics`]) and an FMI 2.0 co-simulation FMU ([`fmi`]).
 #![allow(non_snake_case)]
 
+pub mod fmi;
 pub mod physics;

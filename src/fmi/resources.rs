@@ -1,0 +1,74 @@
+//! The FMU's resources: the resource-location URI handed to fmi2Instantiate and the
+//! parameter database shipped in `resources/`.
+
+use std::path::PathBuf;
+
+use percent_encoding::percent_decode_str;
+
+use crate::physics::Params;
+
+/// File in `resources/` that holds the default parameters (a JSON object of
+/// [`Params`] fields; absent fields take the built-in defaults).
+pub const PARAMETER_FILE: &str = "parameters.json";
+
+/// Turn a `file:` URI into a path. Accepts `file:///p`, `file://localhost/p`,
+/// `file:/p` and percent-encoding; rejects other schemes and hosts.
+pub fn uri_to_path(uri: &str) -> Result<PathBuf, String> {
+    let rest = uri
+        .strip_prefix("file:")
+        .ok_or_else(|| format!("resource location `{uri}` is not a file: URI"))?;
+    let path = if let Some(after) = rest.strip_prefix("//") {
+        // Authority present: empty or localhost.
+        let (host, path) = match after.find('/') {
+            Some(i) => (&after[..i], &after[i..]),
+            None => (after, "/"),
+        };
+        if !(host.is_empty() || host.eq_ignore_ascii_case("localhost")) {
+            return Err(format!(
+                "resource location `{uri}` names a remote host `{host}`"
+            ));
+        }
+        path
+    } else {
+        rest
+    };
+    if !path.starts_with('/') {
+        return Err(format!("resource location `{uri}` is not an absolute path"));
+    }
+    let decoded = percent_decode_str(path).decode_utf8().map_err(|_| {
+        format!("resource location `{uri}` is not valid UTF-8 after percent-decoding")
+    })?;
+    Ok(PathBuf::from(decoded.as_ref()))
+}
+
+/// Read and validate the parameter file from the resource directory.
+pub fn load_parameters(resource_uri: &str) -> Result<Params, String> {
+    let dir = uri_to_path(resource_uri)?;
+    let file = dir.join(PARAMETER_FILE);
+    let text = std::fs::read_to_string(&file)
+        .map_err(|e| format!("cannot read the parameter file {}: {e}", file.display()))?;
+    Params::from_json(&text).map_err(|e| format!("parameter file {}: {e}", file.display()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn uri_forms() {
+        for uri in [
+            "file:///tmp/a%20b/res",
+            "file://localhost/tmp/a%20b/res",
+            "file:/tmp/a%20b/res",
+        ] {
+            assert_eq!(
+                uri_to_path(uri).unwrap(),
+                PathBuf::from("/tmp/a b/res"),
+                "{uri}"
+            );
+        }
+        assert!(uri_to_path("http://x/y").is_err());
+        assert!(uri_to_path("file://server/share").is_err());
+        assert!(uri_to_path("file:relative").is_err());
+    }
+}
