@@ -41,6 +41,9 @@ struct Args {
     /// Only check that modelDescription/modelDescription.xml is current.
     #[arg(long)]
     check: bool,
+    /// Rewrite modelDescription/modelDescription.xml from the variable table (commit it).
+    #[arg(long)]
+    update_model_description: bool,
 }
 
 fn root() -> PathBuf {
@@ -64,8 +67,10 @@ fn run(args: Args) -> Result<(), String> {
         println!("{} is current", md_path.display());
         return Ok(());
     }
-    fs::create_dir_all(md_path.parent().unwrap_or(&root)).map_err(|e| e.to_string())?;
-    fs::write(&md_path, &xml).map_err(|e| format!("{}: {e}", md_path.display()))?;
+    if args.update_model_description {
+        fs::write(&md_path, &xml).map_err(|e| format!("{}: {e}", md_path.display()))?;
+        println!("wrote {}", md_path.display());
+    }
 
     if !args.skip_cargo {
         let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());

@@ -1,0 +1,1 @@
+"""Python helpers that drive the UuvTmvSeparation FMU through FMPy."""

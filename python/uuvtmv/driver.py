@@ -1,0 +1,171 @@
+"""Run the paper's separation scenario on the UuvTmvSeparation FMU through FMPy.
+
+The master loop is the plain FMI 2.0 co-simulation sequence FMPy itself uses:
+instantiate, setupExperiment, setReal(parameters), enter/exitInitializationMode,
+read the calculated trim (T_trim, M_elev_trim), then per communication step
+setReal(inputs), doStep, getReal(outputs).
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+
+import numpy as np
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Slave
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.abspath(os.path.join(HERE, "..", ".."))
+DEFAULT_FMU = os.path.join(ROOT, "target", "fmu", "UuvTmvSeparation.fmu")
+
+# The paper's Table 2 and 3 (k_m -> masses, pulse force).
+MASS_CASES = {
+    300: dict(m_u=7146.2, m_t=23.8, J_u=11359.0, J_t=35.07, f=5683.0),
+    50: dict(m_u=7029.0, m_t=140.0, J_u=10174.0, J_t=294.73, f=21855.0),
+    5: dict(m_u=5975.0, m_t=1195.0, J_u=9497.4, J_t=2050.0, f=145600.0),
+}
+
+OUTPUTS = [
+    "x_u", "y_u", "eta", "vx_u", "vy_u", "etad", "alpha", "theta", "s", "sd",
+    "x_t", "y_t", "vx_t", "vy_t", "pitch_t", "Fu_xB", "Fu_yB", "Mu",
+    "Ft_xB", "Ft_yB", "Ft_xC", "Ft_yC", "Mt",
+]
+METRICS = ["t_release", "t_exit", "t_L", "d_eta", "v_s", "v_s_abs", "J_h", "t_broach"]
+
+
+@dataclass
+class Run:
+    time: np.ndarray
+    series: dict
+    phase: np.ndarray
+    metrics: dict
+    trim: dict
+    final_state: dict = field(default_factory=dict)
+
+
+class Plant:
+    """One FMU instance with name-based access."""
+
+    def __init__(self, fmu_path: str = DEFAULT_FMU, instance_name: str = "uuv", unzipdir: str | None = None,
+                 logger=None, logging_on: bool = False):
+        """`logger(status, category, message)` receives the FMU's log messages."""
+        self.md = read_model_description(fmu_path)
+        self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
+        self.types = {v.name: v.type for v in self.md.modelVariables}
+        self.unzipdir = unzipdir or extract(fmu_path)
+        self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzipdir,
+                             modelIdentifier=self.md.coSimulation.modelIdentifier,
+                             instanceName=instance_name)
+        self.callbacks = make_callbacks(logger) if logger is not None else None
+        self.fmu.instantiate(loggingOn=logging_on, callbacks=self.callbacks)
+
+    def set(self, **values):
+        reals = [(self.vr[k], float(v)) for k, v in values.items() if self.types[k] == "Real"]
+        ints = [(self.vr[k], int(v)) for k, v in values.items() if self.types[k] == "Integer"]
+        bools = [(self.vr[k], bool(v)) for k, v in values.items() if self.types[k] == "Boolean"]
+        if reals:
+            self.fmu.setReal([r for r, _ in reals], [v for _, v in reals])
+        if ints:
+            self.fmu.setInteger([r for r, _ in ints], [v for _, v in ints])
+        if bools:
+            self.fmu.setBoolean([r for r, _ in bools], [v for _, v in bools])
+
+    def get(self, *names):
+        return self.fmu.getReal([self.vr[n] for n in names])
+
+    def phase(self):
+        return self.fmu.getInteger([self.vr["phase"]])[0]
+
+    def initialize(self, start_time: float = 0.0, **params):
+        self.fmu.setupExperiment(startTime=start_time)
+        self.set(**params)
+        self.fmu.enterInitializationMode()
+        self.fmu.exitInitializationMode()
+
+    def close(self):
+        self.fmu.terminate()
+        self.fmu.freeInstance()
+
+
+def make_callbacks(logger):
+    """FMI callbacks whose logger hands (status, category, message) to `logger`; FMPy's
+    C proxy formats the variadic message first."""
+    from ctypes import byref
+    from fmpy.fmi2 import (fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE,
+                           fmi2CallbackAllocateMemoryTYPE)
+    from fmpy import calloc, free
+    from fmpy.logging import addLoggerProxy
+
+    def cb(env, name, status, category, message):
+        logger(status, category.decode() if category else "", message.decode(errors="replace") if message else "")
+
+    callbacks = fmi2CallbackFunctions()
+    callbacks.logger = fmi2CallbackLoggerTYPE(cb)
+    callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+    callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+    addLoggerProxy(byref(callbacks))
+    callbacks._keep = cb  # keep the Python function alive with the struct
+    return callbacks
+
+
+def case_params(k_m: int = 5, depth: float = 10.0) -> dict:
+    c = MASS_CASES[k_m]
+    return dict(m_u=c["m_u"], m_t=c["m_t"], J_u=c["J_u"], J_t=c["J_t"], depth0=depth)
+
+
+def step_plan(step: float, cruise: float = 0.3, pulse: float = 0.06):
+    """Indices of the communication steps that carry the pulse, on the grid k*step."""
+    k0 = int(round(cruise / step))
+    k1 = int(round((cruise + pulse) / step))
+    return k0, k1
+
+
+def run_reference(fmu_path: str = DEFAULT_FMU, k_m: int = 5, depth: float = 10.0, step: float = 1e-3,
+                  after_exit: float = 0.3, plant: Plant | None = None, stop_at: float | None = None) -> Run:
+    """The paper's scenario: 0.3 s trimmed cruise, 0.06 s pulse, coast, `after_exit` s more
+    (or up to `stop_at` s, if given)."""
+    own = plant is None
+    if own:
+        plant = Plant(fmu_path)
+        plant.initialize(**case_params(k_m, depth))
+    T, M, res = plant.get("T_trim", "M_elev_trim", "trim_residual")
+    plant.set(T_thrust=T, M_elev=M)
+    k0, k1 = step_plan(step)
+    f = MASS_CASES[k_m]["f"]
+    times, rows, phases = [0.0], [plant.get(*OUTPUTS)], [plant.phase()]
+    k = 0
+    t = 0.0
+    t_exit = None
+    while True:
+        if stop_at is not None:
+            t_end = stop_at
+        elif t_exit is not None:
+            t_end = t_exit + after_exit
+        else:
+            t_end = None
+        if t_end is not None and t >= t_end - 1e-12:
+            break
+        h = step
+        # The last step is shortened to land on the end time exactly, as the native runner does.
+        if t_end is not None and (k + 1) * step > t_end - 1e-12:
+            h = t_end - t
+        plant.set(f_sep=f if k0 <= k < k1 else 0.0)
+        plant.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+        k += 1
+        t = k * step if h == step else t + h
+        times.append(t)
+        rows.append(plant.get(*OUTPUTS))
+        phases.append(plant.phase())
+        if t_exit is None and phases[-1] == 2:
+            t_exit = plant.get("t_exit")[0]
+        if t > 30.0:
+            raise RuntimeError("the TMV did not leave the tube within 30 s")
+    metrics = dict(zip(METRICS, plant.get(*METRICS)))
+    arr = np.array(rows)
+    run = Run(time=np.array(times), series={n: arr[:, i] for i, n in enumerate(OUTPUTS)},
+              phase=np.array(phases), metrics=metrics, trim=dict(T=T, M_elev=M, residual=res))
+    run.final_state = {n: arr[-1, i] for i, n in enumerate(OUTPUTS)}
+    if own:
+        plant.close()
+    return run

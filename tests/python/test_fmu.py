@@ -1,0 +1,219 @@
+"""The FMU through FMPy: conformance, agreement with the native core, step-size
+independence, reset, FMU state, threads (issue #3)."""
+
+import json
+import math
+import os
+import subprocess
+import sys
+import threading
+
+import numpy as np
+import pytest
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import fmi2Error
+
+from uuvtmv.driver import OUTPUTS, Plant, case_params, run_reference
+
+FMI2_CS_FUNCTIONS = """fmi2GetTypesPlatform fmi2GetVersion fmi2SetDebugLogging fmi2Instantiate fmi2FreeInstance
+fmi2SetupExperiment fmi2EnterInitializationMode fmi2ExitInitializationMode fmi2Terminate fmi2Reset
+fmi2GetReal fmi2GetInteger fmi2GetBoolean fmi2GetString fmi2SetReal fmi2SetInteger fmi2SetBoolean
+fmi2SetString fmi2GetFMUstate fmi2SetFMUstate fmi2FreeFMUstate fmi2SerializedFMUstateSize
+fmi2SerializeFMUstate fmi2DeSerializeFMUstate fmi2GetDirectionalDerivative fmi2SetRealInputDerivatives
+fmi2GetRealOutputDerivatives fmi2DoStep fmi2CancelStep fmi2GetStatus fmi2GetRealStatus
+fmi2GetIntegerStatus fmi2GetBooleanStatus fmi2GetStringStatus""".split()
+
+
+def rel_close(a, b, tol):
+    if isinstance(a, float) and math.isnan(a):
+        return isinstance(b, float) and math.isnan(b)
+    return abs(a - b) <= tol * max(1.0, abs(b))
+
+
+def test_fmpy_validate_finds_no_problems(fmu_path):
+    from fmpy.validation import validate_fmu
+    assert validate_fmu(fmu_path) == []
+
+
+def test_every_symbol_is_exported_and_version_is_2_0(unzipdir):
+    import ctypes
+    assert len(FMI2_CS_FUNCTIONS) == 34
+    lib = ctypes.CDLL(os.path.join(unzipdir, "binaries", "linux64", "UuvTmvSeparation.so"))
+    for name in FMI2_CS_FUNCTIONS:
+        assert hasattr(lib, name), name
+    lib.fmi2GetVersion.restype = ctypes.c_char_p
+    lib.fmi2GetTypesPlatform.restype = ctypes.c_char_p
+    assert lib.fmi2GetVersion() == b"2.0"
+    assert lib.fmi2GetTypesPlatform() == b"default"
+
+
+def test_reference_scenario_equals_the_native_core(fmu_path, native):
+    r = run_reference(fmu_path, k_m=5, depth=10.0, step=1e-3)
+    n = native[(5, 10.0)]
+    for key in ["t_release", "t_exit", "t_L", "d_eta", "v_s", "v_s_abs", "J_h"]:
+        assert rel_close(r.metrics[key], n["metrics"][key], 1e-9), (key, r.metrics[key], n["metrics"][key])
+    assert rel_close(r.time[-1], n["final"]["time"], 1e-12)
+    for key in OUTPUTS:
+        assert rel_close(r.final_state[key], n["final"][key], 1e-9), (key, r.final_state[key], n["final"][key])
+    # And the paper's Table 5 within 2 % through the FMU as well.
+    assert abs(math.degrees(r.metrics["d_eta"]) + 0.26) < 0.02 * 0.26
+    assert abs(r.metrics["v_s"] - 6.03) < 0.02 * 6.03
+    assert abs(r.metrics["t_L"] - 0.232) < 0.02 * 0.232
+
+
+def test_communication_step_does_not_change_the_result(fmu_path):
+    runs = {h: run_reference(fmu_path, step=h) for h in (1e-4, 1e-3, 5e-3)}
+    ref = runs[1e-3]
+    for h, r in runs.items():
+        for key in ["t_exit", "t_L", "d_eta", "v_s", "J_h"]:
+            assert rel_close(r.metrics[key], ref.metrics[key], 1e-7), (h, key)
+        assert rel_close(r.time[-1], ref.time[-1], 1e-9)
+        for key in OUTPUTS:
+            assert rel_close(r.final_state[key], ref.final_state[key], 1e-7), (h, key, r.final_state[key], ref.final_state[key])
+
+
+def test_reset_reproduces_a_fresh_run_bit_for_bit(fmu_path):
+    p = Plant(fmu_path)
+    p.initialize(**case_params(5, 10.0))
+    a = run_reference(plant=p)
+    p.fmu.reset()
+    p.initialize(**case_params(5, 10.0))
+    b = run_reference(plant=p)
+    p.close()
+    assert np.array_equal(a.time, b.time)
+    for key in OUTPUTS:
+        assert np.array_equal(a.series[key], b.series[key]), key
+    assert json.dumps(a.metrics) == json.dumps(b.metrics)
+
+
+def _advance(p, t0, t1, h, f):
+    rows = []
+    t = t0
+    k = 0
+    while t < t1 - 1e-12:
+        p.set(f_sep=f(t))
+        p.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+        k += 1
+        t = t0 + k * h
+        rows.append(p.get(*OUTPUTS) + [float(p.phase())])
+    return rows
+
+
+def pulse(t):
+    return 145600.0 if 0.3 - 1e-12 <= t < 0.36 - 1e-12 else 0.0
+
+
+def _trimmed(p):
+    T, M = p.get("T_trim", "M_elev_trim")
+    p.set(T_thrust=T, M_elev=M)
+
+
+def test_fmu_state_rewinds_exactly_mid_separation(fmu_path):
+    p = Plant(fmu_path)
+    p.initialize(**case_params(5, 10.0))
+    _trimmed(p)
+    _advance(p, 0.0, 0.40, 1e-3, pulse)
+    assert p.phase() == 1
+    state = p.fmu.getFMUstate()
+    first = _advance(p, 0.40, 0.60, 1e-3, pulse)
+    assert first[-1][-1] == 2.0  # separated by 0.6 s
+    p.fmu.setFMUstate(state)
+    assert p.phase() == 1
+    second = _advance(p, 0.40, 0.60, 1e-3, pulse)
+    assert first == second
+    p.fmu.freeFMUstate(state)
+    p.close()
+
+
+CONTINUE_SCRIPT = r"""
+import json, sys
+sys.path.insert(0, {python_dir!r})
+from uuvtmv.driver import Plant, OUTPUTS
+p = Plant({fmu!r}, instance_name="second")
+p.initialize()
+blob = open({blob!r}, "rb").read()
+state = p.fmu.deSerializeFMUstate(blob)
+p.fmu.setFMUstate(state)
+rows = []
+t, k = 0.40, 0
+while t < 0.60 - 1e-12:
+    p.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=1e-3)
+    k += 1
+    t = 0.40 + k * 1e-3
+    rows.append(p.get(*OUTPUTS) + [float(p.phase())])
+print(json.dumps(rows))
+"""
+
+
+def test_serialized_state_continues_identically_in_another_process(fmu_path, tmp_path):
+    p = Plant(fmu_path)
+    p.initialize(**case_params(5, 10.0))
+    _trimmed(p)
+    _advance(p, 0.0, 0.40, 1e-3, pulse)
+    state = p.fmu.getFMUstate()
+    blob = p.fmu.serializeFMUstate(state)
+    (tmp_path / "state.bin").write_bytes(blob)
+    here = _advance(p, 0.40, 0.60, 1e-3, lambda t: 0.0)
+    p.close()
+    script = CONTINUE_SCRIPT.format(python_dir=os.path.join(os.path.dirname(__file__), "..", "..", "python"),
+                                    fmu=fmu_path, blob=str(tmp_path / "state.bin"))
+    out = subprocess.run([sys.executable, "-c", script], check=True, capture_output=True, text=True)
+    there = json.loads(out.stdout)
+    assert here == there
+
+
+@pytest.mark.parametrize("mangle, message", [
+    (lambda b: b"not a state at all, just garbage bytes!!", "magic"),
+    (lambda b: b[: len(b) // 2], "truncated"),
+    (lambda b: b[:8] + (99).to_bytes(4, "little") + b[12:], "version"),
+    (lambda b: b[:-1] + bytes([b[-1] ^ 0xFF]), "checksum"),
+    (lambda b: b[:10], "truncated"),
+])
+def test_bad_serialized_states_are_rejected(fmu_path, mangle, message):
+    log = []
+    p = Plant(fmu_path, logger=lambda s, c, m: log.append((s, c, m)))
+    p.initialize()
+    state = p.fmu.getFMUstate()
+    blob = p.fmu.serializeFMUstate(state)
+    with pytest.raises(FMICallException) as e:
+        p.fmu.deSerializeFMUstate(mangle(blob))
+    assert e.value.status == fmi2Error
+    assert any(message in m and c == "logStatusError" for _, c, m in log), log
+    # The instance is untouched and steps on.
+    p.fmu.doStep(currentCommunicationPoint=0.0, communicationStepSize=1e-3)
+    p.close()
+
+
+def test_four_instances_on_threads_give_the_serial_results(fmu_path):
+    cases = [(5, 10.0), (50, 10.0), (300, 10.0), (5, 20.0)]
+    serial = {c: run_reference(fmu_path, k_m=c[0], depth=c[1]) for c in cases}
+    results = {}
+
+    def work(c):
+        results[c] = run_reference(fmu_path, k_m=c[0], depth=c[1])
+
+    threads = [threading.Thread(target=work, args=(c,)) for c in cases]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    for c in cases:
+        for key in OUTPUTS:
+            assert np.array_equal(serial[c].series[key], results[c].series[key]), (c, key)
+
+
+def test_phase_changes_are_logged_under_log_events(fmu_path):
+    log = []
+    p = Plant(fmu_path, logger=lambda s, c, m: log.append((c, m)), logging_on=True)
+    p.initialize()
+    run_reference(plant=p)
+    events = [m for c, m in log if c == "logEvents"]
+    assert any("latch released" in m for m in events), log
+    assert any("separation" in m for m in events), log
+    p.fmu.reset()
+    p.fmu.setDebugLogging(False, ["logEvents"])
+    log.clear()
+    p.initialize()
+    run_reference(plant=p)
+    assert not [m for c, m in log if c == "logEvents"]
+    p.close()
