@@ -547,8 +547,12 @@ impl Instance {
     }
 
     // FMU state -------------------------------------------------------------
+    //
+    // Snapshot pointers come from the master. Each is dereferenced only after it has
+    // been found in this instance's registry of live boxes, hence the allowances.
 
     /// Copy the state into a new snapshot (or over `into`, one of ours).
+    #[allow(clippy::not_unsafe_ptr_arg_deref)]
     pub fn get_fmu_state(&mut self, into: Option<*mut InstanceData>) -> Res<*mut InstanceData> {
         self.check("fmi2GetFMUstate", allowed::ANY)?;
         match into {
@@ -582,6 +586,7 @@ impl Instance {
         Ok(unsafe { &*ptr })
     }
 
+    #[allow(clippy::not_unsafe_ptr_arg_deref)]
     pub fn set_fmu_state(&mut self, ptr: *mut InstanceData) -> Res<()> {
         self.check("fmi2SetFMUstate", allowed::ANY)?;
         let snap = self.snapshot("fmi2SetFMUstate", ptr)?.clone();
@@ -589,6 +594,7 @@ impl Instance {
         Ok(())
     }
 
+    #[allow(clippy::not_unsafe_ptr_arg_deref)]
     pub fn free_fmu_state(&mut self, ptr: *mut InstanceData) -> Res<()> {
         self.check("fmi2FreeFMUstate", allowed::ANY)?;
         if ptr.is_null() {
@@ -602,6 +608,7 @@ impl Instance {
         Ok(())
     }
 
+    #[allow(clippy::not_unsafe_ptr_arg_deref)]
     pub fn serialize_fmu_state(&self, func: &str, ptr: *mut InstanceData) -> Res<Vec<u8>> {
         self.check(func, allowed::ANY)?;
         let snap = self.snapshot(func, ptr)?;

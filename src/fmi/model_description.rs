@@ -25,8 +25,10 @@ pub const LOG_CATEGORIES: [(&str, &str); 4] = [
 
 const GUID_PLACEHOLDER: &str = "@GUID@";
 
-/// (unit, [(display unit, factor)]) with SI base-unit exponents.
-const UNITS: &[(&str, &str, &[(&str, f64)])] = &[
+/// A unit: name, SI base-unit exponents (as XML attributes), display units with factors.
+type UnitDef = (&'static str, &'static str, &'static [(&'static str, f64)]);
+
+const UNITS: &[UnitDef] = &[
     ("1", "", &[]),
     ("s", r#"s="1""#, &[]),
     ("m", r#"m="1""#, &[]),

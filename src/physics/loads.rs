@@ -78,14 +78,18 @@ pub struct Wrench {
     pub moment: f64,
 }
 
-impl Wrench {
+impl std::ops::Add for Wrench {
+    type Output = Wrench;
     #[inline]
-    pub fn add(self, o: Wrench) -> Wrench {
+    fn add(self, o: Wrench) -> Wrench {
         Wrench {
             force: [self.force[0] + o.force[0], self.force[1] + o.force[1]],
             moment: self.moment + o.moment,
         }
     }
+}
+
+impl Wrench {
     /// A force `f` (A components) applied at `r` from the CoM.
     #[inline]
     pub fn at(r: Vec2, f: Vec2) -> Wrench {
@@ -161,22 +165,19 @@ pub fn tmv_in_tube_water_load(
                 let s2 = p.tmv_area() * sphi;
                 let fy = rho_g * (part.volume - h2 * s2);
                 let m = rho_g * cphi * (part.volume * part.centroid - h2 * s2 * part.mouth);
-                w = w.add(Wrench {
+                w = w + Wrench {
                     force: [0.0, fy],
                     moment: m,
-                });
+                };
             }
             WaterPressureModel::Exact => {
                 let fb = rho_g * part.volume;
                 let fp = rho_g * h2 * p.tmv_area();
-                w = w.add(Wrench::at(
-                    [part.centroid * cphi, part.centroid * sphi],
-                    [0.0, fb],
-                ));
-                w = w.add(Wrench {
+                w = w + Wrench::at([part.centroid * cphi, part.centroid * sphi], [0.0, fb]);
+                w = w + Wrench {
                     force: [-fp * cphi, -fp * sphi],
                     moment: 0.0,
-                });
+                };
             }
         }
     }
@@ -187,10 +188,10 @@ pub fn tmv_in_tube_water_load(
         let u_n = dot(u, n);
         let f_a = -0.5 * p.rho * p.C_Dt * p.tmv_area() * u_a.abs() * u_a;
         let f_n = -0.5 * p.rho * p.C_Nt * p.tmv_diameter * part.length * u_n.abs() * u_n;
-        w = w.add(Wrench {
+        w = w + Wrench {
             force: [f_a * e[0] + f_n * n[0], f_a * e[1] + f_n * n[1]],
             moment: part.centroid * f_n,
-        });
+        };
     }
     w
 }
@@ -235,10 +236,10 @@ pub fn free_tmv_water_load(p: &Params, pitch: f64, omega: f64, v_t: Vec2, curren
     let mut w = Wrench::default();
     if p.hydrostatics_enabled {
         let centre = 0.5 * p.tmv_length - p.tmv_cg;
-        w = w.add(Wrench::at(
+        w = w + Wrench::at(
             [centre * cphi, centre * sphi],
             [0.0, p.rho * p.g * p.tmv_volume()],
-        ));
+        );
     }
     if p.hydrodynamics_enabled {
         let u = [v_t[0] - current[0], v_t[1] - current[1]];
@@ -247,10 +248,10 @@ pub fn free_tmv_water_load(p: &Params, pitch: f64, omega: f64, v_t: Vec2, curren
         let f_a = -0.5 * p.rho * p.C_Dt * p.tmv_area() * u_a.abs() * u_a;
         let k = -0.5 * p.rho * p.C_Nt * p.tmv_diameter;
         let (i_f, i_m) = crossflow_integrals(u_n, omega, -p.tmv_cg, p.tmv_nose());
-        w = w.add(Wrench {
+        w = w + Wrench {
             force: [f_a * e[0] + k * i_f * n[0], f_a * e[1] + k * i_f * n[1]],
             moment: k * i_m,
-        });
+        };
     }
     w
 }

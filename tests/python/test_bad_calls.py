@@ -1,0 +1,231 @@
+"""Illegal call sequences and bad inputs: each gives the documented status and a log
+message, the process lives, and the instance stays usable (issue #3)."""
+
+import ctypes
+import math
+import os
+import pathlib
+import shutil
+
+import pytest
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import fmi2CoSimulation, fmi2Error, fmi2Discard, fmi2LastSuccessfulTime, fmi2Terminated
+
+from uuvtmv.driver import Plant, make_callbacks
+
+
+class Logged:
+    def __init__(self, fmu_path, **kw):
+        self.log = []
+        self.p = Plant(fmu_path, logger=lambda s, c, m: self.log.append((s, c, m)), **kw)
+
+    def expect(self, status, fragment, call, *args, **kwargs):
+        self.log.clear()
+        with pytest.raises(FMICallException) as e:
+            call(*args, **kwargs)
+        assert e.value.status == status, (e.value.status, status)
+        assert any(fragment in m for _, _, m in self.log), (fragment, self.log)
+
+
+def initialized(fmu_path, **params):
+    x = Logged(fmu_path)
+    x.p.initialize(**params)
+    return x
+
+
+def vr(x, name):
+    return x.p.vr[name]
+
+
+CASES = [
+    # (description, state to reach, action, expected status, log fragment)
+    ("DoStep before initialization", "instantiated",
+     lambda x: x.p.fmu.doStep(0.0, 1e-3), fmi2Error, "illegal call sequence"),
+    ("GetReal before initialization", "instantiated",
+     lambda x: x.p.fmu.getReal([vr(x, "eta")]), fmi2Error, "illegal call sequence"),
+    ("ExitInitializationMode twice", "initialized",
+     lambda x: x.p.fmu.exitInitializationMode(), fmi2Error, "illegal call sequence"),
+    ("SetupExperiment after initialization", "initialized",
+     lambda x: x.p.fmu.setupExperiment(startTime=0.0), fmi2Error, "illegal call sequence"),
+    ("NaN input", "initialized",
+     lambda x: x.p.fmu.setReal([vr(x, "f_sep")], [float("nan")]), fmi2Error, "not a finite number"),
+    ("infinite input", "initialized",
+     lambda x: x.p.fmu.setReal([vr(x, "T_thrust")], [float("inf")]), fmi2Error, "not a finite number"),
+    ("unknown value reference (get)", "initialized",
+     lambda x: x.p.fmu.getReal([99999]), fmi2Error, "unknown value reference"),
+    ("unknown value reference (set)", "initialized",
+     lambda x: x.p.fmu.setReal([99999], [1.0]), fmi2Error, "unknown value reference"),
+    ("wrong type for a value reference", "initialized",
+     lambda x: x.p.fmu.getReal([vr(x, "phase")]), fmi2Error, "is of type Integer"),
+    ("fixed parameter after initialization", "initialized",
+     lambda x: x.p.fmu.setReal([vr(x, "m_u")], [6000.0]), fmi2Error, "fixed parameter"),
+    ("setting an output", "initialized",
+     lambda x: x.p.fmu.setReal([vr(x, "eta")], [0.1]), fmi2Error, "cannot be set"),
+    ("setting a calculated parameter", "instantiated",
+     lambda x: x.p.fmu.setReal([vr(x, "T_trim")], [1.0]), fmi2Error, "cannot be set"),
+    ("invalid enumeration value", "instantiated",
+     lambda x: x.p.fmu.setInteger([vr(x, "water_pressure_model")], [7]), fmi2Error, "must be 0"),
+    ("wrong communication point", "initialized",
+     lambda x: x.p.fmu.doStep(0.5, 1e-3), fmi2Error, "does not match the FMU time"),
+    ("zero step", "initialized",
+     lambda x: x.p.fmu.doStep(0.0, 0.0), fmi2Error, "must be a finite number > 0"),
+    ("negative step", "initialized",
+     lambda x: x.p.fmu.doStep(0.0, -1e-3), fmi2Error, "must be a finite number > 0"),
+    ("NaN step", "initialized",
+     lambda x: x.p.fmu.doStep(0.0, float("nan")), fmi2Error, "must be a finite number > 0"),
+    ("unknown log category", "initialized",
+     lambda x: x.p.fmu.setDebugLogging(True, ["logBogus%s%n"]), fmi2Error, "unknown log category `logBogus%s%n`"),
+    ("input derivatives", "initialized",
+     lambda x: x.p.fmu.setRealInputDerivatives([vr(x, "f_sep")], [1], [1.0]), fmi2Error, "cannot interpolate"),
+    ("output derivatives", "initialized",
+     lambda x: x.p.fmu.getRealOutputDerivatives([vr(x, "eta")], [1]), fmi2Error, "no output derivatives"),
+    ("directional derivative", "initialized",
+     lambda x: x.p.fmu.getDirectionalDerivative([vr(x, "eta")], [vr(x, "f_sep")], [1.0]), fmi2Error, "not provided"),
+    ("CancelStep without a pending step", "initialized",
+     lambda x: x.p.fmu.cancelStep(), fmi2Error, "nothing to cancel"),
+    ("GetStatus(DoStepStatus)", "initialized",
+     lambda x: x.p.fmu.getStatus(0), fmi2Discard, "only defined after"),
+    ("Terminate twice", "terminated",
+     lambda x: x.p.fmu.terminate(), fmi2Error, "illegal call sequence"),
+    ("DoStep after Terminate", "terminated",
+     lambda x: x.p.fmu.doStep(0.0, 1e-3), fmi2Error, "illegal call sequence"),
+]
+
+
+@pytest.mark.parametrize("desc, state, action, status, fragment", CASES, ids=[c[0] for c in CASES])
+def test_bad_call(fmu_path, desc, state, action, status, fragment):
+    x = Logged(fmu_path)
+    if state in ("initialized", "terminated"):
+        x.p.initialize()
+    if state == "terminated":
+        x.p.fmu.terminate()
+    x.expect(status, fragment, action, x)
+    # The instance is still usable: the next legal call in this state succeeds.
+    if state == "instantiated":
+        x.p.initialize()
+    if state != "terminated":
+        x.p.fmu.doStep(0.0, 1e-3)
+        assert x.p.fmu.getRealStatus(fmi2LastSuccessfulTime) == pytest.approx(1e-3, abs=1e-15)
+        assert x.p.fmu.getBooleanStatus(fmi2Terminated) is False or x.p.fmu.getBooleanStatus(fmi2Terminated) == 0
+    x.p.fmu.reset()
+    x.p.initialize()
+    x.p.fmu.doStep(0.0, 1e-3)
+    x.p.close()
+
+
+def test_nothing_is_set_when_one_value_of_a_call_is_bad(fmu_path):
+    x = initialized(fmu_path)
+    before = x.p.get("f_sep", "T_thrust")
+    x.expect(fmi2Error, "not a finite number", x.p.fmu.setReal, [vr(x, "f_sep"), vr(x, "T_thrust")], [5.0, float("nan")])
+    assert x.p.get("f_sep", "T_thrust") == before
+
+
+def test_invalid_parameters_are_reported_at_initialization_naming_the_field(fmu_path):
+    x = Logged(fmu_path)
+    x.p.fmu.setupExperiment(startTime=0.0)
+    x.p.set(tube_length=1.0)
+    x.expect(fmi2Error, "tube_length", x.p.fmu.enterInitializationMode)
+    x.p.set(tube_length=1.6131)  # still Instantiated: fix it and go on
+    x.p.fmu.enterInitializationMode()
+    x.p.fmu.exitInitializationMode()
+    x.p.fmu.doStep(0.0, 1e-3)
+
+
+def test_step_past_stop_time_is_rejected(fmu_path):
+    x = Logged(fmu_path)
+    x.p.fmu.setupExperiment(startTime=0.0, stopTime=0.002)
+    x.p.fmu.enterInitializationMode()
+    x.p.fmu.exitInitializationMode()
+    x.p.fmu.doStep(0.0, 1e-3)
+    x.p.fmu.doStep(1e-3, 1e-3)
+    x.expect(fmi2Error, "passes stopTime", x.p.fmu.doStep, 2e-3, 1e-3)
+
+
+def _raw_instantiate(lib_or_fmu, guid, resources, callbacks):
+    fmu = lib_or_fmu
+    return fmu.fmi2Instantiate(b"raw", fmi2CoSimulation, guid, resources, callbacks, 0, 1)
+
+
+def test_wrong_guid_is_refused_with_a_message(fmu_path):
+    x = Logged(fmu_path)
+    fmu = x.p.fmu
+    res = pathlib.Path(x.p.unzipdir, "resources").as_uri().encode()
+    x.log.clear()
+    c = fmu.fmi2Instantiate(b"bad", fmi2CoSimulation, b"{00000000-0000-0000-0000-000000000000}", res,
+                            ctypes.byref(x.p.callbacks), 0, 0)
+    assert not c
+    assert any("does not match" in m for _, _, m in x.log), x.log
+
+
+def test_null_callbacks_and_null_logger_are_refused(fmu_path):
+    x = Logged(fmu_path)
+    fmu = x.p.fmu
+    guid = x.p.md.guid.encode()
+    res = pathlib.Path(x.p.unzipdir, "resources").as_uri().encode()
+    assert not fmu.fmi2Instantiate(b"n", fmi2CoSimulation, guid, res, None, 0, 0)
+    from fmpy.fmi2 import fmi2CallbackFunctions
+    empty = fmi2CallbackFunctions()
+    assert not fmu.fmi2Instantiate(b"n", fmi2CoSimulation, guid, res, ctypes.byref(empty), 0, 0)
+
+
+def test_empty_name_and_model_exchange_are_refused(fmu_path):
+    x = Logged(fmu_path)
+    fmu = x.p.fmu
+    guid = x.p.md.guid.encode()
+    res = pathlib.Path(x.p.unzipdir, "resources").as_uri().encode()
+    x.log.clear()
+    assert not fmu.fmi2Instantiate(b"", fmi2CoSimulation, guid, res, ctypes.byref(x.p.callbacks), 0, 0)
+    assert not fmu.fmi2Instantiate(b"me", 0, guid, res, ctypes.byref(x.p.callbacks), 0, 0)
+    assert any("non-empty" in m for _, _, m in x.log) and any("co-simulation" in m for _, _, m in x.log), x.log
+
+
+@pytest.mark.parametrize("form", ["file:///", "file://localhost/", "file:/"])
+def test_resource_location_forms_and_percent_encoding(fmu_path, tmp_path, form):
+    x = Logged(fmu_path)
+    spaced = tmp_path / "dir with space%"
+    shutil.copytree(os.path.join(x.p.unzipdir, "resources"), spaced)
+    quoted = str(spaced).lstrip("/").replace("%", "%25").replace(" ", "%20")
+    uri = (form + quoted).encode()
+    c = x.p.fmu.fmi2Instantiate(b"r", fmi2CoSimulation, x.p.md.guid.encode(), uri, ctypes.byref(x.p.callbacks), 0, 0)
+    assert c, x.log
+    x.p.fmu.fmi2FreeInstance(c)
+
+
+@pytest.mark.parametrize("content, fragment", [
+    (None, "cannot read the parameter file"),
+    ("{ not json", "parameter file"),
+    ('{"m_u": -5}', "m_u"),
+    ('{"no_such_field": 1}', "no_such_field"),
+])
+def test_missing_or_malformed_parameter_file_fails_instantiate_clearly(fmu_path, tmp_path, content, fragment):
+    x = Logged(fmu_path)
+    res = tmp_path / "resources"
+    res.mkdir()
+    if content is not None:
+        (res / "parameters.json").write_text(content)
+    x.log.clear()
+    c = x.p.fmu.fmi2Instantiate(b"r", fmi2CoSimulation, x.p.md.guid.encode(), res.as_uri().encode(),
+                                ctypes.byref(x.p.callbacks), 0, 0)
+    assert not c
+    assert any(fragment in m for _, _, m in x.log), x.log
+
+
+def test_parameter_file_sets_start_values_and_master_overrides(fmu_path, tmp_path):
+    x = Logged(fmu_path)
+    res = tmp_path / "resources"
+    res.mkdir()
+    (res / "parameters.json").write_text('{"depth0": 20.0, "m_u": 6000.0}')
+    fmu = x.p.fmu
+    c = fmu.fmi2Instantiate(b"r", fmi2CoSimulation, x.p.md.guid.encode(), res.as_uri().encode(),
+                            ctypes.byref(x.p.callbacks), 0, 0)
+    assert c
+    fmu.component = c
+    x.p.set(m_u=6100.0)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    depth0, m_u, y_u = x.p.get("depth0", "m_u", "y_u")
+    assert (depth0, m_u, y_u) == (20.0, 6100.0, -20.0)
+    fmu.reset()  # back to the file's values
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    assert x.p.get("m_u") == [6000.0]
