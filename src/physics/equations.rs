@@ -18,7 +18,7 @@
 
 use nalgebra::{Matrix3, Matrix4, Vector3, Vector4};
 
-use super::frames::{cross, dot, omega_cross, rotate, Vec2};
+use super::frames::{cross, dot, omega_cross, Vec2};
 use super::loads::{
     free_tmv_water_load, tmv_in_tube_water_load, uuv_hydrodynamics, uuv_load, ExitedPart, Inputs,
     UuvHydro, Wrench,
@@ -64,9 +64,11 @@ pub enum Slide {
 /// Kinematic quantities of the coupled configuration at (q, q̇).
 #[derive(Debug, Clone, Copy)]
 pub struct Coupled {
+    /// (sin η, cos η).
+    pub eta_sc: (f64, f64),
     /// ρ, TMV CoM relative to UUV CoM, A components, m.
     pub rho: Vec2,
-    /// Tube axis e in A.
+    /// Tube axis e = (cos(η+σ), sin(η+σ)) in A.
     pub e: Vec2,
     /// Tube angle η + σ, rad.
     pub phi: f64,
@@ -82,15 +84,17 @@ impl Coupled {
     pub fn new(p: &Params, y: &State) -> Self {
         let (eta, s) = (y[ix::ETA], y[ix::S]);
         let (ss, cs) = p.sigma.sin_cos();
-        let rho = rotate(eta, [p.x_sp + s * cs, p.y_sp + s * ss]);
-        let phi = eta + p.sigma;
-        let e = [phi.cos(), phi.sin()];
+        let (se, ce) = eta.sin_cos();
+        let rot = |v: Vec2| [ce * v[0] - se * v[1], se * v[0] + ce * v[1]];
+        let rho = rot([p.x_sp + s * cs, p.y_sp + s * ss]);
+        let e = rot([cs, ss]);
         let w = omega_cross(y[ix::ETAD], rho);
         let sd = y[ix::SD];
         Self {
+            eta_sc: (se, ce),
             rho,
             e,
-            phi,
+            phi: eta + p.sigma,
             k: p.x_sp * ss - p.y_sp * cs,
             c: s + p.x_sp * cs + p.y_sp * ss,
             v_t: [y[ix::VX] + w[0] + sd * e[0], y[ix::VY] + w[1] + sd * e[1]],
@@ -104,8 +108,9 @@ impl Coupled {
 
     /// Depth of the tube-mouth centre o_C + tube_length·e, m.
     pub fn mouth_depth(&self, p: &Params, y: &State) -> f64 {
-        let o_c = rotate(y[ix::ETA], [p.x_sp, p.y_sp]);
-        -(y[ix::Y] + o_c[1] + p.tube_length * self.e[1])
+        let (se, ce) = self.eta_sc;
+        let o_c_y = se * p.x_sp + ce * p.y_sp;
+        -(y[ix::Y] + o_c_y + p.tube_length * self.e[1])
     }
 
     /// The generalised mass matrix M(q).
@@ -154,14 +159,14 @@ pub fn coupled_loads(
 ) -> CoupledLoads {
     let cur = u.current();
     let hydro = uuv_hydrodynamics(p, y[ix::ETA], [y[ix::VX] - cur[0], y[ix::VY] - cur[1]]);
-    let uuv = uuv_load(p, y[ix::ETA], &hydro, u);
+    let uuv = uuv_load(p, kin.eta_sc, &hydro, u);
     let open = !matches!(slide, Slide::Locked { tube_open: false });
     let tmv_water = if open {
         let part = ExitedPart::new(p, y[ix::S]);
         tmv_in_tube_water_load(
             p,
             &part,
-            kin.phi,
+            kin.e,
             y[ix::ETAD],
             kin.v_t,
             kin.mouth_depth(p, y),
@@ -283,7 +288,7 @@ pub struct SeparatedLoads {
 pub fn separated_loads(p: &Params, y: &State, u: &Inputs) -> SeparatedLoads {
     let cur = u.current();
     let hydro = uuv_hydrodynamics(p, y[ix::ETA], [y[ix::VX] - cur[0], y[ix::VY] - cur[1]]);
-    let uuv = uuv_load(p, y[ix::ETA], &hydro, u);
+    let uuv = uuv_load(p, y[ix::ETA].sin_cos(), &hydro, u);
     let tmv_water =
         free_tmv_water_load(p, y[ix::PITCH_T], y[ix::QT], [y[ix::VXT], y[ix::VYT]], cur);
     SeparatedLoads {

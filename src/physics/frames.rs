@@ -37,15 +37,15 @@ pub fn omega_cross(omega: f64, v: Vec2) -> Vec2 {
     [-omega * v[1], omega * v[0]]
 }
 
-/// Wrap an angle to (−π, π].
+/// Wrap an angle to (−π, π] (one or two additions for the usual |a| < 3π; fmod beyond).
 #[inline]
 pub fn wrap_angle(a: f64) -> f64 {
-    let two_pi = std::f64::consts::TAU;
-    let mut w = a % two_pi;
-    if w > std::f64::consts::PI {
-        w -= two_pi;
-    } else if w <= -std::f64::consts::PI {
-        w += two_pi;
+    use std::f64::consts::{PI, TAU};
+    let mut w = if a.abs() < 3.0 * PI { a } else { a % TAU };
+    if w > PI {
+        w -= TAU;
+    } else if w <= -PI {
+        w += TAU;
     }
     w
 }

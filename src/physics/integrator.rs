@@ -44,6 +44,8 @@ pub struct Controller {
     pub atol: f64,
     /// Proposed size of the next step, s (0: choose one from the derivatives).
     pub h_next: f64,
+    /// Largest step allowed, s.
+    pub h_max: f64,
     pub n_rhs: u64,
     pub n_accepted: u64,
     pub n_rejected: u64,
@@ -55,6 +57,7 @@ impl Controller {
             rtol,
             atol,
             h_next: 0.0,
+            h_max: f64::INFINITY,
             n_rhs: 0,
             n_accepted: 0,
             n_rejected: 0,
@@ -75,12 +78,54 @@ pub struct Step<const N: usize> {
 }
 
 /// The 7th-order interpolant over one step: y(t0 + θh) = y0 + Σ rows (Horner in θ, 1−θ).
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(into = "DenseRepr", try_from = "DenseRepr")]
 pub struct Dense<const N: usize> {
     t0: f64,
     h: f64,
     y0: [f64; N],
     rows: [[f64; N]; 7],
+}
+
+/// Serialized form of [`Dense`]: the arrays flattened.
+#[derive(Serialize, Deserialize)]
+struct DenseRepr {
+    t0: f64,
+    h: f64,
+    y0: Vec<f64>,
+    rows: Vec<f64>,
+}
+
+impl<const N: usize> From<Dense<N>> for DenseRepr {
+    fn from(d: Dense<N>) -> Self {
+        Self {
+            t0: d.t0,
+            h: d.h,
+            y0: d.y0.to_vec(),
+            rows: d.rows.iter().flatten().copied().collect(),
+        }
+    }
+}
+
+impl<const N: usize> TryFrom<DenseRepr> for Dense<N> {
+    type Error = String;
+    fn try_from(r: DenseRepr) -> Result<Self, String> {
+        if r.y0.len() != N || r.rows.len() != 7 * N {
+            return Err(format!("dense output of the wrong size for {N} states"));
+        }
+        let mut y0 = [0.0; N];
+        y0.copy_from_slice(&r.y0);
+        let mut rows = [[0.0; N]; 7];
+        for (row, chunk) in rows.iter_mut().zip(r.rows.chunks_exact(N)) {
+            row.copy_from_slice(chunk);
+        }
+        Ok(Self {
+            t0: r.t0,
+            h: r.h,
+            y0,
+            rows,
+        })
+    }
 }
 
 impl<const N: usize> Dense<N> {
@@ -182,7 +227,7 @@ where
     if ctl.h_next <= 0.0 || !ctl.h_next.is_finite() {
         ctl.h_next = initial_step(ctl, f, t, y, f0, span);
     }
-    let mut h_prop = ctl.h_next;
+    let mut h_prop = ctl.h_next.min(ctl.h_max);
     let mut rejected = 0;
     loop {
         // Land on t_end, and do not leave a sliver shorter than 1% of a step behind.

@@ -3,7 +3,7 @@
 //! Every force is returned in A components and applies at the named body's CoM;
 //! every moment is about that CoM, positive nose up (b3 out of the page).
 
-use super::frames::{cross, dot, omega_cross, rotate, unrotate, wrap_angle, Vec2};
+use super::frames::{cross, dot, omega_cross, unrotate, wrap_angle, Vec2};
 use super::params::{Params, WaterPressureModel};
 
 /// The master's inputs, piecewise constant over a communication step.
@@ -44,6 +44,7 @@ pub struct UuvHydro {
 
 /// Q = q S C_Q(α), Y = q S C_Y(α), M = q S l C_M(α), q = ½ρ|v_rel|²; the force in D is
 /// (−Q, Y), rotated to A by θ (so in B it is (−Q cos α + Y sin α, Q sin α + Y cos α)).
+/// cos θ and sin θ are v_rel/|v_rel|: no trigonometry beyond the one atan2 for α.
 pub fn uuv_hydrodynamics(p: &Params, eta: f64, v_rel: Vec2) -> UuvHydro {
     let v2 = dot(v_rel, v_rel);
     let theta = if v2 > 0.0 {
@@ -67,7 +68,13 @@ pub fn uuv_hydrodynamics(p: &Params, eta: f64, v_rel: Vec2) -> UuvHydro {
     out.drag = q_s * c_q;
     out.lift = q_s * c_y;
     out.moment = q_s * p.l_ref * c_m;
-    out.force_a = rotate(theta, [-out.drag, out.lift]);
+    let v = v2.sqrt();
+    let (ct, st) = (v_rel[0] / v, v_rel[1] / v);
+    // R(θ)(−Q, Y)
+    out.force_a = [
+        -out.drag * ct - out.lift * st,
+        -out.drag * st + out.lift * ct,
+    ];
     out
 }
 
@@ -135,7 +142,7 @@ fn point_velocity(v_cm: Vec2, omega: f64, r: Vec2, current: Vec2) -> Vec2 {
 
 /// Load on the TMV while it is in the opened tube (phase 1), about the TMV CoM.
 ///
-/// * `e` the tube axis in A, `phi = η + σ` its angle, `omega = η̇`;
+/// * `e` = (cos φ, sin φ) the tube axis in A, φ = η + σ, `omega = η̇`;
 /// * `v_t` the TMV CoM velocity in A; `h2` the depth of the mouth centre, m.
 ///
 /// Hydrostatics (water pressure on the exited part):
@@ -147,14 +154,13 @@ fn point_velocity(v_cm: Vec2, omega: f64, r: Vec2, current: Vec2) -> Vec2 {
 pub fn tmv_in_tube_water_load(
     p: &Params,
     part: &ExitedPart,
-    phi: f64,
+    e: Vec2,
     omega: f64,
     v_t: Vec2,
     h2: f64,
     current: Vec2,
 ) -> Wrench {
-    let (sphi, cphi) = phi.sin_cos();
-    let e = [cphi, sphi];
+    let (cphi, sphi) = (e[0], e[1]);
     let n = [-sphi, cphi];
     let mut w = Wrench::default();
     if p.hydrostatics_enabled {
@@ -257,9 +263,8 @@ pub fn free_tmv_water_load(p: &Params, pitch: f64, omega: f64, v_t: Vec2, curren
 }
 
 /// The UUV's own external load: hydrodynamics (`hydro`), buoyancy ρ g V_u and weight
-/// at the CoM, thrust T along x_B, elevator moment M_δe.
-pub fn uuv_load(p: &Params, eta: f64, hydro: &UuvHydro, inputs: &Inputs) -> Wrench {
-    let (se, ce) = eta.sin_cos();
+/// at the CoM, thrust T along x_B, elevator moment M_δe. `(se, ce)` = (sin η, cos η).
+pub fn uuv_load(p: &Params, (se, ce): (f64, f64), hydro: &UuvHydro, inputs: &Inputs) -> Wrench {
     let mut fy = hydro.force_a[1];
     if p.hydrostatics_enabled {
         fy += p.rho * p.g * p.V_u - p.m_u * p.g;

@@ -15,7 +15,7 @@ use thiserror::Error;
 
 use super::equations::{coupled_rhs, ix, separated_rhs, Coupled, Slide, State, N_STATE};
 use super::frames::{dot, omega_cross, rotate};
-use super::integrator::{step, Controller, IntegrationError, Step};
+use super::integrator::{step, Controller, Dense, IntegrationError, Step};
 use super::loads::Inputs;
 use super::params::{ParamError, Params};
 
@@ -137,6 +137,25 @@ pub fn rhs(p: &Params, mode: &Mode, u: &Inputs, y: &State, dy: &mut State) -> f6
     }
 }
 
+/// Largest integration step, s: bounds how far a look-ahead step may run past the
+/// communication point, and how long an event function is trusted between samples.
+pub const MAX_STEP: f64 = 0.1;
+
+/// An accepted step that runs past the last communication point. Later advances with
+/// the same inputs and mode are answered from its dense output; any change drops it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+struct Lookahead {
+    dense: Dense<N_STATE>,
+    /// The step is valid up to here: its end, or the event inside it.
+    t_valid: f64,
+    y_valid: State,
+    /// f(t_valid, y_valid) when no event ends the step.
+    f_valid: State,
+    event: Option<EventKind>,
+    inputs: Inputs,
+    mode: Mode,
+}
+
 /// The coupled plant: parameters, hybrid state, inputs, metrics and solver state.
 /// `Clone` is the FMU state; serde gives its serialized form.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -148,6 +167,7 @@ pub struct Plant {
     inputs: Inputs,
     metrics: Metrics,
     ctl: Controller,
+    lookahead: Option<Lookahead>,
 }
 
 /// Event functions active in a mode; a sign change across a step is an event.
@@ -173,7 +193,8 @@ impl Plant {
         y[ix::VX] = params.vx0;
         y[ix::VY] = params.vy0;
         y[ix::ETAD] = params.etad0;
-        let ctl = Controller::new(params.rtol, params.atol);
+        let mut ctl = Controller::new(params.rtol, params.atol);
+        ctl.h_max = MAX_STEP;
         let mut plant = Self {
             params,
             t: 0.0,
@@ -186,6 +207,7 @@ impl Plant {
             inputs: Inputs::default(),
             metrics: Metrics::default(),
             ctl,
+            lookahead: None,
         };
         plant.sync_tmv_body();
         Ok(plant)
@@ -303,6 +325,17 @@ impl Plant {
                 target: t_end,
             });
         }
+        // Fast path: the look-ahead step covers t_end and nothing has changed since.
+        let releasing = self.mode.phase == Phase::Stowed && self.inputs.f_sep > 0.0;
+        if let Some(la) = &self.lookahead {
+            if !releasing && t_end < la.t_valid && la.inputs == self.inputs && la.mode == self.mode
+            {
+                self.y = la.dense.eval(t_end);
+                self.t = t_end;
+                self.sync_tmv_body();
+                return Ok(Vec::new());
+            }
+        }
         // Work on a copy so that a failed advance leaves the plant as it was.
         let mut work = self.clone();
         let mut events = Vec::new();
@@ -326,9 +359,41 @@ impl Plant {
     }
 
     fn advance_inner(&mut self, t_end: f64, events: &mut Vec<Event>) -> Result<(), PlantError> {
+        if let Some(la) = &self.lookahead {
+            if la.inputs != self.inputs || la.mode != self.mode {
+                self.lookahead = None;
+            }
+        }
         let mut f0 = [0.0; N_STATE];
         let mut fresh = true;
         while self.t < t_end {
+            if let Some(la) = self.lookahead.take() {
+                if t_end < la.t_valid {
+                    // Answer from the step already taken.
+                    self.t = t_end;
+                    self.y = la.dense.eval(t_end);
+                    self.lookahead = Some(la);
+                } else {
+                    self.t = la.t_valid;
+                    self.y = la.y_valid;
+                    match la.event {
+                        Some(kind) => {
+                            self.handle(kind);
+                            events.push(Event {
+                                kind,
+                                t: la.t_valid,
+                            });
+                            fresh = true;
+                        }
+                        None => {
+                            f0 = la.f_valid;
+                            fresh = false;
+                        }
+                    }
+                }
+                self.sync_tmv_body();
+                continue;
+            }
             if fresh {
                 rhs(&self.params, &self.mode, &self.inputs, &self.y, &mut f0);
                 self.ctl.n_rhs += 1;
@@ -338,28 +403,51 @@ impl Plant {
             let mut f = |_t: f64, y: &State, dy: &mut State| {
                 rhs(&p, &mode, &u, y, dy);
             };
-            let st = step(&mut self.ctl, &mut f, self.t, &self.y, &f0, t_end)?;
-            match self.locate_event(&st, &mut f) {
-                None => {
-                    self.t = if st.t1() >= t_end { t_end } else { st.t1() };
-                    self.y = st.y1;
-                    f0 = st.f1;
+            // Natural steps, not cut at t_end: a step that runs past it is kept.
+            let st = step(&mut self.ctl, &mut f, self.t, &self.y, &f0, f64::INFINITY)?;
+            let mut dense = None;
+            let (t_valid, y_valid, event) = match self.locate_event(&st, &mut dense, &mut f) {
+                Some((kind, t_ev, y_ev)) => (t_ev, y_ev, Some(kind)),
+                None => (st.t1(), st.y1, None),
+            };
+            if t_valid <= t_end {
+                self.t = t_valid;
+                self.y = y_valid;
+                match event {
+                    Some(kind) => {
+                        self.handle(kind);
+                        events.push(Event { kind, t: t_valid });
+                        fresh = true;
+                    }
+                    None => f0 = st.f1,
                 }
-                Some((kind, t_ev, y_ev)) => {
-                    self.t = t_ev;
-                    self.y = y_ev;
-                    self.handle(kind);
-                    events.push(Event { kind, t: t_ev });
-                    fresh = true;
-                }
+                self.sync_tmv_body();
+            } else {
+                let dense = match dense {
+                    Some(d) => d,
+                    None => st.dense(&mut self.ctl, &mut f),
+                };
+                self.lookahead = Some(Lookahead {
+                    dense,
+                    t_valid,
+                    y_valid,
+                    f_valid: st.f1,
+                    event,
+                    inputs: self.inputs,
+                    mode: self.mode,
+                });
             }
-            self.sync_tmv_body();
         }
         Ok(())
     }
 
     /// The earliest event inside the step, located on the dense output.
-    fn locate_event<F>(&mut self, st: &Step<N_STATE>, f: &mut F) -> Option<(EventKind, f64, State)>
+    fn locate_event<F>(
+        &mut self,
+        st: &Step<N_STATE>,
+        dense_out: &mut Option<Dense<N_STATE>>,
+        f: &mut F,
+    ) -> Option<(EventKind, f64, State)>
     where
         F: FnMut(f64, &State, &mut State),
     {
@@ -383,7 +471,7 @@ impl Plant {
         if !any {
             return None;
         }
-        let dense = st.dense(&mut self.ctl, f);
+        let dense = dense_out.insert(st.dense(&mut self.ctl, f));
         let mut best: Option<(EventKind, f64)> = None;
         for i in 0..n {
             if !crossing[i] {
