@@ -4,4 +4,5 @@
 #![allow(non_snake_case)]
 
 pub mod fmi;
+pub mod hydro_db;
 pub mod physics;

@@ -16,7 +16,8 @@ use std::process::{Command, ExitCode};
 
 use clap::Parser;
 use uuv_tmv::fmi::model_description::{model_description, MODEL_IDENTIFIER};
-use uuv_tmv::fmi::resources::PARAMETER_FILE;
+use uuv_tmv::fmi::resources::{apply_database, PARAMETER_FILE};
+use uuv_tmv::hydro_db::{self, HydroDatabase};
 use uuv_tmv::physics::Params;
 use zip::write::SimpleFileOptions;
 
@@ -29,7 +30,8 @@ struct Args {
     /// Parameter file to ship as resources/parameters.json.
     #[arg(long, default_value = "resources/parameters.json")]
     params: PathBuf,
-    /// Coefficient database to ship as resources/hydro.json.
+    /// Coefficient database (from hydro-fit) to ship as resources/hydro.json; its
+    /// fmu_parameters override parameters.json at instantiation.
     #[arg(long)]
     hydro: Option<PathBuf>,
     /// Also write the OSP sidecar UuvTmvSeparation_OspModelDescription.xml next to the .fmu.
@@ -108,7 +110,7 @@ fn run(args: Args) -> Result<(), String> {
         (format!("binaries/linux64/{MODEL_IDENTIFIER}.so"), binary),
         (
             format!("resources/{PARAMETER_FILE}"),
-            params_text.into_bytes(),
+            params_text.clone().into_bytes(),
         ),
         (
             "documentation/index.html".into(),
@@ -116,8 +118,12 @@ fn run(args: Args) -> Result<(), String> {
         ),
     ];
     if let Some(h) = &args.hydro {
-        let text = fs::read(h).map_err(|e| format!("{}: {e}", h.display()))?;
-        files.push(("resources/hydro.json".into(), text));
+        let text = fs::read_to_string(h).map_err(|e| format!("{}: {e}", h.display()))?;
+        let db = HydroDatabase::from_json(&text).map_err(|e| format!("{}: {e}", h.display()))?;
+        // Refuse a database the FMU would refuse at instantiation.
+        let mut p = Params::from_json(&params_text).map_err(|e| e.to_string())?;
+        apply_database(&mut p, &db).map_err(|e| format!("{}: {e}", h.display()))?;
+        files.push((format!("resources/{}", hydro_db::FILE), text.into_bytes()));
     }
     let out = if args.out.is_absolute() {
         args.out.clone()

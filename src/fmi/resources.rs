@@ -5,6 +5,8 @@ use std::path::PathBuf;
 
 use percent_encoding::percent_decode_str;
 
+use super::variables::{by_name, Access};
+use crate::hydro_db::{self, HydroDatabase};
 use crate::physics::Params;
 
 /// File in `resources/` that holds the default parameters (a JSON object of
@@ -41,13 +43,42 @@ pub fn uri_to_path(uri: &str) -> Result<PathBuf, String> {
     Ok(PathBuf::from(decoded.as_ref()))
 }
 
-/// Read and validate the parameter file from the resource directory.
+/// Read and validate the parameter file from the resource directory, then apply the
+/// coefficient database `hydro.json` over it when the FMU carries one.
 pub fn load_parameters(resource_uri: &str) -> Result<Params, String> {
     let dir = uri_to_path(resource_uri)?;
     let file = dir.join(PARAMETER_FILE);
     let text = std::fs::read_to_string(&file)
         .map_err(|e| format!("cannot read the parameter file {}: {e}", file.display()))?;
-    Params::from_json(&text).map_err(|e| format!("parameter file {}: {e}", file.display()))
+    let mut params =
+        Params::from_json(&text).map_err(|e| format!("parameter file {}: {e}", file.display()))?;
+    let hydro = dir.join(hydro_db::FILE);
+    if hydro.exists() {
+        let text = std::fs::read_to_string(&hydro)
+            .map_err(|e| format!("cannot read {}: {e}", hydro.display()))?;
+        let db =
+            HydroDatabase::from_json(&text).map_err(|e| format!("{}: {e}", hydro.display()))?;
+        apply_database(&mut params, &db).map_err(|e| format!("{}: {e}", hydro.display()))?;
+    }
+    Ok(params)
+}
+
+/// Set the database's `fmu_parameters` on `params` through the variable table; every
+/// name must be a parameter of the FMU. The result is validated.
+pub fn apply_database(params: &mut Params, db: &HydroDatabase) -> Result<(), String> {
+    for (name, &value) in &db.fmu_parameters {
+        match by_name(name).map(|(_, v)| v.access) {
+            Some(Access::Param { set, .. }) => {
+                set(params, value).map_err(|why| format!("`{name}` = {value}: {why}"))?
+            }
+            _ => {
+                return Err(format!(
+                    "fmu_parameters names `{name}`, which is not a parameter of this FMU"
+                ))
+            }
+        }
+    }
+    params.validate().map_err(|e| e.to_string())
 }
 
 #[cfg(test)]

@@ -1,0 +1,117 @@
+//! Linear least squares by singular value decomposition (nalgebra), with the statistics a
+//! hydrodynamicist reads a fit by.
+//!
+//! For the model b ≈ A x (n rows, p unknowns), with the columns of A scaled to unit norm
+//! (A = Â D) before the decomposition Â = U Σ Vᵀ:
+//!
+//! ```text
+//! x     = D⁻¹ V Σ⁺ Uᵀ b
+//! s²    = ‖b − A x‖² / (n − p)                        residual variance
+//! cov x = s² D⁻¹ V Σ⁻² Vᵀ D⁻¹,   se_i = √cov_ii      standard errors
+//! R²    = 1 − RSS/TSS   (TSS about the mean when the model has an intercept, else about 0)
+//! κ     = σ_max / σ_min of Â                          condition number (collinearity)
+//! ```
+
+use nalgebra::{DMatrix, DVector};
+
+/// Condition numbers above this are reported as ill-conditioned.
+pub const ILL_CONDITIONED: f64 = 1e8;
+
+#[derive(Debug, Clone)]
+pub struct LsqFit {
+    pub coef: Vec<f64>,
+    pub std_err: Vec<f64>,
+    pub r2: f64,
+    pub rms: f64,
+    pub condition_number: f64,
+    pub dof: usize,
+    pub residuals: Vec<f64>,
+}
+
+/// Solve min ‖A x − b‖ for the design matrix given as rows.
+pub fn fit(rows: &[Vec<f64>], b: &[f64], intercept: bool) -> LsqFit {
+    let n = rows.len();
+    let p = rows.first().map(|r| r.len()).unwrap_or(0);
+    let mut a = DMatrix::from_fn(n, p, |i, j| rows[i][j]);
+    let scale: Vec<f64> = (0..p)
+        .map(|j| {
+            let s = a.column(j).norm();
+            if s > 0.0 {
+                s
+            } else {
+                1.0
+            }
+        })
+        .collect();
+    for (j, s) in scale.iter().enumerate() {
+        a.column_mut(j).scale_mut(1.0 / s);
+    }
+    let bv = DVector::from_column_slice(b);
+    let svd = a.clone().svd(true, true);
+    let sv = &svd.singular_values;
+    let s_max = sv.max();
+    let s_min = sv.min();
+    let condition_number = if s_min > 0.0 {
+        s_max / s_min
+    } else {
+        f64::INFINITY
+    };
+    let tol = s_max * f64::EPSILON * (n.max(p) as f64);
+    let xs = svd
+        .solve(&bv, tol)
+        .unwrap_or_else(|_| DVector::repeat(p, f64::NAN));
+    let resid = &bv - &a * &xs;
+    let rss = resid.norm_squared();
+    let dof = n.saturating_sub(p);
+    let s2 = if dof > 0 { rss / dof as f64 } else { f64::NAN };
+    // cov of the scaled unknowns: s² V Σ⁻² Vᵀ
+    let v_t = svd.v_t.as_ref().expect("V requested");
+    let mut cov_s = DMatrix::zeros(p, p);
+    for k in 0..sv.len() {
+        if sv[k] > tol {
+            let vk = v_t.row(k).transpose();
+            cov_s += (&vk * vk.transpose()) / (sv[k] * sv[k]);
+        }
+    }
+    let coef: Vec<f64> = (0..p).map(|j| xs[j] / scale[j]).collect();
+    let std_err: Vec<f64> = (0..p)
+        .map(|j| (s2 * cov_s[(j, j)]).sqrt() / scale[j])
+        .collect();
+    let tss = if intercept {
+        let mean = b.iter().sum::<f64>() / n.max(1) as f64;
+        b.iter().map(|v| (v - mean).powi(2)).sum::<f64>()
+    } else {
+        b.iter().map(|v| v * v).sum::<f64>()
+    };
+    let r2 = if tss > 0.0 { 1.0 - rss / tss } else { f64::NAN };
+    LsqFit {
+        coef,
+        std_err,
+        r2,
+        rms: (rss / n.max(1) as f64).sqrt(),
+        condition_number,
+        dof,
+        residuals: resid.iter().copied().collect(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn exact_polynomial_is_recovered() {
+        let xs: Vec<f64> = (0..11).map(|i| -0.25 + 0.05 * i as f64).collect();
+        let rows: Vec<Vec<f64>> = xs.iter().map(|&x| vec![1.0, x, x * x]).collect();
+        let b: Vec<f64> = xs
+            .iter()
+            .map(|&x| 0.07 - 0.01 * x + 0.42627 * x * x)
+            .collect();
+        let f = fit(&rows, &b, true);
+        for (c, want) in f.coef.iter().zip([0.07, -0.01, 0.42627]) {
+            assert!((c - want).abs() < 1e-13, "{c} vs {want}");
+        }
+        assert!(f.r2 > 1.0 - 1e-12);
+        assert!(f.condition_number < 100.0);
+    }
+}
