@@ -9,4 +9,5 @@ cargo clippy --workspace --all-targets -q -- -D warnings
 cargo run -q --release -p fmu-build -- --check
 cargo run -q --release -p fmu-build -- --osp
 cargo test --workspace --release
+cargo build --release --workspace
 .venv/bin/python -m pytest -q tests/python
