@@ -190,10 +190,8 @@ fn conditions_map(c: &Conditions) -> BTreeMap<String, f64> {
     m
 }
 
-/// A regression of one response on basis functions of one regressor.
-struct Regression<'a> {
-    response: &'a str,
-    /// Basis functions of x.
+/// A regression on basis functions of one regressor.
+struct Regression {
     basis: Vec<fn(f64) -> f64>,
     intercept: bool,
 }
@@ -248,7 +246,6 @@ pub fn alpha(t: &Table, c: &Conditions) -> Result<Outcome, FitError> {
         (
             "drag_N",
             Regression {
-                response: "drag_N",
                 basis: vec![|_| 1.0, |x| x, |x| x * x],
                 intercept: true,
             },
@@ -257,7 +254,6 @@ pub fn alpha(t: &Table, c: &Conditions) -> Result<Outcome, FitError> {
         (
             "lift_N",
             Regression {
-                response: "lift_N",
                 basis: vec![|x| x, |x| x * x, |x| x * x * x],
                 intercept: false,
             },
@@ -266,7 +262,6 @@ pub fn alpha(t: &Table, c: &Conditions) -> Result<Outcome, FitError> {
         (
             "moment_Nm",
             Regression {
-                response: "moment_Nm",
                 basis: vec![|_| 1.0, |x| x],
                 intercept: true,
             },
@@ -304,8 +299,8 @@ pub fn alpha(t: &Table, c: &Conditions) -> Result<Outcome, FitError> {
             coefficients.push(coefficient(spec, *v, *se));
             fmu.insert(cname.to_string(), v / norm);
         }
-        quality_v.push(quality(reg.response, &f));
-        check_quality(&mut warnings, reg.response, &f);
+        quality_v.push(quality(col, &f));
+        check_quality(&mut warnings, col, &f);
         let basis = reg.basis.clone();
         panels.push(panel(
             col,
@@ -338,7 +333,7 @@ pub fn alpha(t: &Table, c: &Conditions) -> Result<Outcome, FitError> {
 /// normalisations per basis function.
 struct Response<'a> {
     column: &'a str,
-    reg: Regression<'a>,
+    reg: Regression,
     coefs: Vec<(&'a str, &'a str, Norm)>,
 }
 
@@ -426,7 +421,6 @@ pub fn straight(t: &Table, c: &Conditions) -> Result<Outcome, FitError> {
         Response {
             column: "X_N",
             reg: Regression {
-                response: "X_N",
                 basis: vec![|_| 1.0, |u| u],
                 intercept: true,
             },
@@ -436,7 +430,6 @@ pub fn straight(t: &Table, c: &Conditions) -> Result<Outcome, FitError> {
         Response {
             column: "X_N",
             reg: Regression {
-                response: "X_N",
                 basis: vec![|u| u, |u| u * u.abs()],
                 intercept: false,
             },
@@ -460,7 +453,6 @@ pub fn vertical(t: &Table, c: &Conditions) -> Result<Outcome, FitError> {
         Response {
             column: "Z_N",
             reg: Regression {
-                response: "Z_N",
                 basis: quad.clone(),
                 intercept: true,
             },
@@ -473,7 +465,6 @@ pub fn vertical(t: &Table, c: &Conditions) -> Result<Outcome, FitError> {
         Response {
             column: "X_N",
             reg: Regression {
-                response: "X_N",
                 basis: vec![|_| 1.0, |w| w * w],
                 intercept: true,
             },
@@ -482,7 +473,6 @@ pub fn vertical(t: &Table, c: &Conditions) -> Result<Outcome, FitError> {
         Response {
             column: "M_Nm",
             reg: Regression {
-                response: "M_Nm",
                 basis: quad,
                 intercept: true,
             },
@@ -511,7 +501,6 @@ pub fn drift(t: &Table, c: &Conditions) -> Result<Outcome, FitError> {
         Response {
             column: "X_N",
             reg: Regression {
-                response: "X_N",
                 basis: vec![|_| 1.0, |v| v * v],
                 intercept: true,
             },
@@ -520,7 +509,6 @@ pub fn drift(t: &Table, c: &Conditions) -> Result<Outcome, FitError> {
         Response {
             column: "Y_N",
             reg: Regression {
-                response: "Y_N",
                 basis: lin.clone(),
                 intercept: true,
             },
@@ -529,7 +517,6 @@ pub fn drift(t: &Table, c: &Conditions) -> Result<Outcome, FitError> {
         Response {
             column: "K_Nm",
             reg: Regression {
-                response: "K_Nm",
                 basis: lin.clone(),
                 intercept: true,
             },
@@ -538,7 +525,6 @@ pub fn drift(t: &Table, c: &Conditions) -> Result<Outcome, FitError> {
         Response {
             column: "N_Nm",
             reg: Regression {
-                response: "N_Nm",
                 basis: lin,
                 intercept: true,
             },

@@ -100,6 +100,20 @@ fn pitch_csv(th0: f64, f_hz: f64, noise: Option<(f64, &mut Noise)>) -> String {
     s
 }
 
+/// (fit, coefficient, DSRV prime) for the heave and pitch runs.
+fn expectations<'a>(heave: &'a Fit, pitch: &'a Fit) -> [(&'a Fit, &'static str, f64); 8] {
+    [
+        (heave, "Z_wdot", ZP_WDOT),
+        (heave, "Z_w", ZP_W),
+        (heave, "M_wdot", MP_WDOT),
+        (heave, "M_w", MP_W),
+        (pitch, "Z_qdot", ZP_QDOT),
+        (pitch, "Z_q", ZP_Q),
+        (pitch, "M_qdot", MP_QDOT),
+        (pitch, "M_q", MP_Q),
+    ]
+}
+
 fn dsrv() -> Conditions {
     Conditions {
         rho: RHO,
@@ -127,16 +141,7 @@ fn dsrv_pmm_coefficients_are_recovered_exactly_without_noise() {
         &c,
     )
     .unwrap();
-    for (fit, name, want) in [
-        (&h.fit, "Z_wdot", ZP_WDOT),
-        (&h.fit, "Z_w", ZP_W),
-        (&h.fit, "M_wdot", MP_WDOT),
-        (&h.fit, "M_w", MP_W),
-        (&p.fit, "Z_qdot", ZP_QDOT),
-        (&p.fit, "Z_q", ZP_Q),
-        (&p.fit, "M_qdot", MP_QDOT),
-        (&p.fit, "M_q", MP_Q),
-    ] {
+    for (fit, name, want) in expectations(&h.fit, &p.fit) {
         let (_, _, prime, _) = coef(fit, name);
         assert!(
             (prime - want).abs() <= 1e-9 * want.abs(),
@@ -169,16 +174,7 @@ fn dsrv_pmm_coefficients_are_recovered_within_their_standard_errors_with_noise()
     )
     .unwrap();
     let mut worst: f64 = 0.0;
-    for (fit, name, want) in [
-        (&h.fit, "Z_wdot", ZP_WDOT),
-        (&h.fit, "Z_w", ZP_W),
-        (&h.fit, "M_wdot", MP_WDOT),
-        (&h.fit, "M_w", MP_W),
-        (&p.fit, "Z_qdot", ZP_QDOT),
-        (&p.fit, "Z_q", ZP_Q),
-        (&p.fit, "M_qdot", MP_QDOT),
-        (&p.fit, "M_q", MP_Q),
-    ] {
+    for (fit, name, want) in expectations(&h.fit, &p.fit) {
         let (_, _, prime, se) = coef(fit, name);
         assert!(
             se > 0.0,

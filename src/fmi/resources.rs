@@ -93,7 +93,7 @@ mod tests {
             "file:/tmp/a%20b/res",
         ] {
             assert_eq!(
-                uri_to_path(uri).unwrap(),
+                uri_to_path(uri).unwrap_or_else(|e| panic!("{e}")),
                 PathBuf::from("/tmp/a b/res"),
                 "{uri}"
             );

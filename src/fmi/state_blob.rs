@@ -67,8 +67,8 @@ mod tests {
     #[test]
     fn round_trip_and_rejections() {
         let v = (1.5f64, f64::NAN, String::from("x"));
-        let b = encode(&v).unwrap();
-        let w: (f64, f64, String) = decode(&b).unwrap();
+        let b = encode(&v).unwrap_or_else(|e| panic!("{e}"));
+        let w: (f64, f64, String) = decode(&b).unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(w.0, 1.5);
         assert!(w.1.is_nan());
         assert!(decode::<(f64, f64, String)>(&b[..b.len() - 1])

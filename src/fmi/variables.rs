@@ -358,7 +358,7 @@ mod tests {
             if let Access::Param { get, set } = v.access {
                 let mut p = Params::default();
                 let x = get(&p);
-                set(&mut p, x).unwrap();
+                assert_eq!(set(&mut p, x), Ok(()), "{}", v.name);
                 assert_eq!(get(&p), x, "{}", v.name);
             }
         }
