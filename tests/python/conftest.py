@@ -8,7 +8,7 @@ import sys
 import pytest
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
-sys.path.insert(0, os.path.join(ROOT, "python"))
+sys.path.insert(0, os.path.join(ROOT, "python"))  # uuvtmv, pitch_control
 
 FMU = os.environ.get("UUVTMV_FMU", os.path.join(ROOT, "target", "fmu", "UuvTmvSeparation.fmu"))
 
