@@ -228,11 +228,11 @@ pub fn coupled_accelerations(
     let mm = kin.mass_matrix(p);
     match slide {
         Slide::Free => {
-            // M is symmetric positive definite; fall back to LU only if rounding says otherwise.
+            // nalgebra inverts 4×4 and 3×3 matrices by closed-form cofactors: cheaper here
+            // than a factorisation, and M is symmetric positive definite and well scaled.
             let sol = mm
-                .cholesky()
-                .map(|c| c.solve(q_force))
-                .or_else(|| mm.lu().solve(q_force))
+                .try_inverse()
+                .map(|inv| inv * q_force)
                 .unwrap_or_else(|| Vector4::repeat(f64::NAN));
             CoupledAccel {
                 qdd: [sol[0], sol[1], sol[2], sol[3]],
@@ -243,9 +243,8 @@ pub fn coupled_accelerations(
             let m3: Matrix3<f64> = mm.fixed_view::<3, 3>(0, 0).into_owned();
             let rhs = Vector3::new(q_force[0], q_force[1], q_force[2]);
             let sol = m3
-                .cholesky()
-                .map(|c| c.solve(&rhs))
-                .or_else(|| m3.lu().solve(&rhs))
+                .try_inverse()
+                .map(|inv| inv * rhs)
                 .unwrap_or_else(|| Vector3::repeat(f64::NAN));
             let lhs4 = mm[(3, 0)] * sol[0] + mm[(3, 1)] * sol[1] + mm[(3, 2)] * sol[2];
             CoupledAccel {
