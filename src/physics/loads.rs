@@ -331,3 +331,83 @@ mod tests {
         assert!((f_b[0] - fx).abs() < 1e-9 && (f_b[1] - fy).abs() < 1e-9);
     }
 }
+
+#[cfg(test)]
+mod water_pressure_tests {
+    use super::*;
+
+    fn setup(model: WaterPressureModel) -> (Params, ExitedPart, Vec2, f64) {
+        let p = Params {
+            water_pressure_model: model,
+            hydrodynamics_enabled: false,
+            ..Params::default()
+        };
+        let part = ExitedPart::new(&p, p.s0 + 0.4);
+        let phi: f64 = 1.2;
+        (p, part, [phi.cos(), phi.sin()], 9.0)
+    }
+
+    #[test]
+    fn exited_part_geometry() {
+        let p = Params::default();
+        let flush = ExitedPart::new(&p, p.s0);
+        assert!(flush.length.abs() < 1e-12 && flush.volume.abs() < 1e-15);
+        let out = ExitedPart::new(&p, p.s_exit());
+        assert!((out.length - p.tmv_length).abs() < 1e-12);
+        assert!((out.centroid - (p.tmv_nose() - p.tmv_length / 2.0)).abs() < 1e-12);
+        let mid = ExitedPart::new(&p, p.s0 + 0.4);
+        assert!(
+            (mid.length - 0.4).abs() < 1e-12
+                && (mid.mouth - (p.tube_length - p.s0 - 0.4)).abs() < 1e-12
+        );
+    }
+
+    /// Paper (Eqs. 74–82): one vertical force ρg(V2 − h2 S2), S2 = S_t sin φ, moment
+    /// ρg cos φ (V2 δ_V − h2 S2 δ_m).
+    #[test]
+    fn paper_model_is_the_vertical_force_of_eq_74() {
+        let (p, part, e, h2) = setup(WaterPressureModel::Paper);
+        let w = tmv_in_tube_water_load(&p, &part, e, 0.0, [0.0; 2], h2, [0.0; 2]);
+        let rg = p.rho * p.g;
+        let s2 = p.tmv_area() * e[1];
+        assert_eq!(w.force[0], 0.0);
+        assert!((w.force[1] - rg * (part.volume - h2 * s2)).abs() < 1e-9);
+        let m = rg * e[0] * (part.volume * part.centroid - h2 * s2 * part.mouth);
+        assert!((w.moment - m).abs() < 1e-9);
+    }
+
+    /// Exact: buoyancy ρgV2 up at the exited centroid and the mouth pressure ρ g h2 S_t
+    /// along −e through the axis.
+    #[test]
+    fn exact_model_is_buoyancy_plus_mouth_pressure() {
+        let (p, part, e, h2) = setup(WaterPressureModel::Exact);
+        let w = tmv_in_tube_water_load(&p, &part, e, 0.0, [0.0; 2], h2, [0.0; 2]);
+        let rg = p.rho * p.g;
+        let fp = rg * h2 * p.tmv_area();
+        assert!((w.force[0] + fp * e[0]).abs() < 1e-9);
+        assert!((w.force[1] - (rg * part.volume - fp * e[1])).abs() < 1e-9);
+        assert!((w.moment - part.centroid * e[0] * rg * part.volume).abs() < 1e-9);
+        // Along the tube the exact model resists with the full ρ g h2 S_t; the paper's
+        // model only with its sin²φ share (design.md §3).
+        let (pp, ..) = setup(WaterPressureModel::Paper);
+        let wp = tmv_in_tube_water_load(&pp, &part, e, 0.0, [0.0; 2], h2, [0.0; 2]);
+        let axial = |w: &Wrench| w.force[0] * e[0] + w.force[1] * e[1];
+        let expect_paper = rg * (part.volume - h2 * p.tmv_area() * e[1]) * e[1];
+        assert!((axial(&wp) - expect_paper).abs() < 1e-9);
+        assert!((axial(&w) - (rg * part.volume * e[1] - fp)).abs() < 1e-9);
+    }
+
+    #[test]
+    fn no_water_load_above_the_surface_and_with_hydrostatics_off() {
+        let (p, part, e, _) = setup(WaterPressureModel::Exact);
+        let above = tmv_in_tube_water_load(&p, &part, e, 0.0, [0.0; 2], -2.0, [0.0; 2]);
+        let at_zero = tmv_in_tube_water_load(&p, &part, e, 0.0, [0.0; 2], 0.0, [0.0; 2]);
+        assert_eq!(above, at_zero);
+        let off = Params {
+            hydrostatics_enabled: false,
+            ..p
+        };
+        let w = tmv_in_tube_water_load(&off, &part, e, 0.0, [0.0; 2], 9.0, [0.0; 2]);
+        assert_eq!(w, Wrench::default());
+    }
+}
