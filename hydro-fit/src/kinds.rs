@@ -337,6 +337,21 @@ struct Response<'a> {
     coefs: Vec<(&'a str, &'a str, Norm)>,
 }
 
+impl<'a> Response<'a> {
+    fn new(
+        column: &'a str,
+        basis: Vec<fn(f64) -> f64>,
+        intercept: bool,
+        coefs: Vec<(&'a str, &'a str, Norm)>,
+    ) -> Self {
+        Self {
+            column,
+            reg: Regression { basis, intercept },
+            coefs,
+        }
+    }
+}
+
 /// The regressor of a sweep: its values, the values plotted on the x axis (e.g. β in deg
 /// for v = U sin β), their label, and the map from plotted to regressor values.
 struct Regressor<'a> {
@@ -418,23 +433,19 @@ pub fn straight(t: &Table, c: &Conditions) -> Result<Outcome, FitError> {
         }
     };
     let resp = if linear {
-        Response {
-            column: "X_N",
-            reg: Regression {
-                basis: vec![|_| 1.0, |u| u],
-                intercept: true,
-            },
-            coefs: vec![("X_0", "N", F0), ("X_u", "N.s/m", F1)],
-        }
+        Response::new(
+            "X_N",
+            vec![|_| 1.0, |u| u],
+            true,
+            vec![("X_0", "N", F0), ("X_u", "N.s/m", F1)],
+        )
     } else {
-        Response {
-            column: "X_N",
-            reg: Regression {
-                basis: vec![|u| u, |u| u * u.abs()],
-                intercept: false,
-            },
-            coefs: vec![("X_u", "N.s/m", F1), ("X_uu", "N.s2/m2", F2)],
-        }
+        Response::new(
+            "X_N",
+            vec![|u| u, |u| u * u.abs()],
+            false,
+            vec![("X_u", "N.s/m", F1), ("X_uu", "N.s2/m2", F2)],
+        )
     };
     let x = Regressor {
         values: &u,
@@ -450,38 +461,32 @@ pub fn vertical(t: &Table, c: &Conditions) -> Result<Outcome, FitError> {
     let w = t.col("w_mps").unwrap_or_default().to_vec();
     let quad: Vec<fn(f64) -> f64> = vec![|_| 1.0, |w| w, |w| w * w.abs()];
     let responses = vec![
-        Response {
-            column: "Z_N",
-            reg: Regression {
-                basis: quad.clone(),
-                intercept: true,
-            },
-            coefs: vec![
+        Response::new(
+            "Z_N",
+            quad.clone(),
+            true,
+            vec![
                 ("Z_0", "N", F0),
                 ("Z_w", "N.s/m", F1),
                 ("Z_ww", "N.s2/m2", F2),
             ],
-        },
-        Response {
-            column: "X_N",
-            reg: Regression {
-                basis: vec![|_| 1.0, |w| w * w],
-                intercept: true,
-            },
-            coefs: vec![("X_0", "N", F0), ("X_ww", "N.s2/m2", F2)],
-        },
-        Response {
-            column: "M_Nm",
-            reg: Regression {
-                basis: quad,
-                intercept: true,
-            },
-            coefs: vec![
+        ),
+        Response::new(
+            "X_N",
+            vec![|_| 1.0, |w| w * w],
+            true,
+            vec![("X_0", "N", F0), ("X_ww", "N.s2/m2", F2)],
+        ),
+        Response::new(
+            "M_Nm",
+            quad,
+            true,
+            vec![
                 ("M_0", "N.m", M0),
                 ("M_w", "N.s", M1),
                 ("M_ww", "N.s2/m", M2),
             ],
-        },
+        ),
     ];
     let x = Regressor {
         values: &w,
@@ -498,38 +503,30 @@ pub fn drift(t: &Table, c: &Conditions) -> Result<Outcome, FitError> {
     let v: Vec<f64> = beta.iter().map(|b| u * b.to_radians().sin()).collect();
     let lin: Vec<fn(f64) -> f64> = vec![|_| 1.0, |v| v];
     let responses = vec![
-        Response {
-            column: "X_N",
-            reg: Regression {
-                basis: vec![|_| 1.0, |v| v * v],
-                intercept: true,
-            },
-            coefs: vec![("X_0", "N", F0), ("X_vv", "N.s2/m2", F2)],
-        },
-        Response {
-            column: "Y_N",
-            reg: Regression {
-                basis: lin.clone(),
-                intercept: true,
-            },
-            coefs: vec![("Y_0", "N", F0), ("Y_v", "N.s/m", F1)],
-        },
-        Response {
-            column: "K_Nm",
-            reg: Regression {
-                basis: lin.clone(),
-                intercept: true,
-            },
-            coefs: vec![("K_0", "N.m", M0), ("K_v", "N.s", M1)],
-        },
-        Response {
-            column: "N_Nm",
-            reg: Regression {
-                basis: lin,
-                intercept: true,
-            },
-            coefs: vec![("N_0", "N.m", M0), ("N_v", "N.s", M1)],
-        },
+        Response::new(
+            "X_N",
+            vec![|_| 1.0, |v| v * v],
+            true,
+            vec![("X_0", "N", F0), ("X_vv", "N.s2/m2", F2)],
+        ),
+        Response::new(
+            "Y_N",
+            lin.clone(),
+            true,
+            vec![("Y_0", "N", F0), ("Y_v", "N.s/m", F1)],
+        ),
+        Response::new(
+            "K_Nm",
+            lin.clone(),
+            true,
+            vec![("K_0", "N.m", M0), ("K_v", "N.s", M1)],
+        ),
+        Response::new(
+            "N_Nm",
+            lin,
+            true,
+            vec![("N_0", "N.m", M0), ("N_v", "N.s", M1)],
+        ),
     ];
     let x = Regressor {
         values: &v,
