@@ -217,3 +217,28 @@ def test_phase_changes_are_logged_under_log_events(fmu_path):
     run_reference(plant=p)
     assert not [m for c, m in log if c == "logEvents"]
     p.close()
+
+
+def test_fmpy_simulate_fmu_with_an_input_table_reproduces_the_reference(fmu_path):
+    """The one-call route a user takes: fmpy.simulate_fmu with the pulse as an input table
+    (repeated time stamps make the steps of a rectangular pulse). simulate_fmu steps on its
+    own time grid (h = 0.0010000000000000009), so the results agree to the step-size
+    independence level, 1e-7, not to the last digits."""
+    from fmpy import simulate_fmu
+
+    p = Plant(fmu_path)
+    p.initialize()
+    T, M = p.get("T_trim", "M_elev_trim")
+    p.close()
+    rows = [(0.0, 0.0), (0.3, 0.0), (0.3, 145600.0), (0.36, 145600.0), (0.36, 0.0), (1.0, 0.0)]
+    sig = np.array([(t, f, T, M, 0.0, 0.0) for t, f in rows],
+                   dtype=[("time", float), ("f_sep", float), ("T_thrust", float), ("M_elev", float),
+                          ("current_x", float), ("current_y", float)])
+    r = simulate_fmu(fmu_path, stop_time=0.8, output_interval=1e-3, input=sig,
+                     output=["eta", "phase", "t_exit", "d_eta", "v_s", "J_h"])
+    ref = run_reference(fmu_path, stop_at=0.8)
+    last = r[-1]
+    assert last["phase"] == 2
+    for key in ["t_exit", "d_eta", "v_s", "J_h"]:
+        assert rel_close(float(last[key]), ref.metrics[key], 1e-7), (key, last[key], ref.metrics[key])
+    assert rel_close(float(last["eta"]), ref.final_state["eta"], 1e-7)
