@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="UuvTmvSeparation" guid="{6517e066-186e-3bd2-0db3-332220888872}" description="Coupled planar dynamics of a UUV ejecting a trans-medium vehicle through a launch tube (Chen et al., Drones 2024, 8, 533)" generationTool="uuv-tmv 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="UuvTmvSeparation" guid="{05ca01b4-d968-80cf-ab91-fbde9fdb8ed3}" description="Coupled planar dynamics of a UUV ejecting a trans-medium vehicle through a launch tube (Chen et al., Drones 2024, 8, 533)" generationTool="uuv-tmv 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="UuvTmvSeparation" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -136,189 +136,195 @@
     <ScalarVariable name="C_Ma" valueReference="22" description="UUV pitch-moment coefficient C_Malpha" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/rad" start="0.0462"/>
     </ScalarVariable>
-    <ScalarVariable name="C_Dt" valueReference="23" description="TMV axial drag coefficient on its cross-section" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="X_udot" valueReference="23" description="UUV surge added-mass derivative X_udot (&lt;= 0; 0: none, as in the paper)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="Z_wdot" valueReference="24" description="UUV heave added-mass derivative Z_wdot, along y_B (&lt;= 0)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="M_qdot" valueReference="25" description="UUV pitch added-mass derivative M_qdot (&lt;= 0)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg.m2" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="C_Dt" valueReference="26" description="TMV axial drag coefficient on its cross-section" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" start="0.3"/>
     </ScalarVariable>
-    <ScalarVariable name="C_Nt" valueReference="24" description="TMV cross-flow drag coefficient per unit length on its diameter" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="C_Nt" valueReference="27" description="TMV cross-flow drag coefficient per unit length on its diameter" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" start="1.2"/>
     </ScalarVariable>
-    <ScalarVariable name="water_pressure_model" valueReference="25" description="Hydrostatic load on the exited TMV part: 0 paper (Eqs. 74-82), 1 exact" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="water_pressure_model" valueReference="28" description="Hydrostatic load on the exited TMV part: 0 paper (Eqs. 74-82), 1 exact" causality="parameter" variability="fixed" initial="exact">
       <Integer start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="rho" valueReference="26" description="Water density" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="rho" valueReference="29" description="Water density" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg/m3" start="1000.0"/>
     </ScalarVariable>
-    <ScalarVariable name="g" valueReference="27" description="Gravitational acceleration" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="g" valueReference="30" description="Gravitational acceleration" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/s2" start="9.81"/>
     </ScalarVariable>
-    <ScalarVariable name="depth0" valueReference="28" description="Initial depth of the UUV CoM" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="depth0" valueReference="31" description="Initial depth of the UUV CoM" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" start="10.0"/>
     </ScalarVariable>
-    <ScalarVariable name="x0" valueReference="29" description="Initial UUV CoM x in the inertial frame A" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="x0" valueReference="32" description="Initial UUV CoM x in the inertial frame A" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="vx0" valueReference="30" description="Initial UUV velocity x in A" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="vx0" valueReference="33" description="Initial UUV velocity x in A" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/s" start="0.8"/>
     </ScalarVariable>
-    <ScalarVariable name="vy0" valueReference="31" description="Initial UUV velocity y in A" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="vy0" valueReference="34" description="Initial UUV velocity y in A" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/s" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="eta0" valueReference="32" description="Initial UUV pitch angle" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="eta0" valueReference="35" description="Initial UUV pitch angle" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad" displayUnit="deg" start="0.17453292519943295"/>
     </ScalarVariable>
-    <ScalarVariable name="etad0" valueReference="33" description="Initial UUV pitch rate" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="etad0" valueReference="36" description="Initial UUV pitch rate" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/s" displayUnit="deg/s" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="hydrodynamics_enabled" valueReference="34" description="Hydrodynamic loads on (UUV polynomials, TMV drag)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="hydrodynamics_enabled" valueReference="37" description="Hydrodynamic loads on (UUV polynomials, TMV drag)" causality="parameter" variability="fixed" initial="exact">
       <Boolean start="true"/>
     </ScalarVariable>
-    <ScalarVariable name="hydrostatics_enabled" valueReference="35" description="Hydrostatic loads on (gravity, buoyancy, water pressure)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="hydrostatics_enabled" valueReference="38" description="Hydrostatic loads on (gravity, buoyancy, water pressure)" causality="parameter" variability="fixed" initial="exact">
       <Boolean start="true"/>
     </ScalarVariable>
-    <ScalarVariable name="rtol" valueReference="36" description="Integrator relative tolerance" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="rtol" valueReference="39" description="Integrator relative tolerance" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" start="1e-9"/>
     </ScalarVariable>
-    <ScalarVariable name="atol" valueReference="37" description="Integrator absolute tolerance" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="atol" valueReference="40" description="Integrator absolute tolerance" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" start="1e-12"/>
     </ScalarVariable>
-    <ScalarVariable name="f_sep" valueReference="38" description="Separation force on the TMV along the tube axis (reaction on the UUV); the latch releases when it first turns positive" causality="input" variability="continuous">
+    <ScalarVariable name="f_sep" valueReference="41" description="Separation force on the TMV along the tube axis (reaction on the UUV); the latch releases when it first turns positive" causality="input" variability="continuous">
       <Real unit="N" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="M_elev" valueReference="39" description="Elevator pitch moment on the UUV (nose up positive)" causality="input" variability="continuous">
+    <ScalarVariable name="M_elev" valueReference="42" description="Elevator pitch moment on the UUV (nose up positive)" causality="input" variability="continuous">
       <Real unit="N.m" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="T_thrust" valueReference="40" description="Thrust along the UUV x_B axis through its CoM" causality="input" variability="continuous">
+    <ScalarVariable name="T_thrust" valueReference="43" description="Thrust along the UUV x_B axis through its CoM" causality="input" variability="continuous">
       <Real unit="N" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="current_x" valueReference="41" description="Water current velocity x in A" causality="input" variability="continuous">
+    <ScalarVariable name="current_x" valueReference="44" description="Water current velocity x in A" causality="input" variability="continuous">
       <Real unit="m/s" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="current_y" valueReference="42" description="Water current velocity y in A" causality="input" variability="continuous">
+    <ScalarVariable name="current_y" valueReference="45" description="Water current velocity y in A" causality="input" variability="continuous">
       <Real unit="m/s" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="x_u" valueReference="43" description="UUV CoM x in A" causality="output" variability="continuous">
+    <ScalarVariable name="x_u" valueReference="46" description="UUV CoM x in A" causality="output" variability="continuous">
       <Real unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="y_u" valueReference="44" description="UUV CoM y in A (up positive; depth = -y_u)" causality="output" variability="continuous">
+    <ScalarVariable name="y_u" valueReference="47" description="UUV CoM y in A (up positive; depth = -y_u)" causality="output" variability="continuous">
       <Real unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="eta" valueReference="45" description="UUV pitch angle" causality="output" variability="continuous">
+    <ScalarVariable name="eta" valueReference="48" description="UUV pitch angle" causality="output" variability="continuous">
       <Real unit="rad" displayUnit="deg"/>
     </ScalarVariable>
-    <ScalarVariable name="vx_u" valueReference="46" description="UUV CoM velocity x in A" causality="output" variability="continuous">
+    <ScalarVariable name="vx_u" valueReference="49" description="UUV CoM velocity x in A" causality="output" variability="continuous">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="vy_u" valueReference="47" description="UUV CoM velocity y in A" causality="output" variability="continuous">
+    <ScalarVariable name="vy_u" valueReference="50" description="UUV CoM velocity y in A" causality="output" variability="continuous">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="etad" valueReference="48" description="UUV pitch rate" causality="output" variability="continuous">
+    <ScalarVariable name="etad" valueReference="51" description="UUV pitch rate" causality="output" variability="continuous">
       <Real unit="rad/s" displayUnit="deg/s"/>
     </ScalarVariable>
-    <ScalarVariable name="alpha" valueReference="49" description="UUV angle of attack" causality="output" variability="continuous">
+    <ScalarVariable name="alpha" valueReference="52" description="UUV angle of attack" causality="output" variability="continuous">
       <Real unit="rad" displayUnit="deg"/>
     </ScalarVariable>
-    <ScalarVariable name="theta" valueReference="50" description="UUV trajectory angle" causality="output" variability="continuous">
+    <ScalarVariable name="theta" valueReference="53" description="UUV trajectory angle" causality="output" variability="continuous">
       <Real unit="rad" displayUnit="deg"/>
     </ScalarVariable>
-    <ScalarVariable name="s" valueReference="51" description="TMV CoM distance from the tube bottom along the tube axis" causality="output" variability="continuous">
+    <ScalarVariable name="s" valueReference="54" description="TMV CoM distance from the tube bottom along the tube axis" causality="output" variability="continuous">
       <Real unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="sd" valueReference="52" description="Rate of s" causality="output" variability="continuous">
+    <ScalarVariable name="sd" valueReference="55" description="Rate of s" causality="output" variability="continuous">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="x_t" valueReference="53" description="TMV CoM x in A" causality="output" variability="continuous">
+    <ScalarVariable name="x_t" valueReference="56" description="TMV CoM x in A" causality="output" variability="continuous">
       <Real unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="y_t" valueReference="54" description="TMV CoM y in A" causality="output" variability="continuous">
+    <ScalarVariable name="y_t" valueReference="57" description="TMV CoM y in A" causality="output" variability="continuous">
       <Real unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="vx_t" valueReference="55" description="TMV CoM velocity x in A" causality="output" variability="continuous">
+    <ScalarVariable name="vx_t" valueReference="58" description="TMV CoM velocity x in A" causality="output" variability="continuous">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="vy_t" valueReference="56" description="TMV CoM velocity y in A" causality="output" variability="continuous">
+    <ScalarVariable name="vy_t" valueReference="59" description="TMV CoM velocity y in A" causality="output" variability="continuous">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="pitch_t" valueReference="57" description="TMV axis angle in A" causality="output" variability="continuous">
+    <ScalarVariable name="pitch_t" valueReference="60" description="TMV axis angle in A" causality="output" variability="continuous">
       <Real unit="rad" displayUnit="deg"/>
     </ScalarVariable>
-    <ScalarVariable name="pitchd_t" valueReference="58" description="TMV pitch rate" causality="output" variability="continuous">
+    <ScalarVariable name="pitchd_t" valueReference="61" description="TMV pitch rate" causality="output" variability="continuous">
       <Real unit="rad/s" displayUnit="deg/s"/>
     </ScalarVariable>
-    <ScalarVariable name="Fu_xB" valueReference="59" description="UUV hydraulic force (hydrodynamics + buoyancy), x_B" causality="output" variability="continuous">
+    <ScalarVariable name="Fu_xB" valueReference="62" description="UUV hydraulic force (hydrodynamics + buoyancy), x_B" causality="output" variability="continuous">
       <Real unit="N"/>
     </ScalarVariable>
-    <ScalarVariable name="Fu_yB" valueReference="60" description="UUV hydraulic force (hydrodynamics + buoyancy), y_B" causality="output" variability="continuous">
+    <ScalarVariable name="Fu_yB" valueReference="63" description="UUV hydraulic force (hydrodynamics + buoyancy), y_B" causality="output" variability="continuous">
       <Real unit="N"/>
     </ScalarVariable>
-    <ScalarVariable name="Mu" valueReference="61" description="UUV hydrodynamic pitch moment about its CoM" causality="output" variability="continuous">
+    <ScalarVariable name="Mu" valueReference="64" description="UUV hydrodynamic pitch moment about its CoM" causality="output" variability="continuous">
       <Real unit="N.m"/>
     </ScalarVariable>
-    <ScalarVariable name="Ft_xB" valueReference="62" description="TMV hydraulic force (water pressure + hydrodynamics), x_B" causality="output" variability="continuous">
+    <ScalarVariable name="Ft_xB" valueReference="65" description="TMV hydraulic force (water pressure + hydrodynamics), x_B" causality="output" variability="continuous">
       <Real unit="N"/>
     </ScalarVariable>
-    <ScalarVariable name="Ft_yB" valueReference="63" description="TMV hydraulic force, y_B" causality="output" variability="continuous">
+    <ScalarVariable name="Ft_yB" valueReference="66" description="TMV hydraulic force, y_B" causality="output" variability="continuous">
       <Real unit="N"/>
     </ScalarVariable>
-    <ScalarVariable name="Ft_xC" valueReference="64" description="TMV hydraulic force, x_C (along the tube axis)" causality="output" variability="continuous">
+    <ScalarVariable name="Ft_xC" valueReference="67" description="TMV hydraulic force, x_C (along the tube axis)" causality="output" variability="continuous">
       <Real unit="N"/>
     </ScalarVariable>
-    <ScalarVariable name="Ft_yC" valueReference="65" description="TMV hydraulic force, y_C" causality="output" variability="continuous">
+    <ScalarVariable name="Ft_yC" valueReference="68" description="TMV hydraulic force, y_C" causality="output" variability="continuous">
       <Real unit="N"/>
     </ScalarVariable>
-    <ScalarVariable name="Mt" valueReference="66" description="TMV hydraulic moment about its CoM" causality="output" variability="continuous">
+    <ScalarVariable name="Mt" valueReference="69" description="TMV hydraulic moment about its CoM" causality="output" variability="continuous">
       <Real unit="N.m"/>
     </ScalarVariable>
-    <ScalarVariable name="phase" valueReference="67" description="0 stowed, 1 in tube, 2 separated" causality="output" variability="discrete">
+    <ScalarVariable name="phase" valueReference="70" description="0 stowed, 1 in tube, 2 separated" causality="output" variability="discrete">
       <Integer/>
     </ScalarVariable>
-    <ScalarVariable name="t_release" valueReference="68" description="Time the latch released (NaN before)" causality="output" variability="discrete">
+    <ScalarVariable name="t_release" valueReference="71" description="Time the latch released (NaN before)" causality="output" variability="discrete">
       <Real unit="s"/>
     </ScalarVariable>
-    <ScalarVariable name="t_exit" valueReference="69" description="Time the TMV tail passed the mouth (NaN before)" causality="output" variability="discrete">
+    <ScalarVariable name="t_exit" valueReference="72" description="Time the TMV tail passed the mouth (NaN before)" causality="output" variability="discrete">
       <Real unit="s"/>
     </ScalarVariable>
-    <ScalarVariable name="t_L" valueReference="70" description="Separation duration t_exit - t_release" causality="output" variability="discrete">
+    <ScalarVariable name="t_L" valueReference="73" description="Separation duration t_exit - t_release" causality="output" variability="discrete">
       <Real unit="s"/>
     </ScalarVariable>
-    <ScalarVariable name="d_eta" valueReference="71" description="UUV pitch change from release to exit" causality="output" variability="discrete">
+    <ScalarVariable name="d_eta" valueReference="74" description="UUV pitch change from release to exit" causality="output" variability="discrete">
       <Real unit="rad" displayUnit="deg"/>
     </ScalarVariable>
-    <ScalarVariable name="v_s" valueReference="72" description="Slide rate s-dot at exit (the paper's v_s)" causality="output" variability="discrete">
+    <ScalarVariable name="v_s" valueReference="75" description="Slide rate s-dot at exit (the paper's v_s)" causality="output" variability="discrete">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="v_s_abs" valueReference="73" description="TMV absolute speed at exit" causality="output" variability="discrete">
+    <ScalarVariable name="v_s_abs" valueReference="76" description="TMV absolute speed at exit" causality="output" variability="discrete">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="J_h" valueReference="74" description="Separation impulse: integral of f_sep while the TMV is in the tube" causality="output" variability="discrete">
+    <ScalarVariable name="J_h" valueReference="77" description="Separation impulse: integral of f_sep while the TMV is in the tube" causality="output" variability="discrete">
       <Real unit="N.s"/>
     </ScalarVariable>
-    <ScalarVariable name="t_broach" valueReference="75" description="Time the free TMV CoM reached the surface (NaN before)" causality="output" variability="discrete">
+    <ScalarVariable name="t_broach" valueReference="78" description="Time the free TMV CoM reached the surface (NaN before)" causality="output" variability="discrete">
       <Real unit="s"/>
     </ScalarVariable>
-    <ScalarVariable name="vx_t_broach" valueReference="76" description="TMV velocity x at broach" causality="output" variability="discrete">
+    <ScalarVariable name="vx_t_broach" valueReference="79" description="TMV velocity x at broach" causality="output" variability="discrete">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="vy_t_broach" valueReference="77" description="TMV velocity y at broach" causality="output" variability="discrete">
+    <ScalarVariable name="vy_t_broach" valueReference="80" description="TMV velocity y at broach" causality="output" variability="discrete">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="T_trim" valueReference="78" description="Trim thrust at eta0, vx0 with the TMV stowed" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="T_trim" valueReference="81" description="Trim thrust at eta0, vx0 with the TMV stowed" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <ScalarVariable name="M_elev_trim" valueReference="79" description="Trim elevator moment at eta0, vx0 with the TMV stowed" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="M_elev_trim" valueReference="82" description="Trim elevator moment at eta0, vx0 with the TMV stowed" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="N.m"/>
     </ScalarVariable>
-    <ScalarVariable name="trim_residual" valueReference="80" description="Vertical force left over at the trim at eta0" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="trim_residual" valueReference="83" description="Vertical force left over at the trim at eta0" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <ScalarVariable name="eta_trim" valueReference="81" description="Pitch angle of the full trim (vertical residual zero)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="eta_trim" valueReference="84" description="Pitch angle of the full trim (vertical residual zero)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="rad" displayUnit="deg"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="44"/>
-      <Unknown index="45"/>
-      <Unknown index="46"/>
       <Unknown index="47"/>
       <Unknown index="48"/>
       <Unknown index="49"/>
@@ -351,11 +357,11 @@
       <Unknown index="76"/>
       <Unknown index="77"/>
       <Unknown index="78"/>
+      <Unknown index="79"/>
+      <Unknown index="80"/>
+      <Unknown index="81"/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="44"/>
-      <Unknown index="45"/>
-      <Unknown index="46"/>
       <Unknown index="47"/>
       <Unknown index="48"/>
       <Unknown index="49"/>
@@ -392,6 +398,9 @@
       <Unknown index="80"/>
       <Unknown index="81"/>
       <Unknown index="82"/>
+      <Unknown index="83"/>
+      <Unknown index="84"/>
+      <Unknown index="85"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

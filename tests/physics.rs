@@ -442,3 +442,89 @@ fn bad_inputs_are_rejected_without_damage() {
     assert!(plant.advance(-1.0).is_err());
     assert_eq!(format!("{plant:?}"), format!("{before:?}"));
 }
+
+/// With added mass and no other loads (an ideal fluid), rigid-body plus added kinetic
+/// energy is conserved, and the ejection's work f Δs is all it gains; Kirchhoff's
+/// equations in the form the plant uses (mass-matrix block + velocity wrench) are
+/// checked by it, in the coupled phase and after the exit.
+#[test]
+fn added_mass_conserves_total_kinetic_energy_in_an_ideal_fluid() {
+    use uuv_tmv::physics::loads::AddedMass;
+    let p = Params {
+        X_udot: -400.0,
+        Z_wdot: -6000.0,
+        M_qdot: -9000.0,
+        vy0: 0.2,
+        etad0: 0.05,
+        ..loads_off()
+    };
+    let total = |plant: &Plant| {
+        let y = plant.state();
+        let am = AddedMass::of(plant.params());
+        plant.kinetic_energy()
+            + am.kinetic_energy(y[ix::ETA].sin_cos(), [y[ix::VX], y[ix::VY]], y[ix::ETAD])
+    };
+    let mut plant = Plant::new(p).unwrap();
+    let e0 = total(&plant);
+    plant.advance(1.0).unwrap();
+    assert!(
+        rel(total(&plant), e0, e0) < 1e-9,
+        "stowed: {} vs {e0}",
+        total(&plant)
+    );
+    // The η-dependence of the added-mass block makes the motion non-trivial.
+    assert!((plant.state()[ix::ETAD] - 0.05).abs() > 1e-4);
+    let f = 8000.0;
+    plant
+        .set_inputs(Inputs {
+            f_sep: f,
+            ..Inputs::default()
+        })
+        .unwrap();
+    let s_a = plant.state()[ix::S];
+    plant.advance(1.3).unwrap();
+    assert_eq!(plant.phase(), Phase::InTube);
+    let work = f * (plant.state()[ix::S] - s_a);
+    let e1 = total(&plant);
+    assert!(
+        rel(e1, e0 + work, e0 + work) < 1e-9,
+        "pulse: {e1} vs {}",
+        e0 + work
+    );
+    plant.set_inputs(Inputs::default()).unwrap();
+    plant.advance(3.0).unwrap();
+    assert_eq!(plant.phase(), Phase::Separated);
+    assert!(
+        rel(total(&plant), e1, e1) < 1e-9,
+        "after exit: {} vs {e1}",
+        total(&plant)
+    );
+}
+
+/// Added mass changes the separation as expected: a heavier apparent UUV recoils less.
+#[test]
+fn added_mass_reduces_the_pitch_disturbance() {
+    let base = run(&Scenario::paper(MassRatioCase::K5, 10.0)).unwrap();
+    let mut sc = Scenario::paper(MassRatioCase::K5, 10.0);
+    sc.params.M_qdot = -5000.0;
+    let heavy = run(&sc).unwrap();
+    let (d0, d1) = (
+        base.final_plant.metrics().d_eta,
+        heavy.final_plant.metrics().d_eta,
+    );
+    assert!(d1.abs() < d0.abs() && d1 < 0.0, "{d1} vs {d0}");
+    // The stowed trim is unchanged by M_qdot (no pitch rate), and the trim still holds.
+    assert!((heavy.trim.elevator_moment - base.trim.elevator_moment).abs() < 1e-9);
+    let mut sz = Scenario::paper(MassRatioCase::K5, 10.0);
+    sz.params.Z_wdot = -3000.0;
+    sz.params.X_udot = -300.0;
+    let munk = trim_at(&sz.params, sz.params.eta0).unwrap();
+    // The Munk moment −(a22 − a11) u w of the trimmed flight enters the elevator trim.
+    let (u, w) = (0.8 * sz.params.eta0.cos(), -0.8 * sz.params.eta0.sin());
+    let expect = base.trim.elevator_moment + (3000.0 - 300.0) * u * w;
+    assert!(
+        (munk.elevator_moment - expect).abs() < 1e-6,
+        "{} vs {expect}",
+        munk.elevator_moment
+    );
+}

@@ -42,6 +42,9 @@ pub struct Conditions {
     pub frequency_hz: Option<f64>,
     /// `straight` only: "quadratic" (default) or "linear".
     pub model: Option<String>,
+    /// PMM only: put the acceleration derivative (Z_wdot from heave, M_qdot from pitch,
+    /// dimensional) into the database's `fmu_parameters`, for the plant's added mass.
+    pub apply: bool,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -615,6 +618,18 @@ fn pmm(
     let mut conds = conditions_map(c);
     conds.insert("omega_radps".into(), omega);
     conds.insert("samples_used".into(), n as f64);
+    let mut fmu_parameters = BTreeMap::new();
+    if c.apply {
+        // Heave gives the FMU's Z_wdot, pitch its M_qdot.
+        let name = if kind == "pmm-heave" {
+            "Z_wdot"
+        } else {
+            "M_qdot"
+        };
+        if let Some(co) = coefficients.iter().find(|co| co.name == name) {
+            fmu_parameters.insert(name.to_string(), co.value);
+        }
+    }
     Ok(Outcome {
         fit: Fit {
             kind: kind.into(),
@@ -625,7 +640,7 @@ fn pmm(
             quality: quality_v,
             warnings,
         },
-        fmu_parameters: BTreeMap::new(),
+        fmu_parameters,
         panels,
     })
 }

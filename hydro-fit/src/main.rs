@@ -52,6 +52,10 @@ struct FitArgs {
     /// Straight-line model: quadratic (X_u u + X_uu u|u|) or linear (X_0 + X_u u).
     #[arg(long)]
     model: Option<String>,
+    /// PMM: also write the acceleration derivative (Z_wdot or M_qdot) to fmu_parameters,
+    /// so that the FMU's added mass uses it.
+    #[arg(long)]
+    apply: bool,
 }
 
 #[derive(Subcommand)]
@@ -109,6 +113,7 @@ fn fit(kind: &str, a: FitArgs) -> Result<(), String> {
         theta0_deg: a.theta0,
         frequency_hz: a.frequency,
         model: a.model,
+        apply: a.apply,
     };
     let outcome = run(kind, &table, &cond).map_err(|e| e.to_string())?;
     let db = database(&outcome);

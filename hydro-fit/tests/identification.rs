@@ -544,3 +544,46 @@ fn cli_writes_database_report_and_plot_and_merges() {
     assert_eq!(db.fits.len(), 2);
     assert_eq!(db.fits[1].kind, "pmm-heave");
 }
+
+/// `--apply`: the PMM acceleration derivatives become the FMU's added-mass parameters.
+#[test]
+fn pmm_apply_feeds_the_plants_added_mass() {
+    use uuv_tmv::fmi::resources::apply_database;
+    use uuv_tmv::physics::Params;
+    let c = Conditions {
+        apply: true,
+        ..dsrv()
+    };
+    let h = run(
+        "pmm-heave",
+        &table("pmm-heave", &heave_csv(0.1, 0.25, 3.0, None)),
+        &c,
+    )
+    .unwrap();
+    let p = run(
+        "pmm-pitch",
+        &table("pmm-pitch", &pitch_csv(3f64.to_radians(), 0.25, None)),
+        &c,
+    )
+    .unwrap();
+    let mut db = hydro_fit::database(&h);
+    db.merge(hydro_fit::database(&p));
+    let want_z = ZP_WDOT * q(3, 0);
+    let want_m = MP_QDOT * q(5, 0);
+    assert!((db.fmu_parameters["Z_wdot"] - want_z).abs() <= 1e-9 * want_z.abs());
+    assert!((db.fmu_parameters["M_qdot"] - want_m).abs() <= 1e-9 * want_m.abs());
+    let mut params = Params::default();
+    apply_database(&mut params, &db).unwrap();
+    assert_eq!(
+        (params.Z_wdot, params.M_qdot),
+        (db.fmu_parameters["Z_wdot"], db.fmu_parameters["M_qdot"])
+    );
+    // Without --apply nothing reaches the plant.
+    let plain = run(
+        "pmm-heave",
+        &table("pmm-heave", &heave_csv(0.1, 0.25, 3.0, None)),
+        &dsrv(),
+    )
+    .unwrap();
+    assert!(plain.fmu_parameters.is_empty());
+}

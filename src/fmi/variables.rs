@@ -213,6 +213,9 @@ pub static VARIABLES: &[Variable] = &[
     real_param!(C_Ya3, "1/rad3", "", "UUV lift coefficient C_Yalpha3"),
     real_param!(C_M0, "1", "", "UUV pitch-moment coefficient C_M0 (nose up positive)"),
     real_param!(C_Ma, "1/rad", "", "UUV pitch-moment coefficient C_Malpha"),
+    real_param!(X_udot, "kg", "", "UUV surge added-mass derivative X_udot (<= 0; 0: none, as in the paper)"),
+    real_param!(Z_wdot, "kg", "", "UUV heave added-mass derivative Z_wdot, along y_B (<= 0)"),
+    real_param!(M_qdot, "kg.m2", "", "UUV pitch added-mass derivative M_qdot (<= 0)"),
     real_param!(C_Dt, "1", "", "TMV axial drag coefficient on its cross-section"),
     real_param!(C_Nt, "1", "", "TMV cross-flow drag coefficient per unit length on its diameter"),
     Variable {

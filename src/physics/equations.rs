@@ -20,8 +20,8 @@ use nalgebra::{Matrix3, Matrix4, Vector3, Vector4};
 
 use super::frames::{cross, dot, omega_cross, Vec2};
 use super::loads::{
-    free_tmv_water_load, tmv_in_tube_water_load, uuv_hydrodynamics, uuv_load, ExitedPart, Inputs,
-    UuvHydro, Wrench,
+    free_tmv_water_load, tmv_in_tube_water_load, uuv_hydrodynamics, uuv_load, AddedMass,
+    ExitedPart, Inputs, UuvHydro, Wrench,
 };
 use super::params::Params;
 
@@ -119,7 +119,7 @@ impl Coupled {
         let mt = p.m_t;
         let (r, e) = (self.rho, self.e);
         let j = p.J_u + p.J_t + mt * dot(r, r);
-        Matrix4::new(
+        let mut mm = Matrix4::new(
             m,
             0.0,
             -mt * r[1],
@@ -136,7 +136,17 @@ impl Coupled {
             mt * e[1],
             mt * self.k,
             mt,
-        )
+        );
+        let added = AddedMass::of(p);
+        if !added.is_zero() {
+            let a = added.matrix_a(self.eta_sc);
+            for (i, row) in a.iter().enumerate() {
+                for (j, v) in row.iter().enumerate() {
+                    mm[(i, j)] += v;
+                }
+            }
+        }
+        mm
     }
 }
 
@@ -159,7 +169,9 @@ pub fn coupled_loads(
 ) -> CoupledLoads {
     let cur = u.current();
     let hydro = uuv_hydrodynamics(p, y[ix::ETA], [y[ix::VX] - cur[0], y[ix::VY] - cur[1]]);
-    let uuv = uuv_load(p, kin.eta_sc, &hydro, u);
+    let v_rel = [y[ix::VX] - cur[0], y[ix::VY] - cur[1]];
+    let uuv = uuv_load(p, kin.eta_sc, &hydro, u)
+        + AddedMass::of(p).velocity_wrench(kin.eta_sc, v_rel, y[ix::ETAD]);
     let open = !matches!(slide, Slide::Locked { tube_open: false });
     let tmv_water = if open {
         let part = ExitedPart::new(p, y[ix::S]);
@@ -287,7 +299,10 @@ pub struct SeparatedLoads {
 pub fn separated_loads(p: &Params, y: &State, u: &Inputs) -> SeparatedLoads {
     let cur = u.current();
     let hydro = uuv_hydrodynamics(p, y[ix::ETA], [y[ix::VX] - cur[0], y[ix::VY] - cur[1]]);
-    let uuv = uuv_load(p, y[ix::ETA].sin_cos(), &hydro, u);
+    let eta_sc = y[ix::ETA].sin_cos();
+    let v_rel = [y[ix::VX] - cur[0], y[ix::VY] - cur[1]];
+    let uuv = uuv_load(p, eta_sc, &hydro, u)
+        + AddedMass::of(p).velocity_wrench(eta_sc, v_rel, y[ix::ETAD]);
     let tmv_water =
         free_tmv_water_load(p, y[ix::PITCH_T], y[ix::QT], [y[ix::VXT], y[ix::VYT]], cur);
     SeparatedLoads {
@@ -297,7 +312,7 @@ pub fn separated_loads(p: &Params, y: &State, u: &Inputs) -> SeparatedLoads {
     }
 }
 
-/// dy/dt after separation: diag(m_u, m_u, J_u) q̈_u = (F_u, M_u); the free TMV
+/// dy/dt after separation: (diag(m_u, m_u, J_u) + added mass) q̈_u = (F_u, M_u); the free TMV
 /// m_t r̈_t = F_t + m_t g, J_t θ̈_t = M_t, integrated while `tmv_free`.
 pub fn separated_rhs(p: &Params, y: &State, u: &Inputs, tmv_free: bool, dy: &mut State) {
     let l = separated_loads(p, y, u);
@@ -305,9 +320,30 @@ pub fn separated_rhs(p: &Params, y: &State, u: &Inputs, tmv_free: bool, dy: &mut
     dy[ix::X] = y[ix::VX];
     dy[ix::Y] = y[ix::VY];
     dy[ix::ETA] = y[ix::ETAD];
-    dy[ix::VX] = l.uuv.force[0] / p.m_u;
-    dy[ix::VY] = l.uuv.force[1] / p.m_u;
-    dy[ix::ETAD] = l.uuv.moment / p.J_u;
+    let added = AddedMass::of(p);
+    if added.is_zero() {
+        dy[ix::VX] = l.uuv.force[0] / p.m_u;
+        dy[ix::VY] = l.uuv.force[1] / p.m_u;
+        dy[ix::ETAD] = l.uuv.moment / p.J_u;
+    } else {
+        let a = added.matrix_a(y[ix::ETA].sin_cos());
+        let mm = Matrix3::from_fn(|i, j| {
+            a[i][j]
+                + if i == j {
+                    [p.m_u, p.m_u, p.J_u][i]
+                } else {
+                    0.0
+                }
+        });
+        let f = Vector3::new(l.uuv.force[0], l.uuv.force[1], l.uuv.moment);
+        let qdd = mm
+            .try_inverse()
+            .map(|inv| inv * f)
+            .unwrap_or_else(|| Vector3::repeat(f64::NAN));
+        dy[ix::VX] = qdd[0];
+        dy[ix::VY] = qdd[1];
+        dy[ix::ETAD] = qdd[2];
+    }
     if tmv_free {
         let g = if p.hydrostatics_enabled { p.g } else { 0.0 };
         dy[ix::XT] = y[ix::VXT];

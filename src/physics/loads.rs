@@ -262,6 +262,74 @@ pub fn free_tmv_water_load(p: &Params, pitch: f64, omega: f64, v_t: Vec2, curren
     w
 }
 
+/// The UUV's added mass (potential flow), diagonal in B: a11 = −X_u̇ along x_B,
+/// a22 = −Z_ẇ along y_B, a33 = −M_q̇ in pitch (coupling terms neglected).
+///
+/// Kirchhoff's equations give the fluid's reaction on the body, with (u, w) the
+/// water-relative velocity in B, ω = η̇ and a_B the acceleration in B:
+///
+/// ```text
+/// F_B = −(a11 a_x, a22 a_y) + (a22 − a11) ω (w, u)
+/// M   = −a33 ω̇ − (a22 − a11) u w                       (the Munk moment)
+/// ```
+///
+/// The acceleration part joins the mass matrix ([`AddedMass::matrix_a`]); the velocity
+/// part is a load ([`AddedMass::velocity_wrench`]). Rigid-body plus added kinetic energy
+/// is conserved in an ideal fluid (tested).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AddedMass {
+    pub a11: f64,
+    pub a22: f64,
+    pub a33: f64,
+}
+
+impl AddedMass {
+    pub fn of(p: &Params) -> Self {
+        Self {
+            a11: -p.X_udot,
+            a22: -p.Z_wdot,
+            a33: -p.M_qdot,
+        }
+    }
+
+    pub fn is_zero(&self) -> bool {
+        self.a11 == 0.0 && self.a22 == 0.0 && self.a33 == 0.0
+    }
+
+    /// The block added to the (x, y, η) rows of the mass matrix in A:
+    /// [R diag(a11, a22) Rᵀ, 0; 0, a33].
+    pub fn matrix_a(&self, (se, ce): (f64, f64)) -> [[f64; 3]; 3] {
+        let xy = (self.a11 - self.a22) * ce * se;
+        [
+            [self.a11 * ce * ce + self.a22 * se * se, xy, 0.0],
+            [xy, self.a11 * se * se + self.a22 * ce * ce, 0.0],
+            [0.0, 0.0, self.a33],
+        ]
+    }
+
+    /// The velocity part of the reaction, force in A and moment.
+    pub fn velocity_wrench(&self, (se, ce): (f64, f64), v_rel: Vec2, omega: f64) -> Wrench {
+        if self.is_zero() {
+            return Wrench::default();
+        }
+        let u = ce * v_rel[0] + se * v_rel[1];
+        let w = -se * v_rel[0] + ce * v_rel[1];
+        let d = self.a22 - self.a11;
+        let (fx, fy) = (d * omega * w, d * omega * u);
+        Wrench {
+            force: [ce * fx - se * fy, se * fx + ce * fy],
+            moment: -d * u * w,
+        }
+    }
+
+    /// ½ (a11 u² + a22 w² + a33 ω²), J.
+    pub fn kinetic_energy(&self, (se, ce): (f64, f64), v_rel: Vec2, omega: f64) -> f64 {
+        let u = ce * v_rel[0] + se * v_rel[1];
+        let w = -se * v_rel[0] + ce * v_rel[1];
+        0.5 * (self.a11 * u * u + self.a22 * w * w + self.a33 * omega * omega)
+    }
+}
+
 /// The UUV's own external load: hydrodynamics (`hydro`), buoyancy ρ g V_u and weight
 /// at the CoM, thrust T along x_B, elevator moment M_δe. `(se, ce)` = (sin η, cos η).
 pub fn uuv_load(p: &Params, (se, ce): (f64, f64), hydro: &UuvHydro, inputs: &Inputs) -> Wrench {

@@ -82,6 +82,11 @@ pub struct Params {
     /// Pitch-moment coefficient C_M(α) = C_M0 + C_Ma α (positive nose up).
     pub C_M0: f64,
     pub C_Ma: f64,
+    /// UUV added-mass derivatives (SNAME, dimensional): surge X_u̇ [kg], heave Z_ẇ [kg]
+    /// (along y_B), pitch M_q̇ [kg m²]; ≤ 0. Zero by default: the paper has no added mass.
+    pub X_udot: f64,
+    pub Z_wdot: f64,
+    pub M_qdot: f64,
     /// TMV axial drag coefficient on its cross-section S_t.
     pub C_Dt: f64,
     /// TMV cross-flow drag coefficient per unit length on its diameter d_t.
@@ -137,6 +142,9 @@ impl Default for Params {
             C_Ya3: 0.0,
             C_M0: -0.0025174,
             C_Ma: 0.0462,
+            X_udot: 0.0,
+            Z_wdot: 0.0,
+            M_qdot: 0.0,
             C_Dt: 0.3,
             C_Nt: 1.2,
             water_pressure_model: WaterPressureModel::Paper,
@@ -262,7 +270,7 @@ impl Params {
 
     /// Check every field; the error names the first offending field.
     pub fn validate(&self) -> Result<(), ParamError> {
-        let all: [(&'static str, f64); 37] = [
+        let all: [(&'static str, f64); 40] = [
             ("m_u", self.m_u),
             ("m_t", self.m_t),
             ("J_u", self.J_u),
@@ -286,6 +294,9 @@ impl Params {
             ("C_Ya3", self.C_Ya3),
             ("C_M0", self.C_M0),
             ("C_Ma", self.C_Ma),
+            ("X_udot", self.X_udot),
+            ("Z_wdot", self.Z_wdot),
+            ("M_qdot", self.M_qdot),
             ("C_Dt", self.C_Dt),
             ("C_Nt", self.C_Nt),
             ("rho", self.rho),
@@ -341,6 +352,19 @@ impl Params {
                     field,
                     value,
                     requirement: ">= 0",
+                });
+            }
+        }
+        for (field, value) in [
+            ("X_udot", self.X_udot),
+            ("Z_wdot", self.Z_wdot),
+            ("M_qdot", self.M_qdot),
+        ] {
+            if value > 0.0 {
+                return Err(ParamError::OutOfRange {
+                    field,
+                    value,
+                    requirement: "<= 0 (a positive derivative is a negative added mass)",
                 });
             }
         }
