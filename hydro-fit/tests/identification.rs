@@ -126,21 +126,27 @@ fn dsrv() -> Conditions {
     }
 }
 
-#[test]
-fn dsrv_pmm_coefficients_are_recovered_exactly_without_noise() {
-    let c = dsrv();
+/// The DSRV pure-heave (a = 0.1 m) and pure-pitch (θ0 = 3°) runs at 0.25 Hz, no noise.
+fn noise_free_runs(c: &Conditions) -> (hydro_fit::Outcome, hydro_fit::Outcome) {
     let h = run(
         "pmm-heave",
         &table("pmm-heave", &heave_csv(0.1, 0.25, 3.0, None)),
-        &c,
+        c,
     )
     .unwrap();
     let p = run(
         "pmm-pitch",
         &table("pmm-pitch", &pitch_csv(3f64.to_radians(), 0.25, None)),
-        &c,
+        c,
     )
     .unwrap();
+    (h, p)
+}
+
+#[test]
+fn dsrv_pmm_coefficients_are_recovered_exactly_without_noise() {
+    let c = dsrv();
+    let (h, p) = noise_free_runs(&c);
     for (fit, name, want) in expectations(&h.fit, &p.fit) {
         let (_, _, prime, _) = coef(fit, name);
         assert!(
@@ -554,18 +560,7 @@ fn pmm_apply_feeds_the_plants_added_mass() {
         apply: true,
         ..dsrv()
     };
-    let h = run(
-        "pmm-heave",
-        &table("pmm-heave", &heave_csv(0.1, 0.25, 3.0, None)),
-        &c,
-    )
-    .unwrap();
-    let p = run(
-        "pmm-pitch",
-        &table("pmm-pitch", &pitch_csv(3f64.to_radians(), 0.25, None)),
-        &c,
-    )
-    .unwrap();
+    let (h, p) = noise_free_runs(&c);
     let mut db = hydro_fit::database(&h);
     db.merge(hydro_fit::database(&p));
     let want_z = ZP_WDOT * q(3, 0);
