@@ -781,3 +781,47 @@ pub unsafe extern "C" fn fmi2GetStringStatus(
 ) -> fmi2Status {
     unsafe { status_query(c, "fmi2GetStringStatus", value, |_| None) }
 }
+
+#[cfg(test)]
+mod tests {
+    use std::sync::{Arc, Mutex};
+
+    use super::*;
+    use crate::fmi::instance::ModelState;
+
+    /// A panic inside a call is caught at the boundary: fmi2Error, a log line, and the
+    /// instance in the Error state, from which Reset recovers it.
+    #[test]
+    fn a_panic_never_crosses_the_c_abi() {
+        let log: Arc<Mutex<Vec<String>>> = Arc::default();
+        let sink = log.clone();
+        let inst = Instance::new(
+            "t".into(),
+            Params::default(),
+            true,
+            Box::new(move |_, _, m| {
+                sink.lock()
+                    .unwrap_or_else(|e| e.into_inner())
+                    .push(m.to_string())
+            }),
+        );
+        let c = Box::into_raw(Box::new(inst)) as fmi2Component;
+        let status = unsafe { with_instance(c, "fmi2Test", |_| panic!("injected fault")) };
+        assert_eq!(status, fmi2Status_fmi2Error);
+        let messages = log.lock().unwrap_or_else(|e| e.into_inner()).clone();
+        assert!(
+            messages
+                .iter()
+                .any(|m| m.contains("injected fault") && m.contains("fmi2Test")),
+            "{messages:?}"
+        );
+        let inst = unsafe { &mut *(c as *mut Instance) };
+        assert_eq!(inst.state(), ModelState::Error);
+        assert_eq!(unsafe { fmi2DoStep(c, 0.0, 1e-3, 0) }, fmi2Status_fmi2Error);
+        assert_eq!(unsafe { fmi2Reset(c) }, fmi2Status_fmi2OK);
+        assert_eq!(unsafe { fmi2EnterInitializationMode(c) }, fmi2Status_fmi2OK);
+        assert_eq!(unsafe { fmi2ExitInitializationMode(c) }, fmi2Status_fmi2OK);
+        assert_eq!(unsafe { fmi2DoStep(c, 0.0, 1e-3, 0) }, fmi2Status_fmi2OK);
+        unsafe { fmi2FreeInstance(c) };
+    }
+}
