@@ -14,9 +14,9 @@
 //! not hidden. [`full_trim`] also solves for η so that r = 0.
 
 use super::equations::{coupled_rhs, ix, Slide, State, N_STATE};
-use super::loads::{uuv_hydrodynamics, Inputs};
+use super::loads::Inputs;
 use super::params::Params;
-use super::plant::{Plant, PlantError};
+use super::plant::PlantError;
 use thiserror::Error;
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -97,23 +97,6 @@ pub fn full_trim(p: &Params, eta_guess: f64) -> Result<Trim, TrimError> {
         return trim_at(p, b);
     }
     Err(TrimError::NoConvergence(rb.abs()))
-}
-
-/// Angle of attack of the trimmed UUV, rad (η0 minus the flight-path angle).
-pub fn trim_alpha(p: &Params) -> f64 {
-    uuv_hydrodynamics(p, p.eta0, [p.vx0, p.vy0]).alpha
-}
-
-/// A stowed plant at its trim inputs, ready to cruise: inputs T, M_δe set.
-pub fn trimmed_plant(p: &Params) -> Result<(Plant, Trim), TrimError> {
-    let trim = trim_at(p, p.eta0)?;
-    let mut plant = Plant::new(p.clone())?;
-    plant.set_inputs(Inputs {
-        T_thrust: trim.thrust,
-        M_elev: trim.elevator_moment,
-        ..Inputs::default()
-    })?;
-    Ok((plant, trim))
 }
 
 /// Check that the stowed equations give zero acceleration at the trim (for tests).
