@@ -16,7 +16,6 @@
 use super::equations::{coupled_rhs, ix, Slide, State, N_STATE};
 use super::loads::Inputs;
 use super::params::Params;
-use super::plant::PlantError;
 use thiserror::Error;
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -37,8 +36,6 @@ pub enum TrimError {
     VerticalBody,
     #[error("the full trim did not converge (last |residual| = {0} N)")]
     NoConvergence(f64),
-    #[error(transparent)]
-    Plant(#[from] PlantError),
 }
 
 /// Net force and moment on the stowed system with zero thrust and elevator, at pitch η.
