@@ -13,11 +13,7 @@ fn in_tube_plant() -> Plant {
     let p = Params::default();
     let t = trim_at(&p, p.eta0).unwrap();
     let mut plant = Plant::new(p).unwrap();
-    let base = Inputs {
-        T_thrust: t.thrust,
-        M_elev: t.elevator_moment,
-        ..Inputs::default()
-    };
+    let base = t.inputs();
     plant.set_inputs(base).unwrap();
     plant.advance(0.3).unwrap();
     plant

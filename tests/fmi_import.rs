@@ -69,9 +69,7 @@ fn rust_fmi_importer_runs_the_reference_scenario_like_the_native_core() {
         plant
             .set_inputs(Inputs {
                 f_sep: f,
-                T_thrust: t.thrust,
-                M_elev: t.elevator_moment,
-                ..Inputs::default()
+                ..t.inputs()
             })
             .unwrap();
         plant.advance(k as f64 * STEP + STEP).unwrap();

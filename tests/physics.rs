@@ -232,13 +232,7 @@ fn trim_holds_for_ten_seconds() {
     let acc = stowed_acceleration(&p, &trim);
     assert!(acc.iter().all(|a| a.abs() < 1e-10), "{acc:?}");
     let mut plant = Plant::new(p.clone()).unwrap();
-    plant
-        .set_inputs(Inputs {
-            T_thrust: trim.thrust,
-            M_elev: trim.elevator_moment,
-            ..Inputs::default()
-        })
-        .unwrap();
+    plant.set_inputs(trim.inputs()).unwrap();
     plant.advance(10.0).unwrap();
     let y = plant.state();
     assert!((y[ix::VX] - p.vx0).abs() < 1e-9, "vx {}", y[ix::VX]);
@@ -275,11 +269,7 @@ fn run_chunked(chunk: f64) -> Plant {
     let p = Params::default();
     let trim = trim_at(&p, p.eta0).unwrap();
     let mut plant = Plant::new(p).unwrap();
-    let base = Inputs {
-        T_thrust: trim.thrust,
-        M_elev: trim.elevator_moment,
-        ..Inputs::default()
-    };
+    let base = trim.inputs();
     let segments = [(0.3, 0.0), (0.36, 145_600.0), (0.83, 0.0)];
     for (t_end, f) in segments {
         plant.set_inputs(Inputs { f_sep: f, ..base }).unwrap();

@@ -66,11 +66,7 @@ pub enum ScenarioError {
 pub fn run(sc: &Scenario) -> Result<ScenarioResult, ScenarioError> {
     let trim = trim_at(&sc.params, sc.params.eta0)?;
     let mut plant = Plant::new(sc.params.clone())?;
-    let base = Inputs {
-        T_thrust: trim.thrust,
-        M_elev: trim.elevator_moment,
-        ..Inputs::default()
-    };
+    let base = trim.inputs();
     let mut samples = vec![plant.outputs()];
     let mut events = Vec::new();
     let mut min_rate = f64::INFINITY;

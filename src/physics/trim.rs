@@ -30,6 +30,17 @@ pub struct Trim {
     pub vertical_residual: f64,
 }
 
+impl Trim {
+    /// The inputs that hold the trim: T_thrust = T, M_elev = M_δe, nothing else.
+    pub fn inputs(&self) -> Inputs {
+        Inputs {
+            T_thrust: self.thrust,
+            M_elev: self.elevator_moment,
+            ..Inputs::default()
+        }
+    }
+}
+
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum TrimError {
     #[error("no trim: cos η = 0, thrust along x_B cannot balance the horizontal force")]
@@ -104,11 +115,7 @@ pub fn stowed_acceleration(p: &Params, trim: &Trim) -> [f64; 3] {
     y[ix::S] = p.s0;
     y[ix::VX] = p.vx0;
     y[ix::VY] = p.vy0;
-    let u = Inputs {
-        T_thrust: trim.thrust,
-        M_elev: trim.elevator_moment,
-        ..Inputs::default()
-    };
+    let u = trim.inputs();
     let mut dy = [0.0; N_STATE];
     coupled_rhs(p, &y, Slide::Locked { tube_open: false }, &u, &mut dy);
     [dy[ix::VX], dy[ix::VY], dy[ix::ETAD]]
