@@ -4,7 +4,7 @@
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use uuv_tmv::physics::equations::N_STATE;
-use uuv_tmv::physics::plant::{rhs, Mode};
+use uuv_tmv::physics::hybrid::{rhs, Mode};
 use uuv_tmv::physics::scenario::{run, Scenario};
 use uuv_tmv::physics::trim::trim_at;
 use uuv_tmv::physics::{Inputs, MassRatioCase, Params, Phase, Plant};

@@ -11,9 +11,10 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from uuvtmv.driver import DEFAULT_FMU, ROOT, run_reference  # noqa: E402
+from uuvtmv.driver import DEFAULT_FMU, PAPER as PAPER_DATA, ROOT, run_reference  # noqa: E402
 
-PAPER = {"d_eta_deg": -0.26, "v_s": 6.03, "t_L": 0.232, "min_rate_degps": -2.77}
+T5 = PAPER_DATA["table5"]
+PAPER = {"d_eta_deg": T5["d_eta_deg"], "v_s": T5["v_s"], "t_L": T5["t_L"], "min_rate_degps": T5["min_pitch_rate_degps"]}
 
 
 def main():
@@ -23,7 +24,7 @@ def main():
     ap.add_argument("--step", type=float, default=1e-3, help="communication step, s")
     args = ap.parse_args()
 
-    r = run_reference(args.fmu, k_m=5, depth=10.0, step=args.step)
+    r = run_reference(args.fmu, k_m=T5["k_m"], depth=T5["depth_m"], step=args.step)
     m = r.metrics
     released = r.phase >= 1
     min_rate = np.degrees(r.series["etad"][released].min())
@@ -40,7 +41,7 @@ def main():
     for name, paper, model in rows:
         print(f"{name:<22}{paper:>10.3f}{model:>12.4f}{100 * (model - paper) / abs(paper):>+9.2f}%")
     print(f"\nt_release = {m['t_release']:.4f} s, t_exit = {m['t_exit']:.6f} s, "
-          f"|v_t| at exit = {m['v_s_abs']:.4f} m/s, J_h = {m['J_h']:.1f} N s")
+          f"|v_t| at exit = {m['v_t_exit']:.4f} m/s, impulse = {m['impulse_sep']:.1f} N s")
 
     import matplotlib
     matplotlib.use("Agg")

@@ -19,12 +19,15 @@
 //!             "dof": 14 }
 //! ```
 //!
-//! Only `fmu_parameters` changes the plant; the manoeuvring derivatives of the other fits
-//! are carried for the record (the plant has no added-mass model yet).
+//! Only `fmu_parameters` changes the plant (the α-sweep polynomials, and the added-mass
+//! derivatives `X_udot`, `Z_wdot`, `M_qdot` that `hydro-fit --apply` writes there); the
+//! other manoeuvring derivatives of the fits are carried for the record.
 
 use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
+
+use crate::physics::Params;
 
 pub const SCHEMA: &str = "uuv-tmv/hydro-db";
 pub const VERSION: u32 = 1;
@@ -106,6 +109,27 @@ impl HydroDatabase {
             return Err(format!("fmu_parameters.{k} = {v} is not finite"));
         }
         Ok(db)
+    }
+
+    /// Set the database's `fmu_parameters` on `params` by name; every name must be a
+    /// parameter of the plant and every value inside its range. The result is
+    /// validated as a whole.
+    pub fn apply_to(&self, params: &mut Params) -> Result<(), String> {
+        for (name, &value) in &self.fmu_parameters {
+            let Some(f) = Params::field(name) else {
+                return Err(format!(
+                    "fmu_parameters names `{name}`, which is not a parameter of the plant"
+                ));
+            };
+            f.check(value)
+                .map_err(|why| format!("fmu_parameters.{name} = {value} {why}"))?;
+            if !(f.set)(params, value) {
+                return Err(format!(
+                    "fmu_parameters.{name} = {value} is not a value of `{name}`"
+                ));
+            }
+        }
+        params.validate().map_err(|e| e.to_string())
     }
 
     /// Merge another database in: fits are appended; FMU parameters of `other` win.

@@ -1,8 +1,9 @@
 //! Coupled planar dynamics of an unmanned underwater vehicle (UUV) ejecting a
-//! trans-medium vehicle (TMV) through a launch tube (Chen et al., Drones 2024, 8, 533),
-//! as a Rust library ([`physics`]) and an FMI 2.0 co-simulation FMU ([`fmi`]).
+//! trans-medium vehicle (TMV) through a launch tube (Chen et al., Drones 2024, 8, 533):
+//! the plant ([`physics`]) and the hydrodynamic coefficient database it reads
+//! ([`hydro_db`]). Free of FFI: the FMU is the crate `uuv-tmv-fmu` (`fmus/separation`)
+//! on the export layer `fmi2-export`.
 #![allow(non_snake_case)]
 
-pub mod fmi;
 pub mod hydro_db;
 pub mod physics;

@@ -310,7 +310,11 @@ fn paper_reference_case_reproduces_table_5() {
     assert!(rel(d_eta, -0.26, 0.26) < 0.02, "Δη {d_eta}°");
     assert!(rel(m.v_s, 6.03, 6.03) < 0.02, "v_s {}", m.v_s);
     assert!(rel(m.t_L, 0.232, 0.232) < 0.02, "t_L {}", m.t_L);
-    assert!(rel(m.J_h, 8736.0, 8736.0) < 1e-9, "J_h {}", m.J_h);
+    assert!(
+        rel(m.impulse, 8736.0, 8736.0) < 1e-9,
+        "impulse {}",
+        m.impulse
+    );
     let rate = r.min_pitch_rate.to_degrees();
     assert!(rel(rate, -2.77, 2.77) < 0.02, "min pitch rate {rate}");
 }
@@ -349,8 +353,12 @@ fn free_tmv_reaches_the_surface() {
     let r = run(&sc).unwrap();
     let m = r.final_plant.metrics();
     assert!(m.t_broach.is_finite() && m.t_broach > m.t_exit, "{m:?}");
-    let o = r.final_plant.outputs();
-    assert!(o.y_t.abs() < 1e-12, "TMV frozen at the surface: {}", o.y_t);
+    let o = r.final_plant.report();
+    assert!(
+        o.tmv.position[1].abs() < 1e-12,
+        "TMV frozen at the surface: {}",
+        o.tmv.position[1]
+    );
     assert!(r.events.iter().any(|e| e.kind == EventKind::Broach));
 }
 

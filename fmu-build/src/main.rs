@@ -1,11 +1,24 @@
-//! `fmu-build`: build the release cdylib and package `target/fmu/UuvTmvSeparation.fmu`.
+//! `fmu-build`: build and pack every FMU crate of the workspace.
+//!
+//! An FMU crate is a workspace package with a `[package.metadata.fmu]` table:
+//!
+//! ```toml
+//! [package.metadata.fmu]
+//! model-identifier = "UuvTmvSeparation"
+//! resources = ["../../resources/parameters.json"]   # optional, copied to resources/
+//! osp-description = "X_OspModelDescription.xml"     # optional, with --osp
+//! ```
+//!
+//! For each one it builds the release cdylib, asks the binary itself for its
+//! `modelDescription.xml` (so description and GUID always match the binary), checks
+//! or updates the committed copy in `modelDescription/<model-identifier>.xml`, and
+//! writes `target/fmu/<model-identifier>.fmu`:
 //!
 //! ```text
-//! UuvTmvSeparation.fmu
-//! ├── modelDescription.xml                 (generated from the variable table)
-//! ├── binaries/linux64/UuvTmvSeparation.so (cargo's libuuv_tmv.so, renamed)
-//! ├── resources/parameters.json            (default parameters; --params to replace)
-//! ├── resources/hydro.json                 (optional, --hydro: coefficient database)
+//! X.fmu
+//! ├── modelDescription.xml
+//! ├── binaries/<platform>/X.<so|dll|dylib>
+//! ├── resources/…
 //! └── documentation/index.html
 //! ```
 
@@ -15,37 +28,88 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
 
 use clap::Parser;
-use uuv_tmv::fmi::model_description::{model_description, MODEL_IDENTIFIER};
-use uuv_tmv::fmi::resources::{apply_database, PARAMETER_FILE};
 use uuv_tmv::hydro_db::{self, HydroDatabase};
 use uuv_tmv::physics::Params;
 use zip::write::SimpleFileOptions;
 
 #[derive(Parser, Debug)]
-#[command(about = "Build and package the UuvTmvSeparation FMI 2.0 co-simulation FMU")]
+#[command(about = "Build and pack the FMI 2.0 co-simulation FMUs of the workspace")]
 struct Args {
-    /// Where to write the .fmu.
-    #[arg(long, default_value = "target/fmu/UuvTmvSeparation.fmu")]
-    out: PathBuf,
-    /// Parameter file to ship as resources/parameters.json.
-    #[arg(long, default_value = "resources/parameters.json")]
-    params: PathBuf,
-    /// Coefficient database (from hydro-fit) to ship as resources/hydro.json; its
-    /// fmu_parameters override parameters.json at instantiation.
+    /// Only these FMUs (model identifier or package name); default: all.
+    #[arg(long = "fmu")]
+    fmus: Vec<String>,
+    /// Directory for the .fmu files.
+    #[arg(long, default_value = "target/fmu")]
+    out_dir: PathBuf,
+    /// The .fmu file to write (with exactly one --fmu).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// UuvTmvSeparation: parameter file to ship as resources/parameters.json.
+    #[arg(long)]
+    params: Option<PathBuf>,
+    /// UuvTmvSeparation: coefficient database (from hydro-fit) to ship as
+    /// resources/hydro.json; its fmu_parameters override parameters.json at
+    /// instantiation.
     #[arg(long)]
     hydro: Option<PathBuf>,
-    /// Also write the OSP sidecar UuvTmvSeparation_OspModelDescription.xml next to the .fmu.
+    /// Also write each FMU's OSP sidecar (<id>_OspModelDescription.xml) next to it.
     #[arg(long)]
     osp: bool,
-    /// Do not run cargo; package the library already in target/release.
+    /// Do not run cargo; pack the libraries already in target/release.
     #[arg(long)]
     skip_cargo: bool,
-    /// Only check that modelDescription/modelDescription.xml is current.
+    /// Only check that the committed modelDescription/*.xml and
+    /// resources/parameters.json are current.
     #[arg(long)]
     check: bool,
-    /// Rewrite modelDescription/modelDescription.xml from the variable table (commit it).
+    /// Rewrite the committed modelDescription/*.xml and resources/parameters.json
+    /// from the code (commit them).
     #[arg(long)]
-    update_model_description: bool,
+    update: bool,
+    /// List the FMU crates and exit.
+    #[arg(long)]
+    list: bool,
+}
+
+/// One FMU crate of the workspace.
+#[derive(Debug, Clone)]
+struct FmuCrate {
+    package: String,
+    lib_name: String,
+    identifier: String,
+    dir: PathBuf,
+    resources: Vec<PathBuf>,
+    osp: Option<PathBuf>,
+}
+
+/// The FMI platform folder and library file name of the host.
+struct Platform {
+    folder: &'static str,
+    prefix: &'static str,
+    suffix: &'static str,
+}
+
+fn host_platform() -> Result<Platform, String> {
+    match (std::env::consts::OS, std::env::consts::ARCH) {
+        ("linux", "x86_64") => Ok(Platform {
+            folder: "linux64",
+            prefix: "lib",
+            suffix: "so",
+        }),
+        ("windows", "x86_64") => Ok(Platform {
+            folder: "win64",
+            prefix: "",
+            suffix: "dll",
+        }),
+        ("macos", _) => Ok(Platform {
+            folder: "darwin64",
+            prefix: "lib",
+            suffix: "dylib",
+        }),
+        (os, arch) => Err(format!(
+            "no FMI 2.0 platform folder for {os}/{arch} (FMI 2.0 knows linux64, win64, darwin64)"
+        )),
+    }
 }
 
 fn root() -> PathBuf {
@@ -53,83 +117,119 @@ fn root() -> PathBuf {
     r.canonicalize().unwrap_or(r)
 }
 
-fn run(args: Args) -> Result<(), String> {
-    let root = root();
-    let xml = model_description();
-    let md_path = root.join("modelDescription/modelDescription.xml");
-    if args.check {
-        let committed =
-            fs::read_to_string(&md_path).map_err(|e| format!("{}: {e}", md_path.display()))?;
-        if committed != xml {
-            return Err(format!(
-                "{} is stale: run `cargo run -p fmu-build`",
-                md_path.display()
-            ));
+fn cargo() -> String {
+    std::env::var("CARGO").unwrap_or_else(|_| "cargo".into())
+}
+
+fn target_dir(root: &Path) -> PathBuf {
+    std::env::var("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|_| root.join("target"))
+}
+
+/// The FMU crates, from `cargo metadata`.
+fn discover(root: &Path) -> Result<Vec<FmuCrate>, String> {
+    let out = Command::new(cargo())
+        .current_dir(root)
+        .args(["metadata", "--no-deps", "--format-version", "1"])
+        .output()
+        .map_err(|e| format!("cannot run cargo metadata: {e}"))?;
+    if !out.status.success() {
+        return Err(format!(
+            "cargo metadata failed: {}",
+            String::from_utf8_lossy(&out.stderr)
+        ));
+    }
+    let meta: serde_json::Value =
+        serde_json::from_slice(&out.stdout).map_err(|e| format!("cargo metadata: {e}"))?;
+    let mut fmus = Vec::new();
+    for pkg in meta["packages"].as_array().into_iter().flatten() {
+        let Some(fmu) = pkg["metadata"].get("fmu") else {
+            continue;
+        };
+        let package = pkg["name"].as_str().unwrap_or_default().to_string();
+        let manifest = PathBuf::from(pkg["manifest_path"].as_str().unwrap_or_default());
+        let dir = manifest.parent().map(Path::to_path_buf).unwrap_or_default();
+        let identifier = fmu["model-identifier"]
+            .as_str()
+            .ok_or_else(|| format!("{package}: [package.metadata.fmu] needs model-identifier"))?
+            .to_string();
+        let lib_name = pkg["targets"]
+            .as_array()
+            .into_iter()
+            .flatten()
+            .find(|t| {
+                t["crate_types"]
+                    .as_array()
+                    .is_some_and(|k| k.iter().any(|k| k == "cdylib"))
+            })
+            .and_then(|t| t["name"].as_str())
+            .ok_or_else(|| format!("{package}: an FMU crate needs a cdylib library target"))?
+            .replace('-', "_");
+        let resources = fmu["resources"]
+            .as_array()
+            .into_iter()
+            .flatten()
+            .filter_map(|r| r.as_str())
+            .map(|r| dir.join(r))
+            .collect();
+        let osp = fmu["osp-description"].as_str().map(|o| dir.join(o));
+        fmus.push(FmuCrate {
+            package,
+            lib_name,
+            identifier,
+            dir,
+            resources,
+            osp,
+        });
+    }
+    fmus.sort_by(|a, b| a.identifier.cmp(&b.identifier));
+    Ok(fmus)
+}
+
+/// The modelDescription.xml a built FMU library reports of itself.
+fn description_of(lib: &Path) -> Result<String, String> {
+    // SAFETY: the library is one of this workspace's FMU crates, built just now; its
+    // initialisers are Rust's and `fmuexport_model_description` has this signature.
+    unsafe {
+        let l = libloading::Library::new(lib).map_err(|e| format!("{}: {e}", lib.display()))?;
+        let f: libloading::Symbol<unsafe extern "C" fn(*mut std::ffi::c_char, usize) -> usize> =
+            l.get(b"fmuexport_model_description").map_err(|e| {
+                format!(
+                    "{}: {e} (not built with fmi2_export::export_fmu!?)",
+                    lib.display()
+                )
+            })?;
+        let n = f(std::ptr::null_mut(), 0);
+        let mut buf = vec![0u8; n + 1];
+        f(buf.as_mut_ptr() as *mut std::ffi::c_char, buf.len());
+        buf.truncate(n);
+        String::from_utf8(buf)
+            .map_err(|e| format!("{}: description is not UTF-8: {e}", lib.display()))
+    }
+}
+
+/// Compare or rewrite a committed, generated file.
+fn committed(path: &Path, generated: &str, args: &Args, how: &str) -> Result<(), String> {
+    if args.update {
+        if let Some(dir) = path.parent() {
+            fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
         }
-        println!("{} is current", md_path.display());
+        fs::write(path, generated).map_err(|e| format!("{}: {e}", path.display()))?;
+        println!("wrote {}", path.display());
         return Ok(());
     }
-    if args.update_model_description {
-        fs::write(&md_path, &xml).map_err(|e| format!("{}: {e}", md_path.display()))?;
-        println!("wrote {}", md_path.display());
+    let text = fs::read_to_string(path).unwrap_or_default();
+    if text != generated {
+        return Err(format!(
+            "{} is stale ({how}): run `cargo run -p fmu-build -- --update` and commit it",
+            path.display()
+        ));
     }
+    Ok(())
+}
 
-    if !args.skip_cargo {
-        let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-        let status = Command::new(cargo)
-            .current_dir(&root)
-            .args(["build", "--release", "--lib", "-p", "uuv-tmv"])
-            .status()
-            .map_err(|e| format!("cannot run cargo: {e}"))?;
-        if !status.success() {
-            return Err("cargo build of the FMU library failed".into());
-        }
-    }
-    let target = std::env::var("CARGO_TARGET_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|_| root.join("target"));
-    let lib = target.join("release/libuuv_tmv.so");
-    let binary = fs::read(&lib).map_err(|e| {
-        format!(
-            "{}: {e} (build it with cargo build --release)",
-            lib.display()
-        )
-    })?;
-
-    let params_path = if args.params.is_absolute() {
-        args.params.clone()
-    } else {
-        root.join(&args.params)
-    };
-    let params_text =
-        fs::read_to_string(&params_path).map_err(|e| format!("{}: {e}", params_path.display()))?;
-    Params::from_json(&params_text).map_err(|e| format!("{}: {e}", params_path.display()))?;
-
-    let mut files: Vec<(String, Vec<u8>)> = vec![
-        ("modelDescription.xml".into(), xml.into_bytes()),
-        (format!("binaries/linux64/{MODEL_IDENTIFIER}.so"), binary),
-        (
-            format!("resources/{PARAMETER_FILE}"),
-            params_text.clone().into_bytes(),
-        ),
-        (
-            "documentation/index.html".into(),
-            documentation().into_bytes(),
-        ),
-    ];
-    if let Some(h) = &args.hydro {
-        let text = fs::read_to_string(h).map_err(|e| format!("{}: {e}", h.display()))?;
-        let db = HydroDatabase::from_json(&text).map_err(|e| format!("{}: {e}", h.display()))?;
-        // Refuse a database the FMU would refuse at instantiation.
-        let mut p = Params::from_json(&params_text).map_err(|e| e.to_string())?;
-        apply_database(&mut p, &db).map_err(|e| format!("{}: {e}", h.display()))?;
-        files.push((format!("resources/{}", hydro_db::FILE), text.into_bytes()));
-    }
-    let out = if args.out.is_absolute() {
-        args.out.clone()
-    } else {
-        root.join(&args.out)
-    };
+fn pack(out: &Path, files: &[(String, Vec<u8>)]) -> Result<(), String> {
     if let Some(dir) = out.parent() {
         fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     }
@@ -140,63 +240,191 @@ fn run(args: Args) -> Result<(), String> {
         let mut zip = zip::ZipWriter::new(f);
         let opts =
             SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
-        for (name, data) in &files {
+        for (name, data) in files {
             zip.start_file(name.as_str(), opts)
                 .map_err(|e| e.to_string())?;
             zip.write_all(data).map_err(|e| e.to_string())?;
         }
         zip.finish().map_err(|e| e.to_string())?;
     }
-    fs::rename(&tmp, &out).map_err(|e| e.to_string())?;
-    println!("wrote {}", out.display());
-    if args.osp {
-        let side = out.with_file_name(format!("{MODEL_IDENTIFIER}_OspModelDescription.xml"));
-        fs::write(&side, osp_sidecar()).map_err(|e| format!("{}: {e}", side.display()))?;
-        println!("wrote {}", side.display());
+    fs::rename(&tmp, out).map_err(|e| e.to_string())
+}
+
+fn documentation(fmu: &FmuCrate, xml: &str) -> String {
+    let attr = |name: &str| {
+        xml.split(&format!(" {name}=\""))
+            .nth(1)
+            .and_then(|s| s.split('"').next())
+            .unwrap_or_default()
+            .to_string()
+    };
+    format!(
+        "<!DOCTYPE html><html><head><meta charset=\"utf-8\"><title>{id}</title></head><body>\n\
+         <h1>{id}</h1>\n<p>{desc}</p>\n\
+         <p>Variables, units and start values: modelDescription.xml. Built by fmu-build from the \
+         crate <code>{pkg}</code>; source and documentation: the project's README.</p>\n\
+         </body></html>\n",
+        id = fmu.identifier,
+        desc = attr("description"),
+        pkg = fmu.package
+    )
+}
+
+/// The plant's parameter file (and hydro database) as shipped.
+fn plant_resources(
+    args: &Args,
+    root: &Path,
+    files: &mut Vec<(String, Vec<u8>)>,
+) -> Result<(), String> {
+    let path = match &args.params {
+        Some(p) if p.is_absolute() => p.clone(),
+        Some(p) => root.join(p),
+        None => root.join("resources/parameters.json"),
+    };
+    let text = fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let mut p = Params::from_json(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+    files.retain(|(n, _)| n != "resources/parameters.json");
+    files.push(("resources/parameters.json".into(), text.into_bytes()));
+    if let Some(h) = &args.hydro {
+        let text = fs::read_to_string(h).map_err(|e| format!("{}: {e}", h.display()))?;
+        let db = HydroDatabase::from_json(&text).map_err(|e| format!("{}: {e}", h.display()))?;
+        // Refuse a database the FMU would refuse at instantiation.
+        db.apply_to(&mut p)
+            .map_err(|e| format!("{}: {e}", h.display()))?;
+        files.push((format!("resources/{}", hydro_db::FILE), text.into_bytes()));
     }
     Ok(())
 }
 
-fn documentation() -> String {
-    format!(
-        "<!DOCTYPE html><html><head><meta charset=\"utf-8\"><title>{MODEL_IDENTIFIER}</title></head><body>\n\
-         <h1>{MODEL_IDENTIFIER}</h1>\n\
-         <p>Coupled planar dynamics of a UUV ejecting a trans-medium vehicle through a launch tube \
-         (Chen et al., Drones 2024, 8, 533). Phases: 0 stowed, 1 in tube (the latch releases the first time \
-         <code>f_sep</code> &gt; 0), 2 separated. Frames: A inertial (y up), B UUV body, C tube.</p>\n\
-         <p>Inputs: f_sep [N], M_elev [N m], T_thrust [N], current_x, current_y [m/s]. Read T_trim and \
-         M_elev_trim after initialization for the stowed cruise trim.</p>\n\
-         <p>Default parameters: resources/parameters.json. Source and documentation: the project's README.</p>\n\
-         </body></html>\n"
-    )
-}
-
-/// OSP-IS sidecar: units and variable groups for OSP masters.
-fn osp_sidecar() -> String {
-    let group = |name: &str, kind: &str, vars: &[&str]| {
-        let mut s = format!("    <{kind} name=\"{name}\">\n");
-        for v in vars {
-            s.push_str(&format!("      <Variable ref=\"{v}\"/>\n"));
+fn run(args: Args) -> Result<(), String> {
+    let root = root();
+    let all = discover(&root)?;
+    if args.list {
+        for f in &all {
+            println!("{:<22} {} ({})", f.identifier, f.package, f.dir.display());
         }
-        s.push_str(&format!("    </{kind}>\n"));
+        return Ok(());
+    }
+    let selected: Vec<FmuCrate> = if args.fmus.is_empty() {
+        all.clone()
+    } else {
+        let mut s = Vec::new();
+        for want in &args.fmus {
+            match all
+                .iter()
+                .find(|f| &f.identifier == want || &f.package == want)
+            {
+                Some(f) => s.push(f.clone()),
+                None => {
+                    return Err(format!(
+                        "no FMU `{want}` in the workspace (have: {})",
+                        all.iter()
+                            .map(|f| f.identifier.as_str())
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ))
+                }
+            }
+        }
         s
     };
-    let mut x = String::from(
-        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<OspModelDescription xmlns=\"https://open-simulation-platform.com/OspModelDescription/1.0.0\" version=\"1.0\">\n  <UnitDefinitions>\n    <Unit name=\"N\"><BaseUnit kg=\"1\" m=\"1\" s=\"-2\"/></Unit>\n    <Unit name=\"N.m\"><BaseUnit kg=\"1\" m=\"2\" s=\"-2\"/></Unit>\n    <Unit name=\"m/s\"><BaseUnit m=\"1\" s=\"-1\"/></Unit>\n  </UnitDefinitions>\n  <VariableGroups>\n",
-    );
-    x.push_str(&group("separation_force", "Force", &["f_sep"]));
-    x.push_str(&group("thrust", "Force", &["T_thrust"]));
-    x.push_str(&group("elevator_moment", "Torque", &["M_elev"]));
-    x.push_str(&group(
-        "current",
-        "LinearVelocity",
-        &["current_x", "current_y"],
-    ));
-    x.push_str(&group("uuv_velocity", "LinearVelocity", &["vx_u", "vy_u"]));
-    x.push_str(&group("uuv_hydraulic_force", "Force", &["Fu_xB", "Fu_yB"]));
-    x.push_str(&group("tmv_hydraulic_force", "Force", &["Ft_xC", "Ft_yC"]));
-    x.push_str("  </VariableGroups>\n</OspModelDescription>\n");
-    x
+    if args.out.is_some() && selected.len() != 1 {
+        return Err("--out names one file: choose one FMU with --fmu".into());
+    }
+    let params_json = root.join("resources/parameters.json");
+    committed(
+        &params_json,
+        &Params::default().to_json(),
+        &args,
+        "the plant's default parameters",
+    )?;
+    let platform = host_platform()?;
+    if !args.skip_cargo {
+        let mut cmd = Command::new(cargo());
+        cmd.current_dir(&root).args(["build", "--release", "--lib"]);
+        for f in &selected {
+            cmd.args(["-p", &f.package]);
+        }
+        let status = cmd.status().map_err(|e| format!("cannot run cargo: {e}"))?;
+        if !status.success() {
+            return Err("cargo build of the FMU libraries failed".into());
+        }
+    }
+    let release = target_dir(&root).join("release");
+    for f in &selected {
+        let lib = release.join(format!(
+            "{}{}.{}",
+            platform.prefix, f.lib_name, platform.suffix
+        ));
+        let xml = description_of(&lib)?;
+        let md = root
+            .join("modelDescription")
+            .join(format!("{}.xml", f.identifier));
+        committed(&md, &xml, &args, "generated from the variable table")?;
+        if args.check || args.update {
+            if !args.update {
+                println!("{} is current", md.display());
+            }
+            continue;
+        }
+        let binary = fs::read(&lib).map_err(|e| format!("{}: {e}", lib.display()))?;
+        let mut files: Vec<(String, Vec<u8>)> = vec![
+            ("modelDescription.xml".into(), xml.clone().into_bytes()),
+            (
+                format!(
+                    "binaries/{}/{}.{}",
+                    platform.folder, f.identifier, platform.suffix
+                ),
+                binary,
+            ),
+            (
+                "documentation/index.html".into(),
+                documentation(f, &xml).into_bytes(),
+            ),
+        ];
+        for r in &f.resources {
+            let name = r
+                .file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            let data = fs::read(r).map_err(|e| format!("{}: {e}", r.display()))?;
+            files.push((format!("resources/{name}"), data));
+        }
+        if f.identifier == "UuvTmvSeparation" {
+            plant_resources(&args, &root, &mut files)?;
+        } else if args.params.is_some() || args.hydro.is_some() {
+            if args
+                .fmus
+                .iter()
+                .any(|w| w == &f.identifier || w == &f.package)
+            {
+                return Err(format!(
+                    "--params and --hydro apply to UuvTmvSeparation, not {}",
+                    f.identifier
+                ));
+            }
+        }
+        let out_dir = if args.out_dir.is_absolute() {
+            args.out_dir.clone()
+        } else {
+            root.join(&args.out_dir)
+        };
+        let out = match &args.out {
+            Some(o) if o.is_absolute() => o.clone(),
+            Some(o) => root.join(o),
+            None => out_dir.join(format!("{}.fmu", f.identifier)),
+        };
+        pack(&out, &files)?;
+        println!("wrote {}", out.display());
+        if args.osp {
+            if let Some(osp) = &f.osp {
+                let side = out.with_file_name(format!("{}_OspModelDescription.xml", f.identifier));
+                fs::copy(osp, &side).map_err(|e| format!("{}: {e}", osp.display()))?;
+                println!("wrote {}", side.display());
+            }
+        }
+    }
+    Ok(())
 }
 
 fn main() -> ExitCode {

@@ -554,7 +554,6 @@ fn cli_writes_database_report_and_plot_and_merges() {
 /// `--apply`: the PMM acceleration derivatives become the FMU's added-mass parameters.
 #[test]
 fn pmm_apply_feeds_the_plants_added_mass() {
-    use uuv_tmv::fmi::resources::apply_database;
     use uuv_tmv::physics::Params;
     let c = Conditions {
         apply: true,
@@ -568,7 +567,7 @@ fn pmm_apply_feeds_the_plants_added_mass() {
     assert!((db.fmu_parameters["Z_wdot"] - want_z).abs() <= 1e-9 * want_z.abs());
     assert!((db.fmu_parameters["M_qdot"] - want_m).abs() <= 1e-9 * want_m.abs());
     let mut params = Params::default();
-    apply_database(&mut params, &db).unwrap();
+    db.apply_to(&mut params).unwrap();
     assert_eq!(
         (params.Z_wdot, params.M_qdot),
         (db.fmu_parameters["Z_wdot"], db.fmu_parameters["M_qdot"])

@@ -8,6 +8,7 @@ setReal(inputs), doStep, getReal(outputs).
 
 from __future__ import annotations
 
+import json
 import os
 from dataclasses import dataclass, field
 
@@ -18,20 +19,25 @@ from fmpy.fmi2 import FMU2Slave
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.abspath(os.path.join(HERE, "..", ".."))
 DEFAULT_FMU = os.path.join(ROOT, "target", "fmu", "UuvTmvSeparation.fmu")
+MODEL_DESCRIPTION = os.path.join(ROOT, "modelDescription", "UuvTmvSeparation.xml")
 
-# The paper's Table 2 and 3 (k_m -> masses, pulse force).
-MASS_CASES = {
-    300: dict(m_u=7146.2, m_t=23.8, J_u=11359.0, J_t=35.07, f=5683.0),
-    50: dict(m_u=7029.0, m_t=140.0, J_u=10174.0, J_t=294.73, f=21855.0),
-    5: dict(m_u=5975.0, m_t=1195.0, J_u=9497.4, J_t=2050.0, f=145600.0),
-}
+# The paper's numbers (Tables 2, 3, 5 and the scenario), the same file the Rust code reads.
+PAPER = json.load(open(os.path.join(ROOT, "data", "paper.json")))
+MASS_CASES = {c["k_m"]: dict(m_u=c["m_u"], m_t=c["m_t"], J_u=c["J_u"], J_t=c["J_t"], f=c["pulse_force"])
+              for c in PAPER["mass_cases"]}
+SCENARIO = PAPER["scenario"]
 
-OUTPUTS = [
-    "x_u", "y_u", "eta", "vx_u", "vy_u", "etad", "alpha", "theta", "s", "sd",
-    "x_t", "y_t", "vx_t", "vy_t", "pitch_t", "Fu_xB", "Fu_yB", "Mu",
-    "Ft_xB", "Ft_yB", "Ft_xC", "Ft_yC", "Mt",
-]
-METRICS = ["t_release", "t_exit", "t_L", "d_eta", "v_s", "v_s_abs", "J_h", "t_broach"]
+
+def _variables(md_path: str = MODEL_DESCRIPTION):
+    return read_model_description(md_path).modelVariables
+
+
+# Continuous Real outputs (states, loads) and discrete Real outputs (separation metrics),
+# read from the committed model description.
+OUTPUTS = [v.name for v in _variables() if v.causality == "output" and v.type == "Real"
+           and v.variability == "continuous"]
+METRICS = [v.name for v in _variables() if v.causality == "output" and v.type == "Real"
+           and v.variability == "discrete"]
 
 
 @dataclass
@@ -114,7 +120,7 @@ def case_params(k_m: int = 5, depth: float = 10.0) -> dict:
     return dict(m_u=c["m_u"], m_t=c["m_t"], J_u=c["J_u"], J_t=c["J_t"], depth0=depth)
 
 
-def step_plan(step: float, cruise: float = 0.3, pulse: float = 0.06):
+def step_plan(step: float, cruise: float = SCENARIO["cruise_s"], pulse: float = SCENARIO["pulse_duration_s"]):
     """Indices of the communication steps that carry the pulse, on the grid k*step."""
     k0 = int(round(cruise / step))
     k1 = int(round((cruise + pulse) / step))
@@ -122,7 +128,8 @@ def step_plan(step: float, cruise: float = 0.3, pulse: float = 0.06):
 
 
 def run_reference(fmu_path: str = DEFAULT_FMU, k_m: int = 5, depth: float = 10.0, step: float = 1e-3,
-                  after_exit: float = 0.3, plant: Plant | None = None, stop_at: float | None = None) -> Run:
+                  after_exit: float = SCENARIO["after_exit_s"], plant: Plant | None = None,
+                  stop_at: float | None = None) -> Run:
     """The paper's scenario: 0.3 s trimmed cruise, 0.06 s pulse, coast, `after_exit` s more
     (or up to `stop_at` s, if given)."""
     own = plant is None

@@ -2,7 +2,7 @@
 //! the results beside its Table 5 and the trends of its Figs. 12–13.
 //!
 //! ```text
-//! cargo run --release --bin paper-study -- [--csv-dir DIR] [--json FILE] [--until-broach SECONDS]
+//! cargo run --release --bin paper-study -- [--csv-dir DIR] [--json FILE] [--sample-dt S] [--after-exit S]
 //! ```
 
 use std::fs;
@@ -12,7 +12,7 @@ use std::process::ExitCode;
 
 use clap::Parser;
 use uuv_tmv::physics::scenario::{run, Scenario, ScenarioResult};
-use uuv_tmv::physics::{MassRatioCase, Outputs};
+use uuv_tmv::physics::{MassRatioCase, Report};
 
 #[derive(Parser, Debug)]
 #[command(about = "Replay the paper's UUV–TMV separation study (mass-ratio and depth series)")]
@@ -40,38 +40,39 @@ const CASES: [(MassRatioCase, f64); 5] = [
     (MassRatioCase::K5, 30.0),
 ];
 
-fn write_csv(path: &PathBuf, samples: &[Outputs]) -> std::io::Result<()> {
+fn write_csv(path: &PathBuf, samples: &[Report]) -> std::io::Result<()> {
     let mut f = std::io::BufWriter::new(fs::File::create(path)?);
     writeln!(
         f,
         "t_s,x_u_m,y_u_m,eta_deg,vx_u_mps,vy_u_mps,etad_degps,alpha_deg,s_m,sd_mps,x_t_m,y_t_m,vx_t_mps,vy_t_mps,Fu_xB_N,Fu_yB_N,Mu_Nm,Ft_xC_N,Ft_yC_N,Mt_Nm,f_sep_N,phase"
     )?;
     for o in samples {
+        let (s, sd) = o.slide;
         writeln!(
             f,
             "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             o.time,
-            o.x_u,
-            o.y_u,
-            o.eta.to_degrees(),
-            o.vx_u,
-            o.vy_u,
-            o.etad.to_degrees(),
+            o.uuv.position[0],
+            o.uuv.position[1],
+            o.uuv.pitch.to_degrees(),
+            o.uuv.velocity[0],
+            o.uuv.velocity[1],
+            o.uuv.pitch_rate.to_degrees(),
             o.alpha.to_degrees(),
-            o.s,
-            o.sd,
-            o.x_t,
-            o.y_t,
-            o.vx_t,
-            o.vy_t,
-            o.Fu_xB,
-            o.Fu_yB,
-            o.Mu,
-            o.Ft_xC,
-            o.Ft_yC,
-            o.Mt,
-            o.f_sep,
-            o.phase
+            s,
+            sd,
+            o.tmv.position[0],
+            o.tmv.position[1],
+            o.tmv.velocity[0],
+            o.tmv.velocity[1],
+            o.uuv_force_b[0],
+            o.uuv_force_b[1],
+            o.uuv_moment,
+            o.tmv_force_c[0],
+            o.tmv_force_c[1],
+            o.tmv_moment,
+            o.inputs.f_sep,
+            o.phase as i32
         )?;
     }
     Ok(())
@@ -105,10 +106,10 @@ fn main() -> ExitCode {
         "M_elev_trim",
         "Δη [°]",
         "v_s",
-        "v_s_abs",
+        "|v_t| exit",
         "t_L [s]",
         "min η̇ [°/s]",
-        "J_h [N s]",
+        "impulse [N s]",
         "t_broach"
     );
     for (case, depth, r) in &results {
@@ -121,10 +122,10 @@ fn main() -> ExitCode {
             r.trim.elevator_moment,
             m.d_eta.to_degrees(),
             m.v_s,
-            m.v_s_abs,
+            m.tmv_speed_exit,
             m.t_L,
             r.min_pitch_rate.to_degrees(),
-            m.J_h,
+            m.impulse,
             m.t_broach
         );
     }
@@ -144,12 +145,13 @@ fn main() -> ExitCode {
             100.0 * (model - paper) / paper.abs()
         );
     };
-    row("Δη [°] (a decrease)", -0.26, m5.d_eta.to_degrees());
-    row("v_s [m/s]", 6.03, m5.v_s);
-    row("t_L [s]", 0.232, m5.t_L);
+    let t5 = uuv_tmv::physics::paper::data().table5;
+    row("Δη [°] (a decrease)", t5.d_eta_deg, m5.d_eta.to_degrees());
+    row("v_s [m/s]", t5.v_s, m5.v_s);
+    row("t_L [s]", t5.t_L, m5.t_L);
     row(
         "min pitch rate [°/s]",
-        -2.77,
+        t5.min_pitch_rate_degps,
         r5.min_pitch_rate.to_degrees(),
     );
     println!("  (Δη, v_s, t_L were used to calibrate the assumed geometry and C_M; the pitch rate is a prediction.)");
@@ -196,7 +198,7 @@ fn main() -> ExitCode {
                     "trim": {"T": r.trim.thrust, "M_elev": r.trim.elevator_moment, "residual": r.trim.vertical_residual},
                     "metrics": r.final_plant.metrics(),
                     "min_pitch_rate": r.min_pitch_rate,
-                    "final": r.final_plant.outputs(),
+                    "final": r.final_plant.report(),
                 })
             })
             .collect();

@@ -46,8 +46,8 @@ pub mod ix {
     pub const VXT: usize = 11;
     pub const VYT: usize = 12;
     pub const QT: usize = 13;
-    /// ∫ f dt while the TMV is in the tube (the separation impulse J_h), N s.
-    pub const JH: usize = 14;
+    /// ∫ f dt while the TMV is in the tube (the separation impulse), N s.
+    pub const IMPULSE: usize = 14;
 }
 
 pub type State = [f64; N_STATE];
@@ -283,7 +283,7 @@ pub fn coupled_rhs(p: &Params, y: &State, slide: Slide, u: &Inputs, dy: &mut Sta
     dy[ix::ETAD] = acc.qdd[2];
     dy[ix::SD] = acc.qdd[3];
     if !matches!(slide, Slide::Locked { tube_open: false }) {
-        dy[ix::JH] = u.f_sep;
+        dy[ix::IMPULSE] = u.f_sep;
     }
     acc.reaction
 }

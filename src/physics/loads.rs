@@ -6,21 +6,26 @@
 use super::frames::{cross, dot, omega_cross, unrotate, wrap_angle, Vec2};
 use super::params::{Params, WaterPressureModel};
 
-/// The master's inputs, piecewise constant over a communication step.
-#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
-pub struct Inputs {
-    /// Separation force f along the tube axis on the TMV (reaction on the UUV), N.
-    pub f_sep: f64,
-    /// Elevator pitch moment M_δe on the UUV, N m.
-    pub M_elev: f64,
-    /// Thrust T along x_B through the UUV CoM, N.
-    pub T_thrust: f64,
-    /// Water current in A, m/s (hydrodynamic loads use velocities relative to it).
-    pub current_x: f64,
-    pub current_y: f64,
+crate::record! {
+    /// The inputs of the plant, piecewise constant over a communication step.
+    #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+    pub struct Inputs {
+        /// Separation force f on the TMV along the tube axis (reaction on the UUV); the
+        /// latch releases when it first turns positive.
+        f_sep: f64 = 0.0, unit "N";
+        /// Elevator pitch moment M_δe on the UUV (nose up positive).
+        M_elev: f64 = 0.0, unit "N.m";
+        /// Thrust T along the UUV x_B axis through its CoM.
+        T_thrust: f64 = 0.0, unit "N";
+        /// Water current velocity x in A (hydrodynamic loads use velocities relative to it).
+        current_x: f64 = 0.0, unit "m/s";
+        /// Water current velocity y in A.
+        current_y: f64 = 0.0, unit "m/s";
+    }
 }
 
 impl Inputs {
+    /// The water current in A, m/s.
     pub fn current(&self) -> Vec2 {
         [self.current_x, self.current_y]
     }

@@ -1,24 +1,32 @@
-//! The physics of the coupled UUV–TMV plant, free of any FFI.
+//! The physics of the coupled UUV–TMV plant, free of any FFI and of FMU concepts.
 //!
 //! * [`frames`]: the paper's frames A, B, C, D and planar vector helpers;
-//! * [`params`]: the parameter set, defaults and validation;
-//! * [`loads`]: hydrodynamic, hydrostatic and control loads;
+//! * [`record`]: records whose fields carry unit, range and meaning;
+//! * [`params`]: the parameter set, defaults, provenance and validation;
+//! * [`paper`]: the paper's published numbers (`data/paper.json`);
+//! * [`loads`]: hydrodynamic, hydrostatic and control loads; the plant's inputs;
 //! * [`equations`]: mass matrix and generalised forces (paper Eqs. 54–57);
 //! * [`integrator`]: Dormand–Prince 8(5,3) with dense output;
-//! * [`plant`]: phases, events and metrics; [`outputs`]: what the plant reports;
+//! * [`hybrid`]: phases, event functions, reset maps and metrics;
+//! * [`plant`]: the stepping driver (look-ahead, event location);
+//! * [`report`]: what the plant reports at an instant;
 //! * [`trim`]: the constant-velocity cruise trim; [`scenario`]: the paper's study.
 
 pub mod equations;
 pub mod frames;
+pub mod hybrid;
 pub mod integrator;
 pub mod loads;
-pub mod outputs;
+pub mod paper;
 pub mod params;
 pub mod plant;
+pub mod record;
+pub mod report;
 pub mod scenario;
 pub mod trim;
 
+pub use hybrid::{Event, EventKind, Metrics, Mode, Phase};
 pub use loads::Inputs;
-pub use outputs::Outputs;
 pub use params::{MassRatioCase, ParamError, Params, WaterPressureModel};
-pub use plant::{Event, EventKind, Metrics, Phase, Plant, PlantError};
+pub use plant::{Plant, PlantError};
+pub use report::{BodyState, Report};

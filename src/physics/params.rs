@@ -1,16 +1,17 @@
 //! Plant parameters: masses, geometry, hydrodynamic coefficients, environment,
 //! initial conditions and solver settings, all SI (angles in rad).
 //!
-//! Defaults are the k_m = 5, 10 m case of Chen et al. (2024), see `docs/physics.md`
-//! and `shared/design.md` §5 for the provenance of every number: published in the
-//! paper's Tables 2–4, or assumed and calibrated to its Table 5.
+//! Defaults are the k_m = 5, 10 m case of Chen et al. (2024); the bracket after each
+//! field's description gives its provenance (published in the paper's Tables 2–4, or
+//! assumed and calibrated to its Table 5), and `docs/physics.md` explains them.
 
-use serde::{Deserialize, Serialize};
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
 use thiserror::Error;
 
+use super::record::{FieldKind, FieldValue, Range};
+
 /// Which model of the hydrostatic load on the exited part of the TMV is used.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "snake_case")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum WaterPressureModel {
     /// The paper's Eqs. 74–82: one vertical force ρ g (V2 − h2 S2), S2 = S_t sin(σ+η).
     #[default]
@@ -20,231 +21,270 @@ pub enum WaterPressureModel {
 }
 
 impl WaterPressureModel {
-    /// The integer code used by the FMU parameter `water_pressure_model`.
-    pub fn code(self) -> i32 {
-        match self {
-            Self::Paper => 0,
-            Self::Exact => 1,
-        }
+    /// Names, in option order.
+    pub const NAMES: [&'static str; 2] = ["paper", "exact"];
+
+    /// The model's name.
+    pub fn name(self) -> &'static str {
+        Self::NAMES[self as usize]
     }
-    /// Inverse of [`code`](Self::code).
-    pub fn from_code(code: i32) -> Option<Self> {
-        match code {
-            0 => Some(Self::Paper),
-            1 => Some(Self::Exact),
+
+    /// The model of a name.
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "paper" => Some(Self::Paper),
+            "exact" => Some(Self::Exact),
             _ => None,
         }
     }
 }
 
-/// All parameters of the coupled plant. Field names are the FMU's parameter names.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct Params {
-    /// UUV mass, kg.
-    pub m_u: f64,
-    /// TMV mass, kg.
-    pub m_t: f64,
-    /// UUV pitch moment of inertia about its CoM, kg m².
-    pub J_u: f64,
-    /// TMV pitch moment of inertia about its CoM, kg m².
-    pub J_t: f64,
-    /// Tube mounting angle σ between x_B and the tube axis e, rad.
-    pub sigma: f64,
-    /// Tube bottom o_C in the B frame, x component, m.
-    pub x_sp: f64,
-    /// Tube bottom o_C in the B frame, y component, m.
-    pub y_sp: f64,
-    /// Stowed slide coordinate s0 (TMV CoM from o_C along e), m.
-    pub s0: f64,
-    /// Tube length from bottom to mouth, m.
-    pub tube_length: f64,
-    /// TMV length, m.
-    pub tmv_length: f64,
-    /// TMV CoM measured from its tail along its axis, m.
-    pub tmv_cg: f64,
-    /// TMV diameter, m.
-    pub tmv_diameter: f64,
-    /// UUV hydrodynamic reference area S, m².
-    pub S_ref: f64,
-    /// UUV hydrodynamic reference length l, m.
-    pub l_ref: f64,
-    /// UUV displaced volume V_u, m³.
-    pub V_u: f64,
-    /// Drag coefficient C_Q(α) = C_Q0 + C_Qa α + C_Qa2 α².
-    pub C_Q0: f64,
-    pub C_Qa: f64,
-    pub C_Qa2: f64,
-    /// Lift coefficient C_Y(α) = C_Ya α + C_Ya2 α² + C_Ya3 α³.
-    pub C_Ya: f64,
-    pub C_Ya2: f64,
-    pub C_Ya3: f64,
-    /// Pitch-moment coefficient C_M(α) = C_M0 + C_Ma α (positive nose up).
-    pub C_M0: f64,
-    pub C_Ma: f64,
-    /// UUV added-mass derivatives (SNAME, dimensional): surge X_u̇ [kg], heave Z_ẇ [kg]
-    /// (along y_B), pitch M_q̇ [kg m²]; ≤ 0. Zero by default: the paper has no added mass.
-    pub X_udot: f64,
-    pub Z_wdot: f64,
-    pub M_qdot: f64,
-    /// TMV axial drag coefficient on its cross-section S_t.
-    pub C_Dt: f64,
-    /// TMV cross-flow drag coefficient per unit length on its diameter d_t.
-    pub C_Nt: f64,
-    /// Model of the hydrostatic load on the exited part of the TMV.
-    pub water_pressure_model: WaterPressureModel,
-    /// Water density, kg/m³.
-    pub rho: f64,
-    /// Gravitational acceleration, m/s².
-    pub g: f64,
-    /// Initial depth of the UUV CoM below the free surface, m (y0 = −depth0).
-    pub depth0: f64,
-    /// Initial UUV CoM x in A, m.
-    pub x0: f64,
-    /// Initial UUV velocity in A, m/s.
-    pub vx0: f64,
-    pub vy0: f64,
-    /// Initial pitch angle η0, rad, and pitch rate, rad/s.
-    pub eta0: f64,
-    pub etad0: f64,
-    /// Switch for hydrodynamic loads (UUV polynomials, TMV drag).
-    pub hydrodynamics_enabled: bool,
-    /// Switch for hydrostatic loads (gravity, buoyancy, water pressure).
-    pub hydrostatics_enabled: bool,
-    /// Integrator relative and absolute tolerances.
-    pub rtol: f64,
-    pub atol: f64,
+impl FieldValue for WaterPressureModel {
+    const KIND: FieldKind = FieldKind::Choice(&Self::NAMES);
+    fn to_f64(self) -> f64 {
+        self as usize as f64
+    }
+    fn from_f64(v: f64) -> Option<Self> {
+        if v == 0.0 {
+            Some(Self::Paper)
+        } else if v == 1.0 {
+            Some(Self::Exact)
+        } else {
+            None
+        }
+    }
 }
 
-impl Default for Params {
-    fn default() -> Self {
-        Self {
-            m_u: 5975.0,
-            m_t: 1195.0,
-            J_u: 9497.4,
-            J_t: 2050.0,
-            sigma: 60f64.to_radians(),
-            x_sp: -0.38078,
-            y_sp: -0.681,
-            s0: 0.8866,
-            tube_length: 1.6131,
-            tmv_length: 1.453,
-            tmv_cg: 0.7265,
-            tmv_diameter: 0.1131,
-            S_ref: 1.7671,
-            l_ref: 5.0,
-            V_u: 7.169,
-            C_Q0: 0.07,
-            C_Qa: 0.0,
-            C_Qa2: 0.42627,
-            C_Ya: 0.015561,
-            C_Ya2: 0.0,
-            C_Ya3: 0.0,
-            C_M0: -0.0025174,
-            C_Ma: 0.0462,
-            X_udot: 0.0,
-            Z_wdot: 0.0,
-            M_qdot: 0.0,
-            C_Dt: 0.3,
-            C_Nt: 1.2,
-            water_pressure_model: WaterPressureModel::Paper,
-            rho: 1000.0,
-            g: 9.81,
-            depth0: 10.0,
-            x0: 0.0,
-            vx0: 0.8,
-            vy0: 0.0,
-            eta0: 10f64.to_radians(),
-            etad0: 0.0,
-            hydrodynamics_enabled: true,
-            hydrostatics_enabled: true,
-            rtol: 1e-9,
-            atol: 1e-12,
+/// By name in human-readable formats (JSON), by position in binary ones.
+impl Serialize for WaterPressureModel {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        if s.is_human_readable() {
+            s.serialize_str(self.name())
+        } else {
+            s.serialize_u8(*self as u8)
         }
+    }
+}
+
+/// Accepts the name or the option's position (the FMU's integer) in JSON.
+impl<'de> Deserialize<'de> for WaterPressureModel {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        use serde::de::Error;
+        if d.is_human_readable() {
+            #[derive(Deserialize)]
+            #[serde(untagged)]
+            enum Repr {
+                Name(String),
+                Index(f64),
+            }
+            match Repr::deserialize(d)? {
+                Repr::Name(n) => Self::from_name(&n).ok_or_else(|| {
+                    D::Error::custom(format!("unknown water_pressure_model `{n}`: expected \"paper\" or \"exact\" (or 0 or 1)"))
+                }),
+                Repr::Index(i) => Self::from_f64(i).ok_or_else(|| {
+                    D::Error::custom(format!("water_pressure_model = {i}: expected 0 (paper) or 1 (exact)"))
+                }),
+            }
+        } else {
+            let i = u8::deserialize(d)?;
+            Self::from_f64(i as f64)
+                .ok_or_else(|| D::Error::custom(format!("water_pressure_model code {i}")))
+        }
+    }
+}
+
+crate::record! {
+    /// All parameters of the coupled plant, SI (angles in rad). Field names are the
+    /// serde keys of `resources/parameters.json` and the FMU's parameter names; each
+    /// field's unit, range and meaning are declared here once ([`Params::FIELDS`]).
+    #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+    pub struct Params {
+        /// UUV mass m_u [paper Table 2].
+        m_u: f64 = 5975.0, unit "kg", range Range::open_closed(0.0, 1e8);
+        /// TMV mass m_t [paper Table 2].
+        m_t: f64 = 1195.0, unit "kg", range Range::open_closed(0.0, 1e8);
+        /// UUV pitch moment of inertia J_u about its CoM [paper Table 2].
+        J_u: f64 = 9497.4, unit "kg.m2", range Range::open_closed(0.0, 1e10);
+        /// TMV pitch moment of inertia J_t about its CoM [paper Table 2].
+        J_t: f64 = 2050.0, unit "kg.m2", range Range::open_closed(0.0, 1e10);
+        /// Tube mounting angle σ between x_B and the tube axis e; in (0, π): the tube
+        /// points out of the upper hull [paper Table 4].
+        sigma: f64 = 60f64.to_radians(), unit "rad", display "deg", range Range::open(0.0, std::f64::consts::PI);
+        /// Tube bottom o_C in the UUV body frame B, x [assumed, calibrated to Table 5].
+        x_sp: f64 = -0.38078, unit "m", range Range::closed(-1e3, 1e3);
+        /// Tube bottom o_C in the UUV body frame B, y [assumed, calibrated to Table 5].
+        y_sp: f64 = -0.681, unit "m", range Range::closed(-1e3, 1e3);
+        /// Stowed TMV CoM distance s0 from the tube bottom along the tube axis [paper Table 4].
+        s0: f64 = 0.8866, unit "m", range Range::POSITIVE;
+        /// Tube length, bottom to mouth [assumed: nose flush with the mouth at s0].
+        tube_length: f64 = 1.6131, unit "m", range Range::open_closed(0.0, 1e3);
+        /// TMV length L_t [assumed].
+        tmv_length: f64 = 1.453, unit "m", range Range::open_closed(0.0, 1e3);
+        /// TMV CoM measured from its tail along its axis [assumed: mid-length].
+        tmv_cg: f64 = 0.7265, unit "m", range Range::POSITIVE;
+        /// TMV diameter d_t [assumed].
+        tmv_diameter: f64 = 0.1131, unit "m", range Range::open_closed(0.0, 1e2);
+        /// UUV hydrodynamic reference area S [paper Table 4].
+        S_ref: f64 = 1.7671, unit "m2", range Range::POSITIVE;
+        /// UUV hydrodynamic reference length l [paper Table 4].
+        l_ref: f64 = 5.0, unit "m", range Range::POSITIVE;
+        /// UUV displaced volume V_u [paper Table 4].
+        V_u: f64 = 7.169, unit "m3", range Range::NON_NEGATIVE;
+        /// UUV drag coefficient C_Q0 of C_Q(α) = C_Q0 + C_Qa α + C_Qa2 α²; drag opposes
+        /// the motion, so ≥ 0 [calibrated].
+        C_Q0: f64 = 0.07, unit "1", range Range::NON_NEGATIVE;
+        /// UUV drag coefficient C_Qa (per rad) [calibrated].
+        C_Qa: f64 = 0.0, unit "1/rad", range Range::closed(-1e3, 1e3);
+        /// UUV drag coefficient C_Qa2 (per rad²) [calibrated].
+        C_Qa2: f64 = 0.42627, unit "1/rad2", range Range::closed(-1e3, 1e3);
+        /// UUV lift coefficient C_Ya of C_Y(α) = C_Ya α + C_Ya2 α² + C_Ya3 α³ [calibrated].
+        C_Ya: f64 = 0.015561, unit "1/rad", range Range::closed(-1e3, 1e3);
+        /// UUV lift coefficient C_Ya2 [calibrated].
+        C_Ya2: f64 = 0.0, unit "1/rad2", range Range::closed(-1e3, 1e3);
+        /// UUV lift coefficient C_Ya3 [calibrated].
+        C_Ya3: f64 = 0.0, unit "1/rad3", range Range::closed(-1e3, 1e3);
+        /// UUV pitch-moment coefficient C_M0 of C_M(α) = C_M0 + C_Ma α, nose up
+        /// positive [calibrated].
+        C_M0: f64 = -0.0025174, unit "1", range Range::closed(-1e3, 1e3);
+        /// UUV pitch-moment coefficient C_Ma (per rad) [calibrated].
+        C_Ma: f64 = 0.0462, unit "1/rad", range Range::closed(-1e3, 1e3);
+        /// UUV surge added-mass derivative X_udot (SNAME, ≤ 0; 0: none, as in the paper).
+        X_udot: f64 = 0.0, unit "kg", range Range::closed(-1e8, 0.0);
+        /// UUV heave added-mass derivative Z_wdot, along y_B (≤ 0).
+        Z_wdot: f64 = 0.0, unit "kg", range Range::closed(-1e8, 0.0);
+        /// UUV pitch added-mass derivative M_qdot (≤ 0).
+        M_qdot: f64 = 0.0, unit "kg.m2", range Range::closed(-1e10, 0.0);
+        /// TMV axial drag coefficient on its cross-section [assumed].
+        C_Dt: f64 = 0.3, unit "1", range Range::closed(0.0, 1e2);
+        /// TMV cross-flow drag coefficient per unit length on its diameter [assumed].
+        C_Nt: f64 = 1.2, unit "1", range Range::closed(0.0, 1e2);
+        /// Hydrostatic load on the exited TMV part: paper (Eqs. 74-82) or exact.
+        water_pressure_model: WaterPressureModel = WaterPressureModel::Paper;
+        /// Water density ρ [our analysis: ρ V_u equals the system mass at 1000].
+        rho: f64 = 1000.0, unit "kg/m3", range Range::closed(0.0, 2e4);
+        /// Gravitational acceleration g.
+        g: f64 = 9.81, unit "m/s2", range Range::closed(0.0, 1e2);
+        /// Initial depth of the UUV CoM below the free surface (y0 = −depth0) [paper §4.1].
+        depth0: f64 = 10.0, unit "m", range Range::open_closed(0.0, 1.2e4);
+        /// Initial UUV CoM x in the inertial frame A.
+        x0: f64 = 0.0, unit "m", range Range::closed(-1e7, 1e7);
+        /// Initial UUV CoM velocity x in A [paper Table 3].
+        vx0: f64 = 0.8, unit "m/s", range Range::closed(-1e2, 1e2);
+        /// Initial UUV CoM velocity y in A.
+        vy0: f64 = 0.0, unit "m/s", range Range::closed(-1e2, 1e2);
+        /// Initial UUV pitch angle η0 [paper Table 3].
+        eta0: f64 = 10f64.to_radians(), unit "rad", display "deg", range Range::open(-std::f64::consts::FRAC_PI_2, std::f64::consts::FRAC_PI_2);
+        /// Initial UUV pitch rate.
+        etad0: f64 = 0.0, unit "rad/s", display "deg/s", range Range::closed(-1e2, 1e2);
+        /// Hydrodynamic loads on (UUV polynomials, TMV drag).
+        hydrodynamics_enabled: bool = true;
+        /// Hydrostatic loads on (gravity, buoyancy, water pressure).
+        hydrostatics_enabled: bool = true;
+        /// Integrator relative tolerance (a master's fmi2SetupExperiment tolerance
+        /// replaces it).
+        rtol: f64 = 1e-9, unit "1", range Range::open(0.0, 0.1);
+        /// Integrator absolute tolerance.
+        atol: f64 = 1e-12, unit "1", range Range::closed(0.0, 1.0);
     }
 }
 
 /// A parameter set that cannot describe a physical plant.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum ParamError {
-    #[error("parameter `{field}` = {value} is not a finite number")]
-    NotFinite { field: &'static str, value: f64 },
-    #[error("parameter `{field}` = {value} must be {requirement}")]
+    /// A field outside its declared range.
+    #[error("parameter `{field}` = {value} {requirement}")]
     OutOfRange {
+        /// The field.
         field: &'static str,
+        /// Its value.
         value: f64,
-        requirement: &'static str,
+        /// What it must be.
+        requirement: String,
     },
-    #[error("inconsistent geometry: {0}")]
-    Geometry(String),
+    /// Fields that contradict each other.
+    #[error("inconsistent parameters: {0}")]
+    Inconsistent(String),
+    /// A parameter file that cannot be read.
     #[error("cannot read parameters: {0}")]
     Parse(String),
-}
-
-/// The three mass-ratio cases of the paper's Table 2 (same geometry, same total mass).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum MassRatioCase {
-    K300,
-    K50,
-    K5,
-}
-
-impl MassRatioCase {
-    pub const ALL: [MassRatioCase; 3] = [Self::K300, Self::K50, Self::K5];
-    /// k_m = m_u / m_t as labelled in the paper.
-    pub fn label(self) -> u32 {
-        match self {
-            Self::K300 => 300,
-            Self::K50 => 50,
-            Self::K5 => 5,
-        }
-    }
-    /// (m_u kg, m_t kg, J_u kg m², J_t kg m²) from Table 2.
-    pub fn masses(self) -> (f64, f64, f64, f64) {
-        match self {
-            Self::K300 => (7146.2, 23.8, 11359.0, 35.07),
-            Self::K50 => (7029.0, 140.0, 10174.0, 294.73),
-            Self::K5 => (5975.0, 1195.0, 9497.4, 2050.0),
-        }
-    }
-    /// Separation pulse magnitude f, N, for t_h = 0.06 s (Table 3).
-    pub fn pulse_force(self) -> f64 {
-        match self {
-            Self::K300 => 5683.0,
-            Self::K50 => 21855.0,
-            Self::K5 => 145600.0,
-        }
-    }
-    /// The paper's published trim elevator moment M_δe0, N m (Table 3); not used by the
-    /// model, which computes its own trim (the three published values are inconsistent).
-    pub fn published_trim_moment(self) -> f64 {
-        match self {
-            Self::K300 => -37.6007,
-            Self::K50 => 84.5602,
-            Self::K5 => 525.7601,
-        }
-    }
 }
 
 impl Params {
     /// Defaults with the masses of one of the paper's mass-ratio cases.
     pub fn for_mass_ratio(case: MassRatioCase) -> Self {
-        let (m_u, m_t, j_u, j_t) = case.masses();
+        let c = case.data();
         Self {
-            m_u,
-            m_t,
-            J_u: j_u,
-            J_t: j_t,
+            m_u: c.m_u,
+            m_t: c.m_t,
+            J_u: c.J_u,
+            J_t: c.J_t,
             ..Self::default()
         }
     }
 
-    /// Parse a JSON object; absent fields take their defaults, unknown fields are
-    /// rejected, and the result is validated.
+    /// Parse a JSON object of parameters (a UTF-8 byte-order mark is skipped): absent
+    /// fields take their defaults, an unknown key or a value of the wrong kind is an
+    /// error naming the key, and the result is validated.
     pub fn from_json(text: &str) -> Result<Self, ParamError> {
-        let p: Params = serde_json::from_str(text).map_err(|e| ParamError::Parse(e.to_string()))?;
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+        let value: serde_json::Value =
+            serde_json::from_str(text).map_err(|e| ParamError::Parse(e.to_string()))?;
+        let serde_json::Value::Object(map) = value else {
+            return Err(ParamError::Parse(format!(
+                "expected a JSON object of parameters by name, found {}",
+                json_kind(&value)
+            )));
+        };
+        let mut p = Self::default();
+        for (key, v) in &map {
+            let Some(f) = Self::field(key) else {
+                return Err(ParamError::Parse(format!(
+                    "unknown parameter `{key}` (known: {})",
+                    Self::FIELDS
+                        .iter()
+                        .map(|f| f.name)
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )));
+            };
+            let x = match (f.kind, v) {
+                (FieldKind::Real, serde_json::Value::Number(n)) => n.as_f64(),
+                (FieldKind::Switch, serde_json::Value::Bool(b)) => Some(b.to_f64()),
+                (FieldKind::Choice(_), serde_json::Value::Number(n)) => n.as_f64(),
+                (FieldKind::Choice(opts), serde_json::Value::String(s)) => {
+                    opts.iter().position(|o| o == s).map(|i| i as f64)
+                }
+                _ => None,
+            };
+            let expected = match f.kind {
+                FieldKind::Real => "a number".to_string(),
+                FieldKind::Switch => "true or false".to_string(),
+                FieldKind::Choice(opts) => format!(
+                    "one of {}",
+                    opts.iter()
+                        .enumerate()
+                        .map(|(i, o)| format!("\"{o}\" ({i})"))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            };
+            let Some(x) = x.filter(|x| (f.set)(&mut p, *x)) else {
+                return Err(ParamError::Parse(format!(
+                    "parameter `{key}`: expected {expected}, found {v}"
+                )));
+            };
+            let _ = x;
+        }
         p.validate()?;
         Ok(p)
+    }
+
+    /// The parameters as the JSON of `resources/parameters.json` (every field, in
+    /// declaration order).
+    pub fn to_json(&self) -> String {
+        let mut s = serde_json::to_string_pretty(self).unwrap_or_default();
+        s.push('\n');
+        s
     }
 
     /// TMV cross-section area S_t = π d_t² / 4, m².
@@ -268,148 +308,90 @@ impl Params {
         self.tmv_cg
     }
 
-    /// Check every field; the error names the first offending field.
+    /// Check every field against its declared range, then the fields against each
+    /// other; the error names the offending field or relation and the reason.
     pub fn validate(&self) -> Result<(), ParamError> {
-        let all: [(&'static str, f64); 40] = [
-            ("m_u", self.m_u),
-            ("m_t", self.m_t),
-            ("J_u", self.J_u),
-            ("J_t", self.J_t),
-            ("sigma", self.sigma),
-            ("x_sp", self.x_sp),
-            ("y_sp", self.y_sp),
-            ("s0", self.s0),
-            ("tube_length", self.tube_length),
-            ("tmv_length", self.tmv_length),
-            ("tmv_cg", self.tmv_cg),
-            ("tmv_diameter", self.tmv_diameter),
-            ("S_ref", self.S_ref),
-            ("l_ref", self.l_ref),
-            ("V_u", self.V_u),
-            ("C_Q0", self.C_Q0),
-            ("C_Qa", self.C_Qa),
-            ("C_Qa2", self.C_Qa2),
-            ("C_Ya", self.C_Ya),
-            ("C_Ya2", self.C_Ya2),
-            ("C_Ya3", self.C_Ya3),
-            ("C_M0", self.C_M0),
-            ("C_Ma", self.C_Ma),
-            ("X_udot", self.X_udot),
-            ("Z_wdot", self.Z_wdot),
-            ("M_qdot", self.M_qdot),
-            ("C_Dt", self.C_Dt),
-            ("C_Nt", self.C_Nt),
-            ("rho", self.rho),
-            ("g", self.g),
-            ("depth0", self.depth0),
-            ("x0", self.x0),
-            ("vx0", self.vx0),
-            ("vy0", self.vy0),
-            ("eta0", self.eta0),
-            ("etad0", self.etad0),
-            ("rtol", self.rtol),
-            ("atol", self.atol),
-            ("tmv_area", self.tmv_area()),
-            ("tmv_volume", self.tmv_volume()),
-        ];
-        for (field, value) in all {
-            if !value.is_finite() {
-                return Err(ParamError::NotFinite { field, value });
-            }
-        }
-        let positive: [(&'static str, f64); 10] = [
-            ("m_u", self.m_u),
-            ("m_t", self.m_t),
-            ("J_u", self.J_u),
-            ("J_t", self.J_t),
-            ("tube_length", self.tube_length),
-            ("tmv_length", self.tmv_length),
-            ("tmv_diameter", self.tmv_diameter),
-            ("S_ref", self.S_ref),
-            ("l_ref", self.l_ref),
-            ("rtol", self.rtol),
-        ];
-        for (field, value) in positive {
-            if value <= 0.0 {
-                return Err(ParamError::OutOfRange {
-                    field,
-                    value,
-                    requirement: "> 0",
-                });
-            }
-        }
-        let non_negative: [(&'static str, f64); 6] = [
-            ("V_u", self.V_u),
-            ("C_Dt", self.C_Dt),
-            ("C_Nt", self.C_Nt),
-            ("rho", self.rho),
-            ("g", self.g),
-            ("atol", self.atol),
-        ];
-        for (field, value) in non_negative {
-            if value < 0.0 {
-                return Err(ParamError::OutOfRange {
-                    field,
-                    value,
-                    requirement: ">= 0",
-                });
-            }
-        }
-        for (field, value) in [
-            ("X_udot", self.X_udot),
-            ("Z_wdot", self.Z_wdot),
-            ("M_qdot", self.M_qdot),
-        ] {
-            if value > 0.0 {
-                return Err(ParamError::OutOfRange {
-                    field,
-                    value,
-                    requirement: "<= 0 (a positive derivative is a negative added mass)",
-                });
-            }
-        }
-        if !(self.sigma > 0.0 && self.sigma < std::f64::consts::PI) {
-            return Err(ParamError::OutOfRange {
-                field: "sigma",
-                value: self.sigma,
-                requirement: "in (0, π) rad: the tube must point out of the upper hull",
-            });
-        }
-        if self.rtol >= 0.1 {
-            return Err(ParamError::OutOfRange {
-                field: "rtol",
-                value: self.rtol,
-                requirement: "< 0.1",
-            });
-        }
-        if !(self.tmv_cg > 0.0 && self.tmv_cg < self.tmv_length) {
-            return Err(ParamError::OutOfRange {
-                field: "tmv_cg",
-                value: self.tmv_cg,
-                requirement: "strictly between 0 and tmv_length",
-            });
+        self.check_fields()
+            .map_err(|(field, value, requirement)| ParamError::OutOfRange {
+                field,
+                value,
+                requirement,
+            })?;
+        if self.tmv_cg >= self.tmv_length {
+            return Err(ParamError::Inconsistent(format!(
+                "`tmv_cg` = {} m must lie inside the TMV (< `tmv_length` = {} m)",
+                self.tmv_cg, self.tmv_length
+            )));
         }
         if self.tube_length < self.tmv_length {
-            return Err(ParamError::Geometry(format!(
+            return Err(ParamError::Inconsistent(format!(
                 "`tube_length` = {} m is shorter than `tmv_length` = {} m: the TMV cannot be stowed",
                 self.tube_length, self.tmv_length
             )));
         }
         let (lo, hi) = (self.s_stop(), self.tube_length - self.tmv_nose());
         if self.s0 < lo - 1e-12 || self.s0 > hi + 1e-12 {
-            return Err(ParamError::Geometry(format!(
+            return Err(ParamError::Inconsistent(format!(
                 "`s0` = {} m puts the stowed TMV outside the tube (allowed {lo} ..= {hi} m: tail above the bottom, nose inside the mouth)",
                 self.s0
             )));
         }
-        if self.depth0 <= 0.0 {
-            return Err(ParamError::OutOfRange {
-                field: "depth0",
-                value: self.depth0,
-                requirement: "> 0 (the UUV starts below the free surface)",
-            });
-        }
         Ok(())
+    }
+}
+
+fn json_kind(v: &serde_json::Value) -> &'static str {
+    match v {
+        serde_json::Value::Null => "null",
+        serde_json::Value::Bool(_) => "a boolean",
+        serde_json::Value::Number(_) => "a number",
+        serde_json::Value::String(_) => "a string",
+        serde_json::Value::Array(_) => "an array",
+        serde_json::Value::Object(_) => "an object",
+    }
+}
+
+/// The three mass-ratio cases of the paper's Table 2 (same geometry, same total mass).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MassRatioCase {
+    /// k_m = 300.
+    K300,
+    /// k_m = 50.
+    K50,
+    /// k_m = 5 (the defaults).
+    K5,
+}
+
+impl MassRatioCase {
+    /// All three, in the paper's order.
+    pub const ALL: [MassRatioCase; 3] = [Self::K300, Self::K50, Self::K5];
+    /// k_m = m_u / m_t as labelled in the paper.
+    pub fn label(self) -> u32 {
+        match self {
+            Self::K300 => 300,
+            Self::K50 => 50,
+            Self::K5 => 5,
+        }
+    }
+    /// The case's row of the paper's data (masses, pulse, published trim).
+    pub fn data(self) -> super::paper::MassCase {
+        super::paper::data()
+            .mass_case(self.label())
+            .unwrap_or_else(|| unreachable!("data/paper.json holds every case of MassRatioCase"))
+    }
+    /// (m_u kg, m_t kg, J_u kg m², J_t kg m²) from Table 2.
+    pub fn masses(self) -> (f64, f64, f64, f64) {
+        let c = self.data();
+        (c.m_u, c.m_t, c.J_u, c.J_t)
+    }
+    /// Separation pulse magnitude f, N, for t_h = 0.06 s (Table 3).
+    pub fn pulse_force(self) -> f64 {
+        self.data().pulse_force
+    }
+    /// The paper's published trim elevator moment M_δe0, N m (Table 3); not used by the
+    /// model, which computes its own trim (the three published values are inconsistent).
+    pub fn published_trim_moment(self) -> f64 {
+        self.data().published_trim_moment
     }
 }
 
@@ -429,5 +411,44 @@ mod tests {
     fn stowed_nose_is_flush_with_the_mouth() {
         let p = Params::default();
         assert!((p.s0 + p.tmv_nose() - p.tube_length).abs() < 1e-12);
+    }
+
+    #[test]
+    fn json_is_an_object_by_name_with_clear_messages() {
+        let err = |t: &str| Params::from_json(t).unwrap_err().to_string();
+        assert!(
+            err("[1, 2, 3]").contains("expected a JSON object"),
+            "{}",
+            err("[1,2,3]")
+        );
+        assert!(err(r#"{"m_uu": 1}"#).contains("unknown parameter `m_uu`"));
+        assert!(err(r#"{"m_u": "heavy"}"#).contains("parameter `m_u`: expected a number"));
+        assert!(err(r#"{"m_u": -1}"#).contains("`m_u` = -1 must be"));
+        assert!(err(r#"{"water_pressure_model": 2}"#).contains("water_pressure_model"));
+        assert!(err(r#"{"hydrostatics_enabled": 1}"#).contains("true or false"));
+        let by_index = Params::from_json(r#"{"water_pressure_model": 1}"#).unwrap();
+        let by_name = Params::from_json("\u{feff}{\"water_pressure_model\": \"exact\"}").unwrap();
+        assert_eq!(by_index.water_pressure_model, WaterPressureModel::Exact);
+        assert_eq!(by_index, by_name);
+        let round = Params::from_json(&Params::default().to_json()).unwrap();
+        assert_eq!(round, Params::default());
+    }
+
+    #[test]
+    fn binary_round_trip_keeps_every_field() {
+        let mut p = Params::default();
+        p.water_pressure_model = WaterPressureModel::Exact;
+        let b = bincode::serialize(&p).unwrap();
+        assert_eq!(bincode::deserialize::<Params>(&b).unwrap(), p);
+    }
+
+    #[test]
+    fn every_field_has_a_description_and_a_range_holding_its_default() {
+        let p = Params::default();
+        for f in Params::FIELDS {
+            assert!(!f.description.trim().is_empty(), "{}", f.name);
+            f.check((f.get)(&p))
+                .unwrap_or_else(|e| panic!("{}: {e}", f.name));
+        }
     }
 }

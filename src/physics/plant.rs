@@ -1,140 +1,39 @@
-//! The plant: phases, events and separation metrics over the equations of motion
-//! (design.md §4).
-//!
-//! Phases: 0 stowed (locked 3-DOF, tube closed) → 1 in tube (4-DOF, tube open; latch
-//! released the first time f_sep > 0 at the start of an advance) → 2 separated (the TMV
-//! tail passes the mouth, s = tube_length + tmv_cg; UUV alone, TMV a free body until
-//! its CoM reaches the free surface). In phase 1 a bottom stop keeps s ≥ tmv_cg: the
-//! TMV lands on it with a plastic impact and leaves it when the reaction λ turns
-//! negative. Every event is located inside the integrator's step on the dense output
-//! (Illinois regula falsi), the equations switch there, and integration restarts, so
-//! results do not depend on how a caller chops time.
+//! The stepping driver of the plant: integrates the [hybrid model](super::hybrid)
+//! between events with Dormand–Prince 8(5,3), locates every event inside the
+//! integrator's step on the dense output (Illinois regula falsi), switches the mode
+//! there and restarts, so results do not depend on how a caller chops time. A step
+//! that runs past the requested time is kept (the look-ahead) and later requests
+//! with the same inputs and mode are answered from its dense output.
 
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-use super::equations::{coupled_rhs, ix, separated_rhs, Coupled, Slide, State, N_STATE};
-use super::frames::{dot, omega_cross, rotate};
+use super::equations::{ix, State, N_STATE};
+use super::hybrid::{rhs, Event, EventKind, Hybrid, Metrics, Mode, Phase, MAX_WATCH};
 use super::integrator::{step, Controller, Dense, IntegrationError, Step};
 use super::loads::Inputs;
 use super::params::{ParamError, Params};
 
-/// The plant's phase; the integer is the FMU's `phase` output.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum Phase {
-    Stowed = 0,
-    InTube = 1,
-    Separated = 2,
-}
-
-/// What happened inside an advance, in time order.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub enum EventKind {
-    /// The latch released (f_sep > 0 for the first time).
-    Release,
-    /// The TMV tail landed on the tube bottom (plastic impact).
-    BottomStop,
-    /// The TMV left the bottom stop.
-    LeaveStop,
-    /// The TMV nose crossed the tube mouth (the exited length changes law).
-    NoseAtMouth,
-    /// The TMV tail passed the mouth: separation.
-    Exit,
-    /// The free TMV's CoM reached the free surface.
-    Broach,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Event {
-    pub kind: EventKind,
-    pub t: f64,
-}
-
-/// Separation metrics, NaN until latched (the paper's Table 5 quantities).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Metrics {
-    /// Release time, s.
-    pub t_release: f64,
-    /// Exit time, s.
-    pub t_exit: f64,
-    /// Separation duration t_exit − t_release, s.
-    pub t_L: f64,
-    /// Pitch change η_exit − η_release, rad.
-    pub d_eta: f64,
-    /// ṡ at exit (the paper's v_s), m/s.
-    pub v_s: f64,
-    /// |v_t| of the TMV CoM at exit, m/s.
-    pub v_s_abs: f64,
-    /// ∫ f dt while the TMV was in the tube, N s.
-    pub J_h: f64,
-    /// Time the free TMV's CoM reached the surface, s.
-    pub t_broach: f64,
-    /// TMV CoM velocity in A at broach, m/s.
-    pub vx_t_broach: f64,
-    pub vy_t_broach: f64,
-    /// Pitch angle of the UUV at release, rad (for d_eta).
-    pub eta_release: f64,
-}
-
-impl Default for Metrics {
-    fn default() -> Self {
-        Self {
-            t_release: f64::NAN,
-            t_exit: f64::NAN,
-            t_L: f64::NAN,
-            d_eta: f64::NAN,
-            v_s: f64::NAN,
-            v_s_abs: f64::NAN,
-            J_h: f64::NAN,
-            t_broach: f64::NAN,
-            vx_t_broach: f64::NAN,
-            vy_t_broach: f64::NAN,
-            eta_release: f64::NAN,
-        }
-    }
-}
-
+/// Why the plant cannot be built or advanced.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum PlantError {
+    /// Invalid parameters.
     #[error(transparent)]
     Params(#[from] ParamError),
+    /// The integrator failed.
     #[error(transparent)]
     Integration(#[from] IntegrationError),
+    /// An input is NaN or infinite.
     #[error("input `{0}` is not a finite number")]
     BadInput(&'static str),
+    /// A target time before the plant's time, or not finite.
     #[error("cannot advance to t = {target} s from t = {now} s")]
-    BadTarget { now: f64, target: f64 },
-}
-
-/// Discrete mode of the hybrid system.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub struct Mode {
-    pub phase: Phase,
-    /// Phase 1 only: the TMV tail rests on the tube bottom.
-    pub on_stop: bool,
-    /// Phase 2 only: the TMV is still below the surface and integrated.
-    pub tmv_free: bool,
-}
-
-impl Mode {
-    fn slide(&self) -> Slide {
-        match (self.phase, self.on_stop) {
-            (Phase::Stowed, _) => Slide::Locked { tube_open: false },
-            (_, true) => Slide::Locked { tube_open: true },
-            _ => Slide::Free,
-        }
-    }
-}
-
-/// Time derivative of the state in the given mode; returns the locked reaction λ.
-pub fn rhs(p: &Params, mode: &Mode, u: &Inputs, y: &State, dy: &mut State) -> f64 {
-    match mode.phase {
-        Phase::Separated => {
-            separated_rhs(p, y, u, mode.tmv_free, dy);
-            0.0
-        }
-        _ => coupled_rhs(p, y, mode.slide(), u, dy),
-    }
+    BadTarget {
+        /// The plant's time, s.
+        now: f64,
+        /// The requested time, s.
+        target: f64,
+    },
 }
 
 /// Largest integration step, s: bounds how far a look-ahead step may run past the
@@ -156,201 +55,127 @@ struct Lookahead {
     mode: Mode,
 }
 
-/// The coupled plant: parameters, hybrid state, inputs, metrics and solver state.
-/// `Clone` is the FMU state; serde gives its serialized form.
+/// The coupled plant: the hybrid state, its inputs and the solver state. `Clone` is a
+/// complete snapshot; serde gives its serialized form.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Plant {
-    params: Params,
-    t: f64,
-    y: State,
-    mode: Mode,
+    h: Hybrid,
     inputs: Inputs,
-    metrics: Metrics,
     ctl: Controller,
     lookahead: Option<Lookahead>,
 }
 
-/// Event functions active in a mode; a sign change across a step is an event.
-#[derive(Debug, Clone, Copy)]
-struct Watch {
-    kind: EventKind,
-    /// +1: only rising crossings count, −1 only falling, 0 both.
-    direction: i8,
-}
-
-const MAX_WATCH: usize = 4;
-
 impl Plant {
-    /// A plant at rest in its initial condition: stowed, at (x0, −depth0), velocity
-    /// (vx0, vy0), pitch eta0, rate etad0, TMV at s0.
+    /// A plant at rest in its initial condition (see [`Hybrid::initial`]).
     pub fn new(params: Params) -> Result<Self, PlantError> {
         params.validate()?;
-        let mut y = [0.0; N_STATE];
-        y[ix::X] = params.x0;
-        y[ix::Y] = -params.depth0;
-        y[ix::ETA] = params.eta0;
-        y[ix::S] = params.s0;
-        y[ix::VX] = params.vx0;
-        y[ix::VY] = params.vy0;
-        y[ix::ETAD] = params.etad0;
         let mut ctl = Controller::new(params.rtol, params.atol);
         ctl.h_max = MAX_STEP;
-        let mut plant = Self {
-            params,
-            t: 0.0,
-            y,
-            mode: Mode {
-                phase: Phase::Stowed,
-                on_stop: false,
-                tmv_free: false,
-            },
+        Ok(Self {
+            h: Hybrid::initial(params),
             inputs: Inputs::default(),
-            metrics: Metrics::default(),
             ctl,
             lookahead: None,
-        };
-        plant.sync_tmv_body();
-        Ok(plant)
+        })
     }
 
     /// Start the plant at time `t0` (the FMU's startTime) instead of 0.
     pub fn set_time(&mut self, t0: f64) {
-        self.t = t0;
+        self.h.t = t0;
+        self.lookahead = None;
     }
 
+    /// The parameters.
     pub fn params(&self) -> &Params {
-        &self.params
+        &self.h.params
     }
+    /// Time, s.
     pub fn time(&self) -> f64 {
-        self.t
+        self.h.t
     }
+    /// The continuous state (indices in [`ix`]).
     pub fn state(&self) -> &State {
-        &self.y
+        &self.h.y
     }
+    /// The discrete mode.
     pub fn mode(&self) -> Mode {
-        self.mode
+        self.h.mode
     }
+    /// The phase.
     pub fn phase(&self) -> Phase {
-        self.mode.phase
+        self.h.mode.phase
     }
+    /// The inputs in effect.
     pub fn inputs(&self) -> &Inputs {
         &self.inputs
     }
+    /// The separation metrics latched so far.
     pub fn metrics(&self) -> &Metrics {
-        &self.metrics
+        &self.h.metrics
     }
+    /// The hybrid state.
+    pub fn hybrid(&self) -> &Hybrid {
+        &self.h
+    }
+    /// The step-size controller (its counters: steps, rejections, RHS evaluations).
     pub fn controller(&self) -> &Controller {
         &self.ctl
     }
 
     /// Set the piecewise-constant inputs for the coming advance.
     pub fn set_inputs(&mut self, u: Inputs) -> Result<(), PlantError> {
-        for (name, v) in [
-            ("f_sep", u.f_sep),
-            ("M_elev", u.M_elev),
-            ("T_thrust", u.T_thrust),
-            ("current_x", u.current_x),
-            ("current_y", u.current_y),
-        ] {
-            if !v.is_finite() {
-                return Err(PlantError::BadInput(name));
+        for f in Inputs::FIELDS {
+            if !(f.get)(&u).is_finite() {
+                return Err(PlantError::BadInput(f.name));
             }
         }
         self.inputs = u;
         Ok(())
     }
 
-    /// Keep the TMV body states equal to the coupled kinematics while it rides the tube.
-    fn sync_tmv_body(&mut self) {
-        if self.mode.phase == Phase::Separated {
-            return;
-        }
-        let p = &self.params;
-        let kin = Coupled::new(p, &self.y);
-        let r_t = kin.r_t(&self.y);
-        self.y[ix::XT] = r_t[0];
-        self.y[ix::YT] = r_t[1];
-        self.y[ix::PITCH_T] = kin.phi;
-        self.y[ix::VXT] = kin.v_t[0];
-        self.y[ix::VYT] = kin.v_t[1];
-        self.y[ix::QT] = self.y[ix::ETAD];
-    }
-
-    fn watches(&self) -> ([Watch; MAX_WATCH], usize) {
-        let mut w = [Watch {
-            kind: EventKind::Exit,
-            direction: 0,
-        }; MAX_WATCH];
-        let mut n = 0;
-        let mut push = |kind, direction| {
-            w[n] = Watch { kind, direction };
-            n += 1;
-        };
-        match self.mode.phase {
-            Phase::Stowed => {}
-            Phase::InTube if self.mode.on_stop => push(EventKind::LeaveStop, -1),
-            Phase::InTube => {
-                push(EventKind::Exit, 1);
-                push(EventKind::BottomStop, -1);
-                push(EventKind::NoseAtMouth, 0);
-            }
-            Phase::Separated if self.mode.tmv_free => push(EventKind::Broach, 1),
-            Phase::Separated => {}
-        }
-        (w, n)
-    }
-
-    /// Value of an event function at (t, y) in the current mode.
-    fn event_value(&self, kind: EventKind, y: &State) -> f64 {
-        let p = &self.params;
-        match kind {
-            EventKind::Exit => y[ix::S] - p.s_exit(),
-            EventKind::BottomStop => y[ix::S] - p.s_stop(),
-            EventKind::NoseAtMouth => y[ix::S] + p.tmv_nose() - p.tube_length,
-            EventKind::LeaveStop => {
-                let mut dy = [0.0; N_STATE];
-                rhs(p, &self.mode, &self.inputs, y, &mut dy)
-            }
-            EventKind::Broach => y[ix::YT],
-            EventKind::Release => 0.0,
-        }
-    }
-
     /// Integrate to `t_end` with the current inputs, locating and handling events.
     /// Returns the events in time order. Lands exactly on `t_end`.
     pub fn advance(&mut self, t_end: f64) -> Result<Vec<Event>, PlantError> {
-        if !t_end.is_finite() || t_end < self.t {
+        if !t_end.is_finite() || t_end < self.h.t {
             return Err(PlantError::BadTarget {
-                now: self.t,
+                now: self.h.t,
                 target: t_end,
             });
         }
         // Fast path: the look-ahead step covers t_end and nothing has changed since.
-        let releasing = self.mode.phase == Phase::Stowed && self.inputs.f_sep > 0.0;
+        let releasing = self.h.mode.phase == Phase::Stowed && self.inputs.f_sep > 0.0;
         if let Some(la) = &self.lookahead {
-            if !releasing && t_end < la.t_valid && la.inputs == self.inputs && la.mode == self.mode
+            if !releasing
+                && t_end < la.t_valid
+                && la.inputs == self.inputs
+                && la.mode == self.h.mode
             {
-                self.y = la.dense.eval(t_end);
-                self.t = t_end;
-                self.sync_tmv_body();
+                self.h.y = la.dense.eval(t_end);
+                self.h.t = t_end;
+                self.h.sync_tmv_body();
                 return Ok(Vec::new());
             }
         }
         // Work on a copy so that a failed advance leaves the plant as it was.
         let mut work = self.clone();
         let mut events = Vec::new();
-        if work.mode.phase == Phase::Stowed && work.inputs.f_sep > 0.0 {
-            work.release();
+        if releasing {
+            work.h.release();
             events.push(Event {
                 kind: EventKind::Release,
-                t: work.t,
+                t: work.h.t,
             });
         }
-        if work.mode.on_stop && work.event_value(EventKind::LeaveStop, &work.y) < 0.0 {
-            work.mode.on_stop = false;
+        if work.h.mode.on_stop
+            && work
+                .h
+                .event_value(EventKind::LeaveStop, &work.inputs, &work.h.y)
+                < 0.0
+        {
+            work.h.mode.on_stop = false;
             events.push(Event {
                 kind: EventKind::LeaveStop,
-                t: work.t,
+                t: work.h.t,
             });
         }
         work.advance_inner(t_end, &mut events)?;
@@ -360,25 +185,25 @@ impl Plant {
 
     fn advance_inner(&mut self, t_end: f64, events: &mut Vec<Event>) -> Result<(), PlantError> {
         if let Some(la) = &self.lookahead {
-            if la.inputs != self.inputs || la.mode != self.mode {
+            if la.inputs != self.inputs || la.mode != self.h.mode {
                 self.lookahead = None;
             }
         }
         let mut f0 = [0.0; N_STATE];
         let mut fresh = true;
-        while self.t < t_end {
+        while self.h.t < t_end {
             if let Some(la) = self.lookahead.take() {
                 if t_end < la.t_valid {
                     // Answer from the step already taken.
-                    self.t = t_end;
-                    self.y = la.dense.eval(t_end);
+                    self.h.t = t_end;
+                    self.h.y = la.dense.eval(t_end);
                     self.lookahead = Some(la);
                 } else {
-                    self.t = la.t_valid;
-                    self.y = la.y_valid;
+                    self.h.t = la.t_valid;
+                    self.h.y = la.y_valid;
                     match la.event {
                         Some(kind) => {
-                            self.handle(kind);
+                            self.h.handle(kind);
                             events.push(Event {
                                 kind,
                                 t: la.t_valid,
@@ -391,37 +216,50 @@ impl Plant {
                         }
                     }
                 }
-                self.sync_tmv_body();
+                self.h.sync_tmv_body();
                 continue;
             }
             if fresh {
-                rhs(&self.params, &self.mode, &self.inputs, &self.y, &mut f0);
+                rhs(
+                    &self.h.params,
+                    &self.h.mode,
+                    &self.inputs,
+                    &self.h.y,
+                    &mut f0,
+                );
                 self.ctl.n_rhs += 1;
                 fresh = false;
             }
-            let (p, mode, u) = (self.params.clone(), self.mode, self.inputs);
+            let (p, mode, u) = (self.h.params.clone(), self.h.mode, self.inputs);
             let mut f = |_t: f64, y: &State, dy: &mut State| {
                 rhs(&p, &mode, &u, y, dy);
             };
             // Natural steps, not cut at t_end: a step that runs past it is kept.
-            let st = step(&mut self.ctl, &mut f, self.t, &self.y, &f0, f64::INFINITY)?;
+            let st = step(
+                &mut self.ctl,
+                &mut f,
+                self.h.t,
+                &self.h.y,
+                &f0,
+                f64::INFINITY,
+            )?;
             let mut dense = None;
             let (t_valid, y_valid, event) = match self.locate_event(&st, &mut dense, &mut f) {
                 Some((kind, t_ev, y_ev)) => (t_ev, y_ev, Some(kind)),
                 None => (st.t1(), st.y1, None),
             };
             if t_valid <= t_end {
-                self.t = t_valid;
-                self.y = y_valid;
+                self.h.t = t_valid;
+                self.h.y = y_valid;
                 match event {
                     Some(kind) => {
-                        self.handle(kind);
+                        self.h.handle(kind);
                         events.push(Event { kind, t: t_valid });
                         fresh = true;
                     }
                     None => f0 = st.f1,
                 }
-                self.sync_tmv_body();
+                self.h.sync_tmv_body();
             } else {
                 let dense = match dense {
                     Some(d) => d,
@@ -434,7 +272,7 @@ impl Plant {
                     f_valid: st.f1,
                     event,
                     inputs: self.inputs,
-                    mode: self.mode,
+                    mode: self.h.mode,
                 });
             }
         }
@@ -451,13 +289,14 @@ impl Plant {
     where
         F: FnMut(f64, &State, &mut State),
     {
-        let (watches, n) = self.watches();
+        let (watches, n) = self.h.watches();
+        let u = self.inputs;
         let mut crossing = [false; MAX_WATCH];
         let mut any = false;
         let mut g0 = [0.0; MAX_WATCH];
         for (i, w) in watches.iter().take(n).enumerate() {
-            let a = self.event_value(w.kind, &st.y0);
-            let b = self.event_value(w.kind, &st.y1);
+            let a = self.h.event_value(w.kind, &u, &st.y0);
+            let b = self.h.event_value(w.kind, &u, &st.y1);
             g0[i] = a;
             let rising = a < 0.0 && b >= 0.0;
             let falling = a > 0.0 && b <= 0.0;
@@ -478,7 +317,7 @@ impl Plant {
                 continue;
             }
             let kind = watches[i].kind;
-            let g = |t: f64| self.event_value(kind, &dense.eval(t));
+            let g = |t: f64| self.h.event_value(kind, &u, &dense.eval(t));
             let t_root = illinois(g, st.t0, st.t1(), g0[i]);
             if best.is_none_or(|(_, tb)| t_root < tb) {
                 best = Some((kind, t_root));
@@ -486,103 +325,19 @@ impl Plant {
         }
         let (kind, t_root) = best?;
         let mut y = dense.eval(t_root);
-        // Put the state exactly on the switching surface.
-        let p = &self.params;
-        match kind {
-            EventKind::Exit => y[ix::S] = p.s_exit(),
-            EventKind::BottomStop => y[ix::S] = p.s_stop(),
-            EventKind::NoseAtMouth => y[ix::S] = p.tube_length - p.tmv_nose(),
-            EventKind::Broach => y[ix::YT] = 0.0,
-            _ => {}
-        }
+        self.h.project_onto_surface(kind, &mut y);
         Some((kind, t_root, y))
     }
 
-    fn release(&mut self) {
-        self.mode.phase = Phase::InTube;
-        self.metrics.t_release = self.t;
-        self.metrics.eta_release = self.y[ix::ETA];
-        self.y[ix::JH] = 0.0;
-        // The TMV may be stowed with its tail on the bottom.
-        if self.y[ix::S] <= self.params.s_stop() {
-            self.mode.on_stop = true;
-        }
-    }
-
-    fn handle(&mut self, kind: EventKind) {
-        let p = self.params.clone();
-        match kind {
-            EventKind::Exit => {
-                self.sync_tmv_body();
-                let m = &mut self.metrics;
-                m.t_exit = self.t;
-                m.t_L = self.t - m.t_release;
-                m.d_eta = self.y[ix::ETA] - m.eta_release;
-                m.v_s = self.y[ix::SD];
-                m.v_s_abs = self.y[ix::VXT].hypot(self.y[ix::VYT]);
-                m.J_h = self.y[ix::JH];
-                self.mode = Mode {
-                    phase: Phase::Separated,
-                    on_stop: false,
-                    tmv_free: self.y[ix::YT] < 0.0,
-                };
-                if !self.mode.tmv_free {
-                    self.latch_broach();
-                }
-            }
-            EventKind::BottomStop => {
-                // Plastic impact: the stop's impulse Λ acts along δs only, M Δq̇ = e4 Λ,
-                // with Δṡ = −ṡ. Total momentum and angular momentum are conserved.
-                let kin = Coupled::new(&p, &self.y);
-                let mm = kin.mass_matrix(&p);
-                let e4 = nalgebra::Vector4::new(0.0, 0.0, 0.0, 1.0);
-                if let Some(z) = mm.lu().solve(&e4) {
-                    let scale = -self.y[ix::SD] / z[3];
-                    self.y[ix::VX] += scale * z[0];
-                    self.y[ix::VY] += scale * z[1];
-                    self.y[ix::ETAD] += scale * z[2];
-                }
-                self.y[ix::SD] = 0.0;
-                self.mode.on_stop = true;
-            }
-            EventKind::LeaveStop => self.mode.on_stop = false,
-            EventKind::Broach => self.latch_broach(),
-            EventKind::NoseAtMouth | EventKind::Release => {}
-        }
-    }
-
-    fn latch_broach(&mut self) {
-        self.mode.tmv_free = false;
-        self.metrics.t_broach = self.t;
-        self.metrics.vx_t_broach = self.y[ix::VXT];
-        self.metrics.vy_t_broach = self.y[ix::VYT];
-    }
-
-    /// The TMV CoM coordinate along the tube axis from o_C, and its rate, in any phase
-    /// (after separation: the projection of the TMV CoM on the moving tube axis).
+    /// The TMV CoM coordinate along the tube axis and its rate (see
+    /// [`Hybrid::slide_coordinate`]).
     pub fn slide_coordinate(&self) -> (f64, f64) {
-        if self.mode.phase != Phase::Separated {
-            return (self.y[ix::S], self.y[ix::SD]);
-        }
-        let p = &self.params;
-        let y = &self.y;
-        let eta = y[ix::ETA];
-        let w = y[ix::ETAD];
-        let o_c = rotate(eta, [p.x_sp, p.y_sp]);
-        let e = rotate(eta + p.sigma, [1.0, 0.0]);
-        let d = [y[ix::XT] - y[ix::X] - o_c[0], y[ix::YT] - y[ix::Y] - o_c[1]];
-        let o_c_dot = omega_cross(w, o_c);
-        let d_dot = [
-            y[ix::VXT] - y[ix::VX] - o_c_dot[0],
-            y[ix::VYT] - y[ix::VY] - o_c_dot[1],
-        ];
-        let e_dot = omega_cross(w, e);
-        (dot(d, e), dot(d_dot, e) + dot(d, e_dot))
+        self.h.slide_coordinate()
     }
 
     /// Total linear momentum in A, kg m/s.
     pub fn linear_momentum(&self) -> [f64; 2] {
-        let (p, y) = (&self.params, &self.y);
+        let (p, y) = (&self.h.params, &self.h.y);
         [
             p.m_u * y[ix::VX] + p.m_t * y[ix::VXT],
             p.m_u * y[ix::VY] + p.m_t * y[ix::VYT],
@@ -592,7 +347,7 @@ impl Plant {
     /// Total angular momentum about the inertial origin, kg m²/s:
     /// H = m_u r_u × ṙ_u + J_u η̇ + m_t r_t × ṙ_t + J_t ω_t.
     pub fn angular_momentum(&self) -> f64 {
-        let (p, y) = (&self.params, &self.y);
+        let (p, y) = (&self.h.params, &self.h.y);
         let cr = |a: [f64; 2], b: [f64; 2]| a[0] * b[1] - a[1] * b[0];
         p.m_u * cr([y[ix::X], y[ix::Y]], [y[ix::VX], y[ix::VY]])
             + p.J_u * y[ix::ETAD]
@@ -602,7 +357,7 @@ impl Plant {
 
     /// Total kinetic energy, J.
     pub fn kinetic_energy(&self) -> f64 {
-        let (p, y) = (&self.params, &self.y);
+        let (p, y) = (&self.h.params, &self.h.y);
         0.5 * p.m_u * (y[ix::VX].powi(2) + y[ix::VY].powi(2))
             + 0.5 * p.J_u * y[ix::ETAD].powi(2)
             + 0.5 * p.m_t * (y[ix::VXT].powi(2) + y[ix::VYT].powi(2))

@@ -1,10 +1,11 @@
 //! The paper's separation study (§4.1): 0.3 s stowed cruise at trim, a 0.06 s
 //! rectangular separation pulse, coast to the exit, then 0.3 s of the UUV alone.
 
+use super::hybrid::{Event, Phase};
 use super::loads::Inputs;
-use super::outputs::Outputs;
 use super::params::{MassRatioCase, Params};
-use super::plant::{Event, Phase, Plant, PlantError};
+use super::plant::{Plant, PlantError};
+use super::report::Report;
 use super::trim::{trim_at, Trim, TrimError};
 
 /// Timeline and pulse of one separation run.
@@ -29,12 +30,13 @@ impl Scenario {
     pub fn paper(case: MassRatioCase, depth: f64) -> Self {
         let mut params = Params::for_mass_ratio(case);
         params.depth0 = depth;
+        let sc = super::paper::data().scenario;
         Self {
             params,
-            cruise: 0.3,
+            cruise: sc.cruise_s,
             pulse_force: case.pulse_force(),
-            pulse_duration: 0.06,
-            after_exit: 0.3,
+            pulse_duration: sc.pulse_duration_s,
+            after_exit: sc.after_exit_s,
             sample_dt: 1e-3,
             max_in_tube: 20.0,
         }
@@ -44,7 +46,7 @@ impl Scenario {
 #[derive(Debug, Clone)]
 pub struct ScenarioResult {
     pub trim: Trim,
-    pub samples: Vec<Outputs>,
+    pub samples: Vec<Report>,
     pub events: Vec<Event>,
     pub final_plant: Plant,
     /// Most negative pitch rate seen from release to the end, rad/s.
@@ -67,7 +69,7 @@ pub fn run(sc: &Scenario) -> Result<ScenarioResult, ScenarioError> {
     let trim = trim_at(&sc.params, sc.params.eta0)?;
     let mut plant = Plant::new(sc.params.clone())?;
     let base = trim.inputs();
-    let mut samples = vec![plant.outputs()];
+    let mut samples = vec![plant.report()];
     let mut events = Vec::new();
     let mut min_rate = f64::INFINITY;
     let mut go =
@@ -76,9 +78,9 @@ pub fn run(sc: &Scenario) -> Result<ScenarioResult, ScenarioError> {
             while plant.time() < t_end {
                 let t_next = (plant.time() + sc.sample_dt).min(t_end);
                 events.extend(plant.advance(t_next)?);
-                let o = plant.outputs();
+                let o = plant.report();
                 if plant.phase() != Phase::Stowed {
-                    min_rate = min_rate.min(o.etad);
+                    min_rate = min_rate.min(o.uuv.pitch_rate);
                 }
                 samples.push(o);
                 if until_exit && plant.phase() == Phase::Separated {

@@ -10,7 +10,19 @@ import pytest
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 sys.path.insert(0, os.path.join(ROOT, "python"))  # uuvtmv, pitch_control
 
-FMU = os.environ.get("UUVTMV_FMU", os.path.join(ROOT, "target", "fmu", "UuvTmvSeparation.fmu"))
+FMU_DIR = os.path.join(ROOT, "target", "fmu")
+FMU = os.environ.get("UUVTMV_FMU", os.path.join(FMU_DIR, "UuvTmvSeparation.fmu"))
+
+# Every FMU of the workspace with the variables that play each role in the generic
+# conformance suites (bad-call table, random call sequence); None: the FMU has none.
+PROFILES = {
+    "UuvTmvSeparation": dict(path=FMU, output="eta", input="f_sep", param="m_u", param_value=6000.0,
+                             bad_param=("tube_length", 1.0, 1.6131), integer="phase", calculated="T_trim",
+                             enum="water_pressure_model", resources=True),
+    "FirstOrderLag": dict(path=os.path.join(FMU_DIR, "FirstOrderLag.fmu"), output="y", input="u", param="k",
+                          param_value=3.0, bad_param=None, integer=None, calculated=None, enum=None,
+                          resources=False),
+}
 
 
 @pytest.fixture(scope="session")
@@ -35,3 +47,12 @@ def native(tmp_path_factory):
     out = tmp_path_factory.mktemp("native") / "native.json"
     subprocess.run([exe, "--json", str(out)], check=True, stdout=subprocess.DEVNULL)
     return {(e["k_m"], e["depth_m"]): e for e in json.loads(out.read_text())}
+
+
+@pytest.fixture(scope="session", params=sorted(PROFILES))
+def profile(request):
+    """Each FMU of the workspace in turn, with its role table (see PROFILES)."""
+    p = dict(PROFILES[request.param], name=request.param)
+    if not os.path.exists(p["path"]):
+        pytest.fail(f"{p['path']} is missing: build it with `cargo run --release -p fmu-build`")
+    return p

@@ -1,5 +1,7 @@
 """Illegal call sequences and bad inputs: each gives the documented status and a log
-message, the process lives, and the instance stays usable (issue #3)."""
+message, the process lives, and the instance stays usable. The table runs against every
+FMU of the workspace (the plant and the export layer's lag model), through the roles of
+conftest.PROFILES."""
 
 import ctypes
 import math
@@ -37,64 +39,74 @@ def vr(x, name):
     return x.p.vr[name]
 
 
+def role(x, key):
+    return x.p.vr[x.profile[key]]
+
+
 CASES = [
-    # (description, state to reach, action, expected status, log fragment)
-    ("DoStep before initialization", "instantiated",
+    # (description, needed role, state to reach, action, expected status, log fragment)
+    ("DoStep before initialization", None, "instantiated",
      lambda x: x.p.fmu.doStep(0.0, 1e-3), fmi2Error, "illegal call sequence"),
-    ("GetReal before initialization", "instantiated",
-     lambda x: x.p.fmu.getReal([vr(x, "eta")]), fmi2Error, "illegal call sequence"),
-    ("ExitInitializationMode twice", "initialized",
+    ("GetReal before initialization", "output", "instantiated",
+     lambda x: x.p.fmu.getReal([role(x, "output")]), fmi2Error, "illegal call sequence"),
+    ("ExitInitializationMode twice", None, "initialized",
      lambda x: x.p.fmu.exitInitializationMode(), fmi2Error, "illegal call sequence"),
-    ("SetupExperiment after initialization", "initialized",
+    ("SetupExperiment after initialization", None, "initialized",
      lambda x: x.p.fmu.setupExperiment(startTime=0.0), fmi2Error, "illegal call sequence"),
-    ("NaN input", "initialized",
-     lambda x: x.p.fmu.setReal([vr(x, "f_sep")], [float("nan")]), fmi2Error, "not a finite number"),
-    ("infinite input", "initialized",
-     lambda x: x.p.fmu.setReal([vr(x, "T_thrust")], [float("inf")]), fmi2Error, "not a finite number"),
-    ("unknown value reference (get)", "initialized",
+    ("NaN input", "input", "initialized",
+     lambda x: x.p.fmu.setReal([role(x, "input")], [float("nan")]), fmi2Error, "not a finite number"),
+    ("infinite input", "input", "initialized",
+     lambda x: x.p.fmu.setReal([role(x, "input")], [float("inf")]), fmi2Error, "not a finite number"),
+    ("unknown value reference (get)", None, "initialized",
      lambda x: x.p.fmu.getReal([99999]), fmi2Error, "unknown value reference"),
-    ("unknown value reference (set)", "initialized",
+    ("unknown value reference (set)", None, "initialized",
      lambda x: x.p.fmu.setReal([99999], [1.0]), fmi2Error, "unknown value reference"),
-    ("wrong type for a value reference", "initialized",
-     lambda x: x.p.fmu.getReal([vr(x, "phase")]), fmi2Error, "is of type Integer"),
-    ("fixed parameter after initialization", "initialized",
-     lambda x: x.p.fmu.setReal([vr(x, "m_u")], [6000.0]), fmi2Error, "fixed parameter"),
-    ("setting an output", "initialized",
-     lambda x: x.p.fmu.setReal([vr(x, "eta")], [0.1]), fmi2Error, "cannot be set"),
-    ("setting a calculated parameter", "instantiated",
-     lambda x: x.p.fmu.setReal([vr(x, "T_trim")], [1.0]), fmi2Error, "cannot be set"),
-    ("invalid enumeration value", "instantiated",
-     lambda x: x.p.fmu.setInteger([vr(x, "water_pressure_model")], [7]), fmi2Error, "must be 0"),
-    ("wrong communication point", "initialized",
+    ("huge value reference", None, "initialized",
+     lambda x: x.p.fmu.getReal([4294967295]), fmi2Error, "unknown value reference"),
+    ("wrong type for a value reference", "integer", "initialized",
+     lambda x: x.p.fmu.getReal([role(x, "integer")]), fmi2Error, "is of type Integer"),
+    ("fixed parameter after initialization", "param", "initialized",
+     lambda x: x.p.fmu.setReal([role(x, "param")], [x.profile["param_value"]]), fmi2Error, "fixed parameter"),
+    ("setting an output", "output", "initialized",
+     lambda x: x.p.fmu.setReal([role(x, "output")], [0.1]), fmi2Error, "cannot be set"),
+    ("setting a calculated parameter", "calculated", "instantiated",
+     lambda x: x.p.fmu.setReal([role(x, "calculated")], [1.0]), fmi2Error, "cannot be set"),
+    ("invalid enumeration value", "enum", "instantiated",
+     lambda x: x.p.fmu.setInteger([role(x, "enum")], [7]), fmi2Error, "above the maximum"),
+    ("wrong communication point", None, "initialized",
      lambda x: x.p.fmu.doStep(0.5, 1e-3), fmi2Error, "does not match the FMU time"),
-    ("zero step", "initialized",
+    ("zero step", None, "initialized",
      lambda x: x.p.fmu.doStep(0.0, 0.0), fmi2Error, "must be a finite number > 0"),
-    ("negative step", "initialized",
+    ("negative step", None, "initialized",
      lambda x: x.p.fmu.doStep(0.0, -1e-3), fmi2Error, "must be a finite number > 0"),
-    ("NaN step", "initialized",
+    ("NaN step", None, "initialized",
      lambda x: x.p.fmu.doStep(0.0, float("nan")), fmi2Error, "must be a finite number > 0"),
-    ("unknown log category", "initialized",
+    ("unknown log category", None, "initialized",
      lambda x: x.p.fmu.setDebugLogging(True, ["logBogus%s%n"]), fmi2Error, "unknown log category `logBogus%s%n`"),
-    ("input derivatives", "initialized",
-     lambda x: x.p.fmu.setRealInputDerivatives([vr(x, "f_sep")], [1], [1.0]), fmi2Error, "cannot interpolate"),
-    ("output derivatives", "initialized",
-     lambda x: x.p.fmu.getRealOutputDerivatives([vr(x, "eta")], [1]), fmi2Error, "no output derivatives"),
-    ("directional derivative", "initialized",
-     lambda x: x.p.fmu.getDirectionalDerivative([vr(x, "eta")], [vr(x, "f_sep")], [1.0]), fmi2Error, "not provided"),
-    ("CancelStep without a pending step", "initialized",
+    ("input derivatives", "input", "initialized",
+     lambda x: x.p.fmu.setRealInputDerivatives([role(x, "input")], [1], [1.0]), fmi2Error, "cannot interpolate"),
+    ("output derivatives", "output", "initialized",
+     lambda x: x.p.fmu.getRealOutputDerivatives([role(x, "output")], [1]), fmi2Error, "no output derivatives"),
+    ("directional derivative", "output", "initialized",
+     lambda x: x.p.fmu.getDirectionalDerivative([role(x, "output")], [role(x, "input")], [1.0]), fmi2Error,
+     "not provided"),
+    ("CancelStep without a pending step", None, "initialized",
      lambda x: x.p.fmu.cancelStep(), fmi2Error, "nothing to cancel"),
-    ("GetStatus(DoStepStatus)", "initialized",
+    ("GetStatus(DoStepStatus)", None, "initialized",
      lambda x: x.p.fmu.getStatus(0), fmi2Discard, "only defined after"),
-    ("Terminate twice", "terminated",
+    ("Terminate twice", None, "terminated",
      lambda x: x.p.fmu.terminate(), fmi2Error, "illegal call sequence"),
-    ("DoStep after Terminate", "terminated",
+    ("DoStep after Terminate", None, "terminated",
      lambda x: x.p.fmu.doStep(0.0, 1e-3), fmi2Error, "illegal call sequence"),
 ]
 
 
-@pytest.mark.parametrize("desc, state, action, status, fragment", CASES, ids=[c[0] for c in CASES])
-def test_bad_call(fmu_path, desc, state, action, status, fragment):
-    x = Logged(fmu_path)
+@pytest.mark.parametrize("desc, needs, state, action, status, fragment", CASES, ids=[c[0] for c in CASES])
+def test_bad_call(profile, desc, needs, state, action, status, fragment):
+    if needs is not None and profile[needs] is None:
+        pytest.skip(f"{profile['name']} has no {needs} variable")
+    x = Logged(profile["path"])
+    x.profile = profile
     if state in ("initialized", "terminated"):
         x.p.initialize()
     if state == "terminated":
@@ -113,11 +125,12 @@ def test_bad_call(fmu_path, desc, state, action, status, fragment):
     x.p.close()
 
 
-def test_nothing_is_set_when_one_value_of_a_call_is_bad(fmu_path):
-    x = initialized(fmu_path)
-    before = x.p.get("f_sep", "T_thrust")
-    x.expect(fmi2Error, "not a finite number", x.p.fmu.setReal, [vr(x, "f_sep"), vr(x, "T_thrust")], [5.0, float("nan")])
-    assert x.p.get("f_sep", "T_thrust") == before
+def test_nothing_is_set_when_one_value_of_a_call_is_bad(profile):
+    x = initialized(profile["path"])
+    before = x.p.get(profile["input"])
+    x.expect(fmi2Error, "not a finite number", x.p.fmu.setReal, [vr(x, profile["input"]), vr(x, profile["input"])],
+             [5.0, float("nan")])
+    assert x.p.get(profile["input"]) == before
 
 
 def test_invalid_parameters_are_reported_at_initialization_naming_the_field(fmu_path):
@@ -131,8 +144,8 @@ def test_invalid_parameters_are_reported_at_initialization_naming_the_field(fmu_
     x.p.fmu.doStep(0.0, 1e-3)
 
 
-def test_step_past_stop_time_is_rejected(fmu_path):
-    x = Logged(fmu_path)
+def test_step_past_stop_time_is_rejected(profile):
+    x = Logged(profile["path"])
     x.p.fmu.setupExperiment(startTime=0.0, stopTime=0.002)
     x.p.fmu.enterInitializationMode()
     x.p.fmu.exitInitializationMode()
@@ -146,8 +159,8 @@ def _raw_instantiate(lib_or_fmu, guid, resources, callbacks):
     return fmu.fmi2Instantiate(b"raw", fmi2CoSimulation, guid, resources, callbacks, 0, 1)
 
 
-def test_wrong_guid_is_refused_with_a_message(fmu_path):
-    x = Logged(fmu_path)
+def test_wrong_guid_is_refused_with_a_message(profile):
+    x = Logged(profile["path"])
     fmu = x.p.fmu
     res = pathlib.Path(x.p.unzipdir, "resources").as_uri().encode()
     x.log.clear()
@@ -157,8 +170,8 @@ def test_wrong_guid_is_refused_with_a_message(fmu_path):
     assert any("does not match" in m for _, _, m in x.log), x.log
 
 
-def test_null_callbacks_and_null_logger_are_refused(fmu_path):
-    x = Logged(fmu_path)
+def test_null_callbacks_and_null_logger_are_refused(profile):
+    x = Logged(profile["path"])
     fmu = x.p.fmu
     guid = x.p.md.guid.encode()
     res = pathlib.Path(x.p.unzipdir, "resources").as_uri().encode()
@@ -168,8 +181,8 @@ def test_null_callbacks_and_null_logger_are_refused(fmu_path):
     assert not fmu.fmi2Instantiate(b"n", fmi2CoSimulation, guid, res, ctypes.byref(empty), 0, 0)
 
 
-def test_empty_name_and_model_exchange_are_refused(fmu_path):
-    x = Logged(fmu_path)
+def test_empty_name_and_model_exchange_are_refused(profile):
+    x = Logged(profile["path"])
     fmu = x.p.fmu
     guid = x.p.md.guid.encode()
     res = pathlib.Path(x.p.unzipdir, "resources").as_uri().encode()
@@ -229,3 +242,8 @@ def test_parameter_file_sets_start_values_and_master_overrides(fmu_path, tmp_pat
     fmu.enterInitializationMode()
     fmu.exitInitializationMode()
     assert x.p.get("m_u") == [6000.0]
+
+
+def test_fmpy_validate_is_clean(profile):
+    from fmpy.validation import validate_fmu
+    assert validate_fmu(profile["path"]) == []

@@ -47,14 +47,37 @@ def test_every_symbol_is_exported_and_version_is_2_0(unzipdir):
     assert lib.fmi2GetTypesPlatform() == b"default"
 
 
+# Where the native report (paper-study --json, the physics' own names) holds each FMU output.
+NATIVE = {
+    "x_u": ("uuv", "position", 0), "y_u": ("uuv", "position", 1), "eta": ("uuv", "pitch"),
+    "vx_u": ("uuv", "velocity", 0), "vy_u": ("uuv", "velocity", 1), "etad": ("uuv", "pitch_rate"),
+    "alpha": ("alpha",), "theta": ("theta",), "s": ("slide", 0), "sd": ("slide", 1),
+    "x_t": ("tmv", "position", 0), "y_t": ("tmv", "position", 1), "vx_t": ("tmv", "velocity", 0),
+    "vy_t": ("tmv", "velocity", 1), "pitch_t": ("tmv", "pitch"), "pitchd_t": ("tmv", "pitch_rate"),
+    "Fu_xB": ("uuv_force_b", 0), "Fu_yB": ("uuv_force_b", 1), "Mu": ("uuv_moment",),
+    "Ft_xB": ("tmv_force_b", 0), "Ft_yB": ("tmv_force_b", 1), "Ft_xC": ("tmv_force_c", 0),
+    "Ft_yC": ("tmv_force_c", 1), "Mt": ("tmv_moment",),
+}
+NATIVE_METRICS = {"t_release": "t_release", "t_exit": "t_exit", "t_L": "t_L", "d_eta": "d_eta", "v_s": "v_s",
+                  "v_t_exit": "tmv_speed_exit", "impulse_sep": "impulse"}
+
+
+def native_value(report, path):
+    for k in path:
+        report = report[k]
+    return report
+
+
 def test_reference_scenario_equals_the_native_core(fmu_path, native):
     r = run_reference(fmu_path, k_m=5, depth=10.0, step=1e-3)
     n = native[(5, 10.0)]
-    for key in ["t_release", "t_exit", "t_L", "d_eta", "v_s", "v_s_abs", "J_h"]:
-        assert rel_close(r.metrics[key], n["metrics"][key], 1e-9), (key, r.metrics[key], n["metrics"][key])
+    for key, native_key in NATIVE_METRICS.items():
+        assert rel_close(r.metrics[key], n["metrics"][native_key], 1e-9), (key, r.metrics[key], n["metrics"][native_key])
     assert rel_close(r.time[-1], n["final"]["time"], 1e-12)
+    assert set(NATIVE) == set(OUTPUTS), "every continuous output is compared"
     for key in OUTPUTS:
-        assert rel_close(r.final_state[key], n["final"][key], 1e-9), (key, r.final_state[key], n["final"][key])
+        want = native_value(n["final"], NATIVE[key])
+        assert rel_close(r.final_state[key], want, 1e-9), (key, r.final_state[key], want)
     # And the paper's Table 5 within 2 % through the FMU as well.
     assert abs(math.degrees(r.metrics["d_eta"]) + 0.26) < 0.02 * 0.26
     assert abs(r.metrics["v_s"] - 6.03) < 0.02 * 6.03
@@ -65,7 +88,7 @@ def test_communication_step_does_not_change_the_result(fmu_path):
     runs = {h: run_reference(fmu_path, step=h) for h in (1e-4, 1e-3, 5e-3)}
     ref = runs[1e-3]
     for h, r in runs.items():
-        for key in ["t_exit", "t_L", "d_eta", "v_s", "J_h"]:
+        for key in ["t_exit", "t_L", "d_eta", "v_s", "impulse_sep"]:
             assert rel_close(r.metrics[key], ref.metrics[key], 1e-7), (h, key)
         assert rel_close(r.time[-1], ref.time[-1], 1e-9)
         for key in OUTPUTS:
@@ -235,10 +258,10 @@ def test_fmpy_simulate_fmu_with_an_input_table_reproduces_the_reference(fmu_path
                    dtype=[("time", float), ("f_sep", float), ("T_thrust", float), ("M_elev", float),
                           ("current_x", float), ("current_y", float)])
     r = simulate_fmu(fmu_path, stop_time=0.8, output_interval=1e-3, input=sig,
-                     output=["eta", "phase", "t_exit", "d_eta", "v_s", "J_h"])
+                     output=["eta", "phase", "t_exit", "d_eta", "v_s", "impulse_sep"])
     ref = run_reference(fmu_path, stop_at=0.8)
     last = r[-1]
     assert last["phase"] == 2
-    for key in ["t_exit", "d_eta", "v_s", "J_h"]:
+    for key in ["t_exit", "d_eta", "v_s", "impulse_sep"]:
         assert rel_close(float(last[key]), ref.metrics[key], 1e-7), (key, last[key], ref.metrics[key])
     assert rel_close(float(last["eta"]), ref.final_state["eta"], 1e-7)

@@ -34,13 +34,13 @@ def test_libcosim_run_equals_fmpy(fmu_path):
         assert ex.step(), f"libcosim step {k} failed"
     values = obs.last_real_values(slave, [vr[n] for n in OUTPUTS])
     phase = obs.last_integer_values(slave, [vr["phase"]])[0]
-    metrics = obs.last_real_values(slave, [vr["t_exit"], vr["d_eta"], vr["v_s"], vr["J_h"]])
+    metrics = obs.last_real_values(slave, [vr["t_exit"], vr["d_eta"], vr["v_s"], vr["impulse_sep"]])
     assert phase == 2
     assert abs(ref.time[-1] - stop) < 1e-12
     for name, v in zip(OUTPUTS, values):
         r = ref.final_state[name]
         assert abs(v - r) <= 1e-9 * max(1.0, abs(r)), (name, v, r)
-    for name, v in zip(["t_exit", "d_eta", "v_s", "J_h"], metrics):
+    for name, v in zip(["t_exit", "d_eta", "v_s", "impulse_sep"], metrics):
         r = ref.metrics[name]
         assert abs(v - r) <= 1e-9 * max(1.0, abs(r)), (name, v, r)
     assert not math.isnan(metrics[0])

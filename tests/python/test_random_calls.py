@@ -1,7 +1,8 @@
 """Random call sequences (legal and not, good and bad values) never crash the host or
 corrupt the instance: every call returns OK, Error or Discard, and after Reset the
 instance reproduces a fresh run exactly (issue #3: an FMI call never panics across the
-C ABI, never aborts the host, and leaves the instance usable or clearly failed)."""
+C ABI, never aborts the host, and leaves the instance usable or clearly failed). It runs
+against every FMU of the workspace (conftest.PROFILES)."""
 
 import random
 
@@ -9,13 +10,24 @@ import numpy as np
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import fmi2Discard, fmi2Error
 
-from uuvtmv.driver import OUTPUTS, Plant, run_reference
+from uuvtmv.driver import Plant
 
 
-def test_random_call_sequences_leave_the_instance_usable(fmu_path):
+def fresh_run(p, profile, steps=400, h=1e-3):
+    """All Real outputs over a fixed input history (a pulse on the profile's input)."""
+    outs = [v.name for v in p.md.modelVariables if v.causality == "output" and v.type == "Real"]
+    rows = []
+    for k in range(steps):
+        p.set(**{profile["input"]: 145600.0 if 300 <= k < 360 else 1.0})
+        p.fmu.doStep(k * h, h)
+        rows.append(p.get(*outs))
+    return np.array(rows)
+
+
+def test_random_call_sequences_leave_the_instance_usable(profile):
     rng = random.Random(20261214)
     log = []
-    p = Plant(fmu_path, logger=lambda s, c, m: log.append(s))
+    p = Plant(profile["path"], logger=lambda s, c, m: log.append(s))
     n_vars = len(p.md.modelVariables)
     reals = [v.valueReference for v in p.md.modelVariables if v.type == "Real"]
     weird = [float("nan"), float("inf"), -float("inf"), 1e308, -1e308, 0.0, -1.0, 5e-324, 145600.0]
@@ -77,7 +89,8 @@ def test_random_call_sequences_leave_the_instance_usable(fmu_path):
     # After all that, Reset gives the fresh run, bit for bit.
     p.fmu.reset()
     p.initialize()
-    again = run_reference(plant=p)
-    fresh = run_reference(fmu_path)
-    for key in OUTPUTS:
-        assert np.array_equal(again.series[key], fresh.series[key]), key
+    again = fresh_run(p, profile)
+    q = Plant(profile["path"])
+    q.initialize()
+    fresh = fresh_run(q, profile)
+    assert np.array_equal(again, fresh, equal_nan=True)

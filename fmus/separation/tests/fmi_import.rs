@@ -6,20 +6,21 @@
 
 use fmi::fmi2::import::Fmi2Import;
 use fmi::fmi2::instance::{CoSimulation, Common};
-use uuv_tmv::fmi::variables::by_name;
 use uuv_tmv::physics::trim::trim_at;
 use uuv_tmv::physics::{Inputs, Params, Phase, Plant};
 
 fn vr(name: &str) -> u32 {
-    by_name(name)
+    uuv_tmv_fmu::variables()
+        .iter()
+        .find(|v| v.name == name)
         .unwrap_or_else(|| panic!("no variable {name}"))
-        .0
+        .value_reference
 }
 
 fn fmu_path() -> String {
     std::env::var("UUVTMV_FMU").unwrap_or_else(|_| {
         format!(
-            "{}/target/fmu/UuvTmvSeparation.fmu",
+            "{}/../../target/fmu/UuvTmvSeparation.fmu",
             env!("CARGO_MANIFEST_DIR")
         )
     })
@@ -76,16 +77,44 @@ fn rust_fmi_importer_runs_the_reference_scenario_like_the_native_core() {
     }
     assert_eq!(plant.phase(), Phase::Separated);
     let names = [
-        "x_u", "y_u", "eta", "vx_u", "vy_u", "etad", "s", "sd", "x_t", "y_t", "vx_t", "vy_t",
-        "t_exit", "d_eta", "v_s", "J_h",
+        "x_u",
+        "y_u",
+        "eta",
+        "vx_u",
+        "vy_u",
+        "etad",
+        "s",
+        "sd",
+        "x_t",
+        "y_t",
+        "vx_t",
+        "vy_t",
+        "t_exit",
+        "d_eta",
+        "v_s",
+        "impulse_sep",
     ];
     let vrs: Vec<u32> = names.iter().map(|n| vr(n)).collect();
     let mut got = vec![0.0; names.len()];
     inst.get_real(&vrs, &mut got).expect("outputs");
-    let o = plant.outputs();
+    let o = plant.report();
     let want = [
-        o.x_u, o.y_u, o.eta, o.vx_u, o.vy_u, o.etad, o.s, o.sd, o.x_t, o.y_t, o.vx_t, o.vy_t,
-        o.t_exit, o.d_eta, o.v_s, o.J_h,
+        o.uuv.position[0],
+        o.uuv.position[1],
+        o.uuv.pitch,
+        o.uuv.velocity[0],
+        o.uuv.velocity[1],
+        o.uuv.pitch_rate,
+        o.slide.0,
+        o.slide.1,
+        o.tmv.position[0],
+        o.tmv.position[1],
+        o.tmv.velocity[0],
+        o.tmv.velocity[1],
+        o.metrics.t_exit,
+        o.metrics.d_eta,
+        o.metrics.v_s,
+        o.impulse,
     ];
     for ((n, g), w) in names.iter().zip(&got).zip(want) {
         assert!(

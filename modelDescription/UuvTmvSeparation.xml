@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="UuvTmvSeparation" guid="{05ca01b4-d968-80cf-ab91-fbde9fdb8ed3}" description="Coupled planar dynamics of a UUV ejecting a trans-medium vehicle through a launch tube (Chen et al., Drones 2024, 8, 533)" generationTool="uuv-tmv 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="UuvTmvSeparation" guid="{41a597d3-c266-0083-dc39-986761072324}" description="Coupled planar dynamics of a UUV ejecting a trans-medium vehicle through a launch tube (Chen et al., Drones 2024, 8, 533)" generationTool="uuv-tmv-fmu 0.2.0 on fmi2-export" version="0.2.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="UuvTmvSeparation" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -62,147 +62,147 @@
   <LogCategories>
     <Category name="logEvents" description="Phase changes: release, bottom stop, exit, broach"/>
     <Category name="logStatusWarning" description="Messages with status fmi2Warning"/>
+    <Category name="logStatusDiscard" description="Messages with status fmi2Discard"/>
     <Category name="logStatusError" description="Messages with status fmi2Error or fmi2Fatal"/>
-    <Category name="logAll" description="All of the above"/>
   </LogCategories>
-  <DefaultExperiment startTime="0" stopTime="0.83" stepSize="0.001"/>
+  <DefaultExperiment startTime="0.0" stopTime="0.83" stepSize="0.001"/>
   <ModelVariables>
-    <ScalarVariable name="m_u" valueReference="0" description="UUV mass" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg" start="5975.0"/>
+    <ScalarVariable name="m_u" valueReference="0" description="UUV mass m_u [paper Table 2]." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg" min="0.0" max="100000000.0" start="5975.0"/>
     </ScalarVariable>
-    <ScalarVariable name="m_t" valueReference="1" description="TMV mass" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg" start="1195.0"/>
+    <ScalarVariable name="m_t" valueReference="1" description="TMV mass m_t [paper Table 2]." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg" min="0.0" max="100000000.0" start="1195.0"/>
     </ScalarVariable>
-    <ScalarVariable name="J_u" valueReference="2" description="UUV pitch moment of inertia about its CoM" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg.m2" start="9497.4"/>
+    <ScalarVariable name="J_u" valueReference="2" description="UUV pitch moment of inertia J_u about its CoM [paper Table 2]." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg.m2" min="0.0" max="10000000000.0" start="9497.4"/>
     </ScalarVariable>
-    <ScalarVariable name="J_t" valueReference="3" description="TMV pitch moment of inertia about its CoM" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg.m2" start="2050.0"/>
+    <ScalarVariable name="J_t" valueReference="3" description="TMV pitch moment of inertia J_t about its CoM [paper Table 2]." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg.m2" min="0.0" max="10000000000.0" start="2050.0"/>
     </ScalarVariable>
-    <ScalarVariable name="sigma" valueReference="4" description="Tube mounting angle between x_B and the tube axis" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad" displayUnit="deg" start="1.0471975511965976"/>
+    <ScalarVariable name="sigma" valueReference="4" description="Tube mounting angle σ between x_B and the tube axis e; in (0, π): the tube points out of the upper hull [paper Table 4]." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad" displayUnit="deg" min="0.0" max="3.141592653589793" start="1.0471975511965976"/>
     </ScalarVariable>
-    <ScalarVariable name="x_sp" valueReference="5" description="Tube bottom o_C in the UUV body frame B, x" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="-0.38078"/>
+    <ScalarVariable name="x_sp" valueReference="5" description="Tube bottom o_C in the UUV body frame B, x [assumed, calibrated to Table 5]." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="-1000.0" max="1000.0" start="-0.38078"/>
     </ScalarVariable>
-    <ScalarVariable name="y_sp" valueReference="6" description="Tube bottom o_C in the UUV body frame B, y" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="-0.681"/>
+    <ScalarVariable name="y_sp" valueReference="6" description="Tube bottom o_C in the UUV body frame B, y [assumed, calibrated to Table 5]." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="-1000.0" max="1000.0" start="-0.681"/>
     </ScalarVariable>
-    <ScalarVariable name="s0" valueReference="7" description="Stowed TMV CoM distance from the tube bottom along the axis" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="0.8866"/>
+    <ScalarVariable name="s0" valueReference="7" description="Stowed TMV CoM distance s0 from the tube bottom along the tube axis [paper Table 4]." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0.0" start="0.8866"/>
     </ScalarVariable>
-    <ScalarVariable name="tube_length" valueReference="8" description="Tube length, bottom to mouth" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="1.6131"/>
+    <ScalarVariable name="tube_length" valueReference="8" description="Tube length, bottom to mouth [assumed: nose flush with the mouth at s0]." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0.0" max="1000.0" start="1.6131"/>
     </ScalarVariable>
-    <ScalarVariable name="tmv_length" valueReference="9" description="TMV length" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="1.453"/>
+    <ScalarVariable name="tmv_length" valueReference="9" description="TMV length L_t [assumed]." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0.0" max="1000.0" start="1.453"/>
     </ScalarVariable>
-    <ScalarVariable name="tmv_cg" valueReference="10" description="TMV CoM measured from its tail" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="0.7265"/>
+    <ScalarVariable name="tmv_cg" valueReference="10" description="TMV CoM measured from its tail along its axis [assumed: mid-length]." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0.0" start="0.7265"/>
     </ScalarVariable>
-    <ScalarVariable name="tmv_diameter" valueReference="11" description="TMV diameter" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="0.1131"/>
+    <ScalarVariable name="tmv_diameter" valueReference="11" description="TMV diameter d_t [assumed]." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0.0" max="100.0" start="0.1131"/>
     </ScalarVariable>
-    <ScalarVariable name="S_ref" valueReference="12" description="UUV hydrodynamic reference area S" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m2" start="1.7671"/>
+    <ScalarVariable name="S_ref" valueReference="12" description="UUV hydrodynamic reference area S [paper Table 4]." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m2" min="0.0" start="1.7671"/>
     </ScalarVariable>
-    <ScalarVariable name="l_ref" valueReference="13" description="UUV hydrodynamic reference length l" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="5.0"/>
+    <ScalarVariable name="l_ref" valueReference="13" description="UUV hydrodynamic reference length l [paper Table 4]." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0.0" start="5.0"/>
     </ScalarVariable>
-    <ScalarVariable name="V_u" valueReference="14" description="UUV displaced volume" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m3" start="7.169"/>
+    <ScalarVariable name="V_u" valueReference="14" description="UUV displaced volume V_u [paper Table 4]." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m3" min="0.0" start="7.169"/>
     </ScalarVariable>
-    <ScalarVariable name="C_Q0" valueReference="15" description="UUV drag coefficient C_Q0" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" start="0.07"/>
+    <ScalarVariable name="C_Q0" valueReference="15" description="UUV drag coefficient C_Q0 of C_Q(α) = C_Q0 + C_Qa α + C_Qa2 α²; drag opposes the motion, so ≥ 0 [calibrated]." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0.0" start="0.07"/>
     </ScalarVariable>
-    <ScalarVariable name="C_Qa" valueReference="16" description="UUV drag coefficient C_Qalpha" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/rad" start="0.0"/>
+    <ScalarVariable name="C_Qa" valueReference="16" description="UUV drag coefficient C_Qa (per rad) [calibrated]." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/rad" min="-1000.0" max="1000.0" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="C_Qa2" valueReference="17" description="UUV drag coefficient C_Qalpha2" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/rad2" start="0.42627"/>
+    <ScalarVariable name="C_Qa2" valueReference="17" description="UUV drag coefficient C_Qa2 (per rad²) [calibrated]." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/rad2" min="-1000.0" max="1000.0" start="0.42627"/>
     </ScalarVariable>
-    <ScalarVariable name="C_Ya" valueReference="18" description="UUV lift coefficient C_Yalpha" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/rad" start="0.015561"/>
+    <ScalarVariable name="C_Ya" valueReference="18" description="UUV lift coefficient C_Ya of C_Y(α) = C_Ya α + C_Ya2 α² + C_Ya3 α³ [calibrated]." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/rad" min="-1000.0" max="1000.0" start="0.015561"/>
     </ScalarVariable>
-    <ScalarVariable name="C_Ya2" valueReference="19" description="UUV lift coefficient C_Yalpha2" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/rad2" start="0.0"/>
+    <ScalarVariable name="C_Ya2" valueReference="19" description="UUV lift coefficient C_Ya2 [calibrated]." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/rad2" min="-1000.0" max="1000.0" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="C_Ya3" valueReference="20" description="UUV lift coefficient C_Yalpha3" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/rad3" start="0.0"/>
+    <ScalarVariable name="C_Ya3" valueReference="20" description="UUV lift coefficient C_Ya3 [calibrated]." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/rad3" min="-1000.0" max="1000.0" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="C_M0" valueReference="21" description="UUV pitch-moment coefficient C_M0 (nose up positive)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" start="-0.0025174"/>
+    <ScalarVariable name="C_M0" valueReference="21" description="UUV pitch-moment coefficient C_M0 of C_M(α) = C_M0 + C_Ma α, nose up positive [calibrated]." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="-1000.0" max="1000.0" start="-0.0025174"/>
     </ScalarVariable>
-    <ScalarVariable name="C_Ma" valueReference="22" description="UUV pitch-moment coefficient C_Malpha" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/rad" start="0.0462"/>
+    <ScalarVariable name="C_Ma" valueReference="22" description="UUV pitch-moment coefficient C_Ma (per rad) [calibrated]." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/rad" min="-1000.0" max="1000.0" start="0.0462"/>
     </ScalarVariable>
-    <ScalarVariable name="X_udot" valueReference="23" description="UUV surge added-mass derivative X_udot (&lt;= 0; 0: none, as in the paper)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg" start="0.0"/>
+    <ScalarVariable name="X_udot" valueReference="23" description="UUV surge added-mass derivative X_udot (SNAME, ≤ 0; 0: none, as in the paper)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg" min="-100000000.0" max="0.0" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="Z_wdot" valueReference="24" description="UUV heave added-mass derivative Z_wdot, along y_B (&lt;= 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg" start="0.0"/>
+    <ScalarVariable name="Z_wdot" valueReference="24" description="UUV heave added-mass derivative Z_wdot, along y_B (≤ 0)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg" min="-100000000.0" max="0.0" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="M_qdot" valueReference="25" description="UUV pitch added-mass derivative M_qdot (&lt;= 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg.m2" start="0.0"/>
+    <ScalarVariable name="M_qdot" valueReference="25" description="UUV pitch added-mass derivative M_qdot (≤ 0)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg.m2" min="-10000000000.0" max="0.0" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="C_Dt" valueReference="26" description="TMV axial drag coefficient on its cross-section" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" start="0.3"/>
+    <ScalarVariable name="C_Dt" valueReference="26" description="TMV axial drag coefficient on its cross-section [assumed]." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0.0" max="100.0" start="0.3"/>
     </ScalarVariable>
-    <ScalarVariable name="C_Nt" valueReference="27" description="TMV cross-flow drag coefficient per unit length on its diameter" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" start="1.2"/>
+    <ScalarVariable name="C_Nt" valueReference="27" description="TMV cross-flow drag coefficient per unit length on its diameter [assumed]." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0.0" max="100.0" start="1.2"/>
     </ScalarVariable>
-    <ScalarVariable name="water_pressure_model" valueReference="28" description="Hydrostatic load on the exited TMV part: 0 paper (Eqs. 74-82), 1 exact" causality="parameter" variability="fixed" initial="exact">
-      <Integer start="0"/>
+    <ScalarVariable name="water_pressure_model" valueReference="28" description="Hydrostatic load on the exited TMV part: paper (Eqs. 74-82) or exact. (0 paper, 1 exact)" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="0" max="1" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="rho" valueReference="29" description="Water density" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg/m3" start="1000.0"/>
+    <ScalarVariable name="rho" valueReference="29" description="Water density ρ [our analysis: ρ V_u equals the system mass at 1000]." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg/m3" min="0.0" max="20000.0" start="1000.0"/>
     </ScalarVariable>
-    <ScalarVariable name="g" valueReference="30" description="Gravitational acceleration" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m/s2" start="9.81"/>
+    <ScalarVariable name="g" valueReference="30" description="Gravitational acceleration g." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m/s2" min="0.0" max="100.0" start="9.81"/>
     </ScalarVariable>
-    <ScalarVariable name="depth0" valueReference="31" description="Initial depth of the UUV CoM" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="10.0"/>
+    <ScalarVariable name="depth0" valueReference="31" description="Initial depth of the UUV CoM below the free surface (y0 = −depth0) [paper §4.1]." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0.0" max="12000.0" start="10.0"/>
     </ScalarVariable>
-    <ScalarVariable name="x0" valueReference="32" description="Initial UUV CoM x in the inertial frame A" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="0.0"/>
+    <ScalarVariable name="x0" valueReference="32" description="Initial UUV CoM x in the inertial frame A." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="-10000000.0" max="10000000.0" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="vx0" valueReference="33" description="Initial UUV velocity x in A" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m/s" start="0.8"/>
+    <ScalarVariable name="vx0" valueReference="33" description="Initial UUV CoM velocity x in A [paper Table 3]." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m/s" min="-100.0" max="100.0" start="0.8"/>
     </ScalarVariable>
-    <ScalarVariable name="vy0" valueReference="34" description="Initial UUV velocity y in A" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m/s" start="0.0"/>
+    <ScalarVariable name="vy0" valueReference="34" description="Initial UUV CoM velocity y in A." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m/s" min="-100.0" max="100.0" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="eta0" valueReference="35" description="Initial UUV pitch angle" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad" displayUnit="deg" start="0.17453292519943295"/>
+    <ScalarVariable name="eta0" valueReference="35" description="Initial UUV pitch angle η0 [paper Table 3]." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad" displayUnit="deg" min="-1.5707963267948966" max="1.5707963267948966" start="0.17453292519943295"/>
     </ScalarVariable>
-    <ScalarVariable name="etad0" valueReference="36" description="Initial UUV pitch rate" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad/s" displayUnit="deg/s" start="0.0"/>
+    <ScalarVariable name="etad0" valueReference="36" description="Initial UUV pitch rate." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" displayUnit="deg/s" min="-100.0" max="100.0" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="hydrodynamics_enabled" valueReference="37" description="Hydrodynamic loads on (UUV polynomials, TMV drag)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="hydrodynamics_enabled" valueReference="37" description="Hydrodynamic loads on (UUV polynomials, TMV drag)." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="true"/>
     </ScalarVariable>
-    <ScalarVariable name="hydrostatics_enabled" valueReference="38" description="Hydrostatic loads on (gravity, buoyancy, water pressure)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="hydrostatics_enabled" valueReference="38" description="Hydrostatic loads on (gravity, buoyancy, water pressure)." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="true"/>
     </ScalarVariable>
-    <ScalarVariable name="rtol" valueReference="39" description="Integrator relative tolerance" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" start="1e-9"/>
+    <ScalarVariable name="rtol" valueReference="39" description="Integrator relative tolerance (a master's fmi2SetupExperiment tolerance replaces it)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0.0" max="0.1" start="1e-9"/>
     </ScalarVariable>
-    <ScalarVariable name="atol" valueReference="40" description="Integrator absolute tolerance" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" start="1e-12"/>
+    <ScalarVariable name="atol" valueReference="40" description="Integrator absolute tolerance." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0.0" max="1.0" start="1e-12"/>
     </ScalarVariable>
-    <ScalarVariable name="f_sep" valueReference="41" description="Separation force on the TMV along the tube axis (reaction on the UUV); the latch releases when it first turns positive" causality="input" variability="continuous">
+    <ScalarVariable name="f_sep" valueReference="41" description="Separation force f on the TMV along the tube axis (reaction on the UUV); the latch releases when it first turns positive." causality="input" variability="continuous">
       <Real unit="N" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="M_elev" valueReference="42" description="Elevator pitch moment on the UUV (nose up positive)" causality="input" variability="continuous">
+    <ScalarVariable name="M_elev" valueReference="42" description="Elevator pitch moment M_δe on the UUV (nose up positive)." causality="input" variability="continuous">
       <Real unit="N.m" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="T_thrust" valueReference="43" description="Thrust along the UUV x_B axis through its CoM" causality="input" variability="continuous">
+    <ScalarVariable name="T_thrust" valueReference="43" description="Thrust T along the UUV x_B axis through its CoM." causality="input" variability="continuous">
       <Real unit="N" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="current_x" valueReference="44" description="Water current velocity x in A" causality="input" variability="continuous">
+    <ScalarVariable name="current_x" valueReference="44" description="Water current velocity x in A (hydrodynamic loads use velocities relative to it)." causality="input" variability="continuous">
       <Real unit="m/s" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="current_y" valueReference="45" description="Water current velocity y in A" causality="input" variability="continuous">
+    <ScalarVariable name="current_y" valueReference="45" description="Water current velocity y in A." causality="input" variability="continuous">
       <Real unit="m/s" start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="x_u" valueReference="46" description="UUV CoM x in A" causality="output" variability="continuous">
@@ -295,10 +295,10 @@
     <ScalarVariable name="v_s" valueReference="75" description="Slide rate s-dot at exit (the paper's v_s)" causality="output" variability="discrete">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="v_s_abs" valueReference="76" description="TMV absolute speed at exit" causality="output" variability="discrete">
+    <ScalarVariable name="v_t_exit" valueReference="76" description="TMV absolute speed |v_t| at exit (renamed from v_s_abs)" causality="output" variability="discrete">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="J_h" valueReference="77" description="Separation impulse: integral of f_sep while the TMV is in the tube" causality="output" variability="discrete">
+    <ScalarVariable name="impulse_sep" valueReference="77" description="Separation impulse: integral of f_sep while the TMV is in the tube (renamed from J_h)" causality="output" variability="discrete">
       <Real unit="N.s"/>
     </ScalarVariable>
     <ScalarVariable name="t_broach" valueReference="78" description="Time the free TMV CoM reached the surface (NaN before)" causality="output" variability="discrete">

@@ -1,0 +1,545 @@
+//! One FMU instance: the FMI 2.0 co-simulation state machine (FMI 2.0 §4.2.4) over a
+//! [`Model`], value access through its variable table, DoStep, FMU states and logging.
+//!
+//! Safe Rust throughout except the FMU-state registry: the states handed to the
+//! master are boxes whose addresses the instance records, and a pointer coming back is
+//! dereferenced only after it has been found in that registry.
+
+use std::collections::HashSet;
+
+use serde::{Deserialize, Serialize};
+
+use crate::logging::{
+    LogFilter, LogSink, Logger, Status, LOG_STATUS_DISCARD, LOG_STATUS_ERROR, LOG_STATUS_WARNING,
+};
+use crate::model::{Experiment, Model, StepError};
+use crate::state_blob;
+use crate::variable::{Causality, VarType, Variable};
+
+/// States of the co-simulation state machine.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum ModelState {
+    /// After fmi2Instantiate or fmi2Reset.
+    Instantiated,
+    /// Between fmi2EnterInitializationMode and fmi2ExitInitializationMode.
+    InitializationMode,
+    /// Ready for fmi2DoStep.
+    StepComplete,
+    /// fmi2DoStep returned fmi2Discard.
+    StepFailed,
+    /// After fmi2Terminate.
+    Terminated,
+    /// A call returned fmi2Error: only Reset, FreeInstance, state and get calls remain.
+    Error,
+}
+
+use ModelState as S;
+
+/// Which states a function may be called in (after the Reference FMUs' masks).
+pub mod allowed {
+    use super::ModelState::{self, *};
+    /// Any state.
+    pub const ANY: &[ModelState] = &[
+        Instantiated,
+        InitializationMode,
+        StepComplete,
+        StepFailed,
+        Terminated,
+        Error,
+    ];
+    /// fmi2SetupExperiment.
+    pub const SETUP: &[ModelState] = &[Instantiated];
+    /// fmi2EnterInitializationMode.
+    pub const ENTER_INIT: &[ModelState] = &[Instantiated];
+    /// fmi2ExitInitializationMode.
+    pub const EXIT_INIT: &[ModelState] = &[InitializationMode];
+    /// fmi2Terminate.
+    pub const TERMINATE: &[ModelState] = &[StepComplete, StepFailed];
+    /// fmi2Get*.
+    pub const GET: &[ModelState] = &[
+        InitializationMode,
+        StepComplete,
+        StepFailed,
+        Terminated,
+        Error,
+    ];
+    /// fmi2Set*.
+    pub const SET: &[ModelState] = &[Instantiated, InitializationMode, StepComplete];
+    /// fmi2DoStep.
+    pub const DO_STEP: &[ModelState] = &[StepComplete];
+    /// fmi2Get*Status.
+    pub const STATUS: &[ModelState] = &[StepComplete, StepFailed, Terminated];
+}
+
+/// Result of a call: `Err` carries the status to return (the message is logged).
+pub type Res<T> = Result<T, Status>;
+
+/// What an FMU state holds: the layer's part and the model's.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Snapshot<S> {
+    machine: ModelState,
+    time: f64,
+    experiment: Experiment,
+    model: S,
+}
+
+/// An FMU instance of model `M`.
+pub struct Instance<M: Model> {
+    name: String,
+    guid: String,
+    sink: LogSink,
+    filter: LogFilter,
+    machine: ModelState,
+    /// The current communication point, s.
+    time: f64,
+    experiment: Experiment,
+    vars: Vec<Variable<M>>,
+    /// Value reference → index in `vars` (u32::MAX: none).
+    by_vr: Vec<u32>,
+    model: M,
+    /// FMU states handed out by this instance and not yet freed.
+    snapshots: HashSet<usize>,
+}
+
+/// Largest value reference the layer indexes directly.
+pub const MAX_VALUE_REFERENCE: u32 = 1 << 20;
+
+fn index_table<M>(vars: &[Variable<M>]) -> Result<Vec<u32>, String> {
+    let max = vars.iter().map(|v| v.value_reference).max().unwrap_or(0);
+    if max >= MAX_VALUE_REFERENCE {
+        return Err(format!(
+            "value reference {max} is above the layer's limit {MAX_VALUE_REFERENCE}"
+        ));
+    }
+    let mut t = vec![u32::MAX; max as usize + 1];
+    for (i, v) in vars.iter().enumerate() {
+        t[v.value_reference as usize] = i as u32;
+    }
+    Ok(t)
+}
+
+impl<M: Model> Instance<M> {
+    /// A new instance around a model (fmi2Instantiate after the model was built).
+    /// `vars` is `M::variables()`, built by the caller to check the GUID.
+    pub fn new(
+        name: String,
+        guid: String,
+        vars: Vec<Variable<M>>,
+        model: M,
+        logging_on: bool,
+        sink: LogSink,
+    ) -> Result<Self, String> {
+        let by_vr = index_table(&vars)?;
+        Ok(Self {
+            name,
+            guid,
+            sink,
+            filter: LogFilter::new(M::info().log_categories, logging_on),
+            machine: S::Instantiated,
+            time: 0.0,
+            experiment: Experiment::default(),
+            vars,
+            by_vr,
+            model,
+            snapshots: HashSet::new(),
+        })
+    }
+
+    /// The instance name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The state of the state machine.
+    pub fn state(&self) -> ModelState {
+        self.machine
+    }
+
+    /// The model (for tests and adapters; the FMI calls go through the instance).
+    pub fn model(&self) -> &M {
+        &self.model
+    }
+
+    /// The current communication point, s.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    fn logger(&self) -> Logger<'_> {
+        Logger::new(self.sink.as_ref(), &self.filter)
+    }
+
+    /// Log a message in a category (if enabled).
+    pub fn log(&self, status: Status, category: &str, msg: &str) {
+        self.logger().log(category, status, msg);
+    }
+
+    /// Log an error and return the status to report.
+    pub fn error(&self, msg: impl AsRef<str>) -> Status {
+        self.log(Status::Error, LOG_STATUS_ERROR, msg.as_ref());
+        Status::Error
+    }
+
+    /// Force the Error state (after a caught panic).
+    pub fn fail(&mut self, msg: &str) {
+        self.machine = S::Error;
+        self.log(Status::Error, LOG_STATUS_ERROR, msg);
+    }
+
+    /// Check the call against the state machine; illegal calls change nothing.
+    pub fn check(&self, func: &str, allowed: &[ModelState]) -> Res<()> {
+        if allowed.contains(&self.machine) {
+            Ok(())
+        } else {
+            Err(self.error(format!(
+                "{func}: illegal call sequence: not allowed in state {:?}",
+                self.machine
+            )))
+        }
+    }
+
+    /// fmi2SetDebugLogging.
+    pub fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> Res<()> {
+        self.filter
+            .set(on, categories)
+            .map_err(|e| self.error(format!("fmi2SetDebugLogging: {e}")))
+    }
+
+    /// fmi2SetupExperiment.
+    pub fn setup_experiment(
+        &mut self,
+        tolerance: Option<f64>,
+        start: f64,
+        stop: Option<f64>,
+    ) -> Res<()> {
+        const F: &str = "fmi2SetupExperiment";
+        self.check(F, allowed::SETUP)?;
+        let e = Experiment {
+            tolerance,
+            start_time: start,
+            stop_time: stop,
+        };
+        check_experiment(&e).map_err(|m| self.error(format!("{F}: {m}")))?;
+        self.experiment = e;
+        self.time = start;
+        Ok(())
+    }
+
+    /// fmi2EnterInitializationMode.
+    pub fn enter_initialization_mode(&mut self) -> Res<()> {
+        const F: &str = "fmi2EnterInitializationMode";
+        self.check(F, allowed::ENTER_INIT)?;
+        let exp = self.experiment;
+        let log = Logger::new(self.sink.as_ref(), &self.filter);
+        if let Err(e) = self.model.enter_initialization_mode(&exp, &log) {
+            return Err(self.error(format!("{F}: {e}")));
+        }
+        self.time = exp.start_time;
+        self.machine = S::InitializationMode;
+        Ok(())
+    }
+
+    /// fmi2ExitInitializationMode.
+    pub fn exit_initialization_mode(&mut self) -> Res<()> {
+        const F: &str = "fmi2ExitInitializationMode";
+        self.check(F, allowed::EXIT_INIT)?;
+        let exp = self.experiment;
+        let log = Logger::new(self.sink.as_ref(), &self.filter);
+        if let Err(e) = self.model.exit_initialization_mode(&exp, &log) {
+            return Err(self.error(format!("{F}: {e}")));
+        }
+        self.machine = S::StepComplete;
+        Ok(())
+    }
+
+    /// fmi2Terminate.
+    pub fn terminate(&mut self) -> Res<()> {
+        self.check("fmi2Terminate", allowed::TERMINATE)?;
+        self.machine = S::Terminated;
+        Ok(())
+    }
+
+    /// fmi2Reset: back to Instantiated with the model's start values.
+    pub fn reset(&mut self) -> Res<()> {
+        self.check("fmi2Reset", allowed::ANY)?;
+        self.model.reset();
+        self.machine = S::Instantiated;
+        self.time = 0.0;
+        self.experiment = Experiment::default();
+        Ok(())
+    }
+
+    fn variable(&self, func: &str, vr: u32, ty: VarType) -> Res<&Variable<M>> {
+        let i = self.by_vr.get(vr as usize).copied().unwrap_or(u32::MAX);
+        match self.vars.get(i as usize) {
+            Some(v) if v.ty == ty => Ok(v),
+            Some(v) => Err(self.error(format!(
+                "{func}: value reference {vr} (`{}`) is of type {:?}, not {ty:?}",
+                v.name, v.ty
+            ))),
+            None => Err(self.error(format!("{func}: unknown value reference {vr}"))),
+        }
+    }
+
+    /// fmi2Get*: read values of type `ty`; `put(i, value)` receives each. Every
+    /// reference is checked before any value is written.
+    pub fn get(
+        &mut self,
+        func: &str,
+        ty: VarType,
+        vrs: &[u32],
+        mut put: impl FnMut(usize, f64),
+    ) -> Res<()> {
+        self.check(func, allowed::GET)?;
+        for &vr in vrs {
+            self.variable(func, vr, ty)?;
+        }
+        for (i, &vr) in vrs.iter().enumerate() {
+            let k = self.by_vr[vr as usize] as usize;
+            put(i, (self.vars[k].get)(&self.model));
+        }
+        Ok(())
+    }
+
+    /// fmi2Set*: all values are checked before any is applied, so a bad call changes
+    /// nothing.
+    pub fn set(&mut self, func: &str, ty: VarType, vrs: &[u32], values: &[f64]) -> Res<()> {
+        self.check(func, allowed::SET)?;
+        let before_init = matches!(self.machine, S::Instantiated | S::InitializationMode);
+        for (&vr, &value) in vrs.iter().zip(values) {
+            let v = self.variable(func, vr, ty)?;
+            match v.causality {
+                Causality::Parameter if !before_init => {
+                    return Err(self.error(format!(
+                        "{func}: `{}` is a fixed parameter and cannot be set after initialization; nothing was set",
+                        v.name
+                    )))
+                }
+                Causality::Output | Causality::CalculatedParameter => {
+                    let what = if v.causality == Causality::Output {
+                        "an output"
+                    } else {
+                        "a calculated parameter"
+                    };
+                    return Err(self.error(format!(
+                        "{func}: `{}` is {what} and cannot be set; nothing was set",
+                        v.name
+                    )));
+                }
+                _ => {}
+            }
+            if let Err(why) = v.validate(value) {
+                return Err(self.error(format!(
+                    "{func}: `{}` = {value} {why}; nothing was set",
+                    v.name
+                )));
+            }
+        }
+        for (&vr, &value) in vrs.iter().zip(values) {
+            let k = self.by_vr[vr as usize] as usize;
+            if let Some(set) = &self.vars[k].set {
+                set(&mut self.model, value);
+            }
+        }
+        if !vrs.is_empty() {
+            self.model.after_set();
+        }
+        Ok(())
+    }
+
+    /// fmi2DoStep from `t` to `t + h`.
+    pub fn do_step(&mut self, t: f64, h: f64) -> Res<()> {
+        const F: &str = "fmi2DoStep";
+        self.check(F, allowed::DO_STEP)?;
+        if !(h > 0.0 && h.is_finite()) {
+            return Err(self.error(format!(
+                "{F}: communicationStepSize = {h} must be a finite number > 0"
+            )));
+        }
+        let now = self.time;
+        if !t.is_finite() || (t - now).abs() > 1e-9 * now.abs().max(1.0) {
+            return Err(self.error(format!(
+                "{F}: currentCommunicationPoint = {t} s does not match the FMU time {now} s"
+            )));
+        }
+        let t_end = t + h;
+        if t_end <= t || t_end <= now {
+            return Err(self.error(format!(
+                "{F}: communicationStepSize = {h} s is too small to advance the time {t} s in double precision"
+            )));
+        }
+        if let Some(stop) = self.experiment.stop_time {
+            if t_end > stop + 1e-9 * stop.abs().max(1.0) {
+                return Err(
+                    self.error(format!("{F}: step to {t_end} s passes stopTime = {stop} s"))
+                );
+            }
+        }
+        let log = Logger::new(self.sink.as_ref(), &self.filter);
+        match self.model.do_step(t, h, &log) {
+            Ok(()) => {
+                self.time = t_end;
+                Ok(())
+            }
+            Err(StepError::Discard { reached, message }) => {
+                self.time = if reached.is_finite() { reached } else { now };
+                self.machine = S::StepFailed;
+                self.log(
+                    Status::Discard,
+                    LOG_STATUS_DISCARD,
+                    &format!(
+                        "{F}: step from {t} s to {t_end} s discarded at {} s: {message}",
+                        self.time
+                    ),
+                );
+                Err(Status::Discard)
+            }
+            Err(StepError::Error(message)) => {
+                self.machine = S::Error;
+                Err(self.error(format!(
+                    "{F}: step from {t} s to {t_end} s failed: {message}"
+                )))
+            }
+        }
+    }
+
+    /// fmi2LastSuccessfulTime: the end of the last completed step (or where a
+    /// discarded one stopped).
+    pub fn last_successful_time(&self) -> f64 {
+        self.time
+    }
+
+    /// Whether the last fmi2DoStep was discarded.
+    pub fn step_failed(&self) -> bool {
+        self.machine == S::StepFailed
+    }
+
+    // FMU state -------------------------------------------------------------
+
+    fn snapshot_now(&self) -> Snapshot<M::State> {
+        Snapshot {
+            machine: self.machine,
+            time: self.time,
+            experiment: self.experiment,
+            model: self.model.save_state(),
+        }
+    }
+
+    fn register(&mut self, b: Box<Snapshot<M::State>>) -> *mut Snapshot<M::State> {
+        let ptr = Box::into_raw(b);
+        self.snapshots.insert(ptr as usize);
+        ptr
+    }
+
+    fn snapshot(&self, func: &str, ptr: *mut Snapshot<M::State>) -> Res<&Snapshot<M::State>> {
+        if ptr.is_null() || !self.snapshots.contains(&(ptr as usize)) {
+            return Err(self.error(format!(
+                "{func}: FMUstate is NULL or was not created by this instance"
+            )));
+        }
+        // SAFETY: registered pointers are live boxes owned by this instance.
+        Ok(unsafe { &*ptr })
+    }
+
+    /// fmi2GetFMUstate: a new state, or the current one copied over `into` when that
+    /// is one of ours.
+    pub fn get_fmu_state(
+        &mut self,
+        into: Option<*mut Snapshot<M::State>>,
+    ) -> Res<*mut Snapshot<M::State>> {
+        self.check("fmi2GetFMUstate", allowed::ANY)?;
+        let snap = self.snapshot_now();
+        match into {
+            Some(ptr) if !ptr.is_null() && self.snapshots.contains(&(ptr as usize)) => {
+                // SAFETY: the pointer is one of our live boxes (checked above).
+                unsafe { *ptr = snap };
+                Ok(ptr)
+            }
+            _ => Ok(self.register(Box::new(snap))),
+        }
+    }
+
+    /// fmi2SetFMUstate.
+    pub fn set_fmu_state(&mut self, ptr: *mut Snapshot<M::State>) -> Res<()> {
+        self.check("fmi2SetFMUstate", allowed::ANY)?;
+        let snap = self.snapshot("fmi2SetFMUstate", ptr)?.clone();
+        self.machine = snap.machine;
+        self.time = snap.time;
+        self.experiment = snap.experiment;
+        self.model.restore_state(&snap.model);
+        Ok(())
+    }
+
+    /// fmi2FreeFMUstate (NULL is a no-op).
+    pub fn free_fmu_state(&mut self, ptr: *mut Snapshot<M::State>) -> Res<()> {
+        self.check("fmi2FreeFMUstate", allowed::ANY)?;
+        if ptr.is_null() {
+            return Ok(());
+        }
+        if !self.snapshots.remove(&(ptr as usize)) {
+            return Err(self.error("fmi2FreeFMUstate: FMUstate was not created by this instance"));
+        }
+        // SAFETY: the pointer came from Box::into_raw in `register` and is removed now.
+        drop(unsafe { Box::from_raw(ptr) });
+        Ok(())
+    }
+
+    /// The serialized form of one of our states.
+    pub fn serialize_fmu_state(&self, func: &str, ptr: *mut Snapshot<M::State>) -> Res<Vec<u8>> {
+        self.check(func, allowed::ANY)?;
+        let snap = self.snapshot(func, ptr)?;
+        state_blob::encode(snap, &self.guid, M::STATE_VERSION)
+            .map_err(|e| self.error(format!("{func}: {e}")))
+    }
+
+    /// fmi2DeSerializeFMUstate: decode, validate the content, register.
+    pub fn deserialize_fmu_state(&mut self, bytes: &[u8]) -> Res<*mut Snapshot<M::State>> {
+        const F: &str = "fmi2DeSerializeFMUstate";
+        self.check(F, allowed::ANY)?;
+        let snap: Snapshot<M::State> = state_blob::decode(bytes, &self.guid, M::STATE_VERSION)
+            .map_err(|e| self.error(format!("{F}: {e}")))?;
+        let content = check_experiment(&snap.experiment).and_then(|_| {
+            if snap.time.is_finite() {
+                M::validate_state(&snap.model)
+            } else {
+                Err(format!("time {} is not finite", snap.time))
+            }
+        });
+        content.map_err(|e| self.error(format!("{F}: the state's content is invalid: {e}")))?;
+        Ok(self.register(Box::new(snap)))
+    }
+
+    /// A warning in `logStatusWarning` (for the FFI's own notices).
+    pub fn warn(&self, msg: &str) {
+        self.log(Status::Warning, LOG_STATUS_WARNING, msg);
+    }
+}
+
+fn check_experiment(e: &Experiment) -> Result<(), String> {
+    if !e.start_time.is_finite() {
+        return Err(format!("startTime = {} is not finite", e.start_time));
+    }
+    if let Some(t) = e.stop_time {
+        if !(t.is_finite() && t >= e.start_time) {
+            return Err(format!(
+                "stopTime = {t} is not a finite time after startTime = {}",
+                e.start_time
+            ));
+        }
+    }
+    if let Some(tol) = e.tolerance {
+        if !(tol.is_finite() && tol > 0.0 && tol < 0.1) {
+            return Err(format!("tolerance = {tol} must be in (0, 0.1)"));
+        }
+    }
+    Ok(())
+}
+
+impl<M: Model> Drop for Instance<M> {
+    fn drop(&mut self) {
+        for ptr in self.snapshots.drain() {
+            // SAFETY: every registered pointer is a live box owned by this instance.
+            drop(unsafe { Box::from_raw(ptr as *mut Snapshot<M::State>) });
+        }
+    }
+}

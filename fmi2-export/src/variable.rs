@@ -1,0 +1,424 @@
+//! The variable table of a model (FMI 2.0 §2.2.7): one [`Variable`] per scalar
+//! variable, holding everything the modelDescription says of it and the accessors the
+//! layer calls for fmi2Get*/fmi2Set*.
+//!
+//! Values of every type travel as `f64` between the layer and the model: an Integer is
+//! an integral `f64`, a Boolean is 0 or 1. String variables are not supported.
+
+use std::fmt;
+
+/// The base type of a scalar variable.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum VarType {
+    /// `fmi2Real`.
+    Real,
+    /// `fmi2Integer`.
+    Integer,
+    /// `fmi2Boolean`.
+    Boolean,
+}
+
+/// `causality` of a scalar variable (FMI 2.0 §2.2.7).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Causality {
+    /// Set by the master before initialization; fixed or tunable.
+    Parameter,
+    /// Computed by the model from the parameters during initialization.
+    CalculatedParameter,
+    /// Set by the master at communication points.
+    Input,
+    /// Computed by the model; read by the master.
+    Output,
+}
+
+/// `variability` of a scalar variable.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Variability {
+    /// Fixed after initialization.
+    Fixed,
+    /// Changes only at discrete instants.
+    Discrete,
+    /// May change continuously (Real only).
+    Continuous,
+}
+
+/// Reads a variable's value from the model.
+pub type Getter<M> = Box<dyn Fn(&M) -> f64 + Send + Sync>;
+/// Writes a variable's (already checked) value into the model.
+pub type Setter<M> = Box<dyn Fn(&mut M, f64) + Send + Sync>;
+/// Checks a value before anything is written; the error says why it is refused.
+pub type Check = Box<dyn Fn(f64) -> Result<(), String> + Send + Sync>;
+
+/// One scalar variable: its modelDescription entry and its accessors.
+///
+/// Build one with [`Variable::new`] and the builder methods:
+///
+/// ```
+/// use fmi2_export::{Causality, VarType, Variable};
+/// struct Lag { k: f64 }
+/// let v = Variable::<Lag>::new(0, "k", VarType::Real, Causality::Parameter, |m| m.k)
+///     .unit("1", "")
+///     .start(2.0)
+///     .describe("Gain")
+///     .setter(|m, v| m.k = v);
+/// assert_eq!(v.name, "k");
+/// ```
+pub struct Variable<M> {
+    /// Value reference: stable across versions, unique in the model (the layer
+    /// requires uniqueness across types too, so a reference names one variable).
+    pub value_reference: u32,
+    /// Flat name (`variableNamingConvention="flat"`).
+    pub name: &'static str,
+    /// Base type.
+    pub ty: VarType,
+    /// Causality.
+    pub causality: Causality,
+    /// Variability.
+    pub variability: Variability,
+    /// One-line description.
+    pub description: String,
+    /// Unit (a name of the model's or the layer's unit table), empty for none.
+    pub unit: &'static str,
+    /// Display unit of `unit`, empty for none.
+    pub display_unit: &'static str,
+    /// Start value (parameters and inputs).
+    pub start: Option<f64>,
+    /// Inclusive minimum written to the modelDescription and enforced on set.
+    pub min: Option<f64>,
+    /// Inclusive maximum written to the modelDescription and enforced on set.
+    pub max: Option<f64>,
+    /// Reads the value.
+    pub get: Getter<M>,
+    /// Writes the value; `None` for outputs and calculated parameters.
+    pub set: Option<Setter<M>>,
+    /// Further checks of a value before it is set (e.g. an exclusive bound).
+    pub check: Option<Check>,
+}
+
+impl<M> fmt::Debug for Variable<M> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Variable")
+            .field("value_reference", &self.value_reference)
+            .field("name", &self.name)
+            .field("ty", &self.ty)
+            .field("causality", &self.causality)
+            .field("variability", &self.variability)
+            .finish_non_exhaustive()
+    }
+}
+
+impl<M> Variable<M> {
+    /// A variable with the default variability of its causality and type: parameters
+    /// and calculated parameters `fixed`, Real inputs and outputs `continuous`, other
+    /// inputs and outputs `discrete`.
+    pub fn new(
+        value_reference: u32,
+        name: &'static str,
+        ty: VarType,
+        causality: Causality,
+        get: impl Fn(&M) -> f64 + Send + Sync + 'static,
+    ) -> Self {
+        let variability = match (causality, ty) {
+            (Causality::Parameter | Causality::CalculatedParameter, _) => Variability::Fixed,
+            (_, VarType::Real) => Variability::Continuous,
+            _ => Variability::Discrete,
+        };
+        Self {
+            value_reference,
+            name,
+            ty,
+            causality,
+            variability,
+            description: String::new(),
+            unit: "",
+            display_unit: "",
+            start: None,
+            min: None,
+            max: None,
+            get: Box::new(get),
+            set: None,
+            check: None,
+        }
+    }
+
+    /// Set the variability.
+    pub fn variability(mut self, v: Variability) -> Self {
+        self.variability = v;
+        self
+    }
+
+    /// Set the unit and display unit (empty strings for none).
+    pub fn unit(mut self, unit: &'static str, display_unit: &'static str) -> Self {
+        self.unit = unit;
+        self.display_unit = display_unit;
+        self
+    }
+
+    /// Set the description.
+    pub fn describe(mut self, d: impl Into<String>) -> Self {
+        self.description = d.into();
+        self
+    }
+
+    /// Set the start value.
+    pub fn start(mut self, v: f64) -> Self {
+        self.start = Some(v);
+        self
+    }
+
+    /// Set the inclusive range (`None` for unbounded).
+    pub fn range(mut self, min: Option<f64>, max: Option<f64>) -> Self {
+        self.min = min;
+        self.max = max;
+        self
+    }
+
+    /// Make the variable writable (parameters and inputs).
+    pub fn setter(mut self, f: impl Fn(&mut M, f64) + Send + Sync + 'static) -> Self {
+        self.set = Some(Box::new(f));
+        self
+    }
+
+    /// Add a check run on every value before anything is set.
+    pub fn check(mut self, f: impl Fn(f64) -> Result<(), String> + Send + Sync + 'static) -> Self {
+        self.check = Some(Box::new(f));
+        self
+    }
+
+    /// Whether the master may set this variable at all.
+    pub fn settable(&self) -> bool {
+        matches!(self.causality, Causality::Parameter | Causality::Input) && self.set.is_some()
+    }
+
+    /// Check a value the master wants to set: finite, integral for Integer, inside
+    /// `min ..= max`, and the variable's own check. The error is the reason.
+    pub fn validate(&self, v: f64) -> Result<(), String> {
+        if !v.is_finite() {
+            return Err("is not a finite number".into());
+        }
+        if self.ty == VarType::Integer && v.fract() != 0.0 {
+            return Err("is not an integer".into());
+        }
+        if let Some(lo) = self.min {
+            if v < lo {
+                return Err(format!("is below the minimum {lo}"));
+            }
+        }
+        if let Some(hi) = self.max {
+            if v > hi {
+                return Err(format!("is above the maximum {hi}"));
+            }
+        }
+        match &self.check {
+            Some(c) => c(v),
+            None => Ok(()),
+        }
+    }
+}
+
+/// A unit: its name, the SI base-unit exponents as XML attributes, and display units
+/// with their factors (display = factor × value).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct UnitDef {
+    /// Unit name as used in `Variable::unit`.
+    pub name: &'static str,
+    /// Attributes of `<BaseUnit>`, e.g. `kg="1" m="1" s="-2"`.
+    pub base: &'static str,
+    /// Display units and their factors.
+    pub display: &'static [(&'static str, f64)],
+}
+
+const DEG_PER_RAD: f64 = 57.295_779_513_082_32;
+
+/// SI units the layer knows; a model may add its own in [`crate::ModelInfo::units`].
+pub const SI_UNITS: &[UnitDef] = &[
+    UnitDef {
+        name: "1",
+        base: "",
+        display: &[],
+    },
+    UnitDef {
+        name: "s",
+        base: r#"s="1""#,
+        display: &[],
+    },
+    UnitDef {
+        name: "1/s",
+        base: r#"s="-1""#,
+        display: &[],
+    },
+    UnitDef {
+        name: "m",
+        base: r#"m="1""#,
+        display: &[],
+    },
+    UnitDef {
+        name: "m2",
+        base: r#"m="2""#,
+        display: &[],
+    },
+    UnitDef {
+        name: "m3",
+        base: r#"m="3""#,
+        display: &[],
+    },
+    UnitDef {
+        name: "kg",
+        base: r#"kg="1""#,
+        display: &[],
+    },
+    UnitDef {
+        name: "kg/s",
+        base: r#"kg="1" s="-1""#,
+        display: &[],
+    },
+    UnitDef {
+        name: "kg.m2",
+        base: r#"kg="1" m="2""#,
+        display: &[],
+    },
+    UnitDef {
+        name: "kg/m3",
+        base: r#"kg="1" m="-3""#,
+        display: &[],
+    },
+    UnitDef {
+        name: "m/s",
+        base: r#"m="1" s="-1""#,
+        display: &[],
+    },
+    UnitDef {
+        name: "m/s2",
+        base: r#"m="1" s="-2""#,
+        display: &[],
+    },
+    UnitDef {
+        name: "N",
+        base: r#"kg="1" m="1" s="-2""#,
+        display: &[],
+    },
+    UnitDef {
+        name: "N.m",
+        base: r#"kg="1" m="2" s="-2""#,
+        display: &[],
+    },
+    UnitDef {
+        name: "N.s",
+        base: r#"kg="1" m="1" s="-1""#,
+        display: &[],
+    },
+    UnitDef {
+        name: "N/m",
+        base: r#"kg="1" s="-2""#,
+        display: &[],
+    },
+    UnitDef {
+        name: "rad",
+        base: r#"rad="1""#,
+        display: &[("deg", DEG_PER_RAD)],
+    },
+    UnitDef {
+        name: "rad/s",
+        base: r#"rad="1" s="-1""#,
+        display: &[("deg/s", DEG_PER_RAD)],
+    },
+    UnitDef {
+        name: "rad/s2",
+        base: r#"rad="1" s="-2""#,
+        display: &[("deg/s2", DEG_PER_RAD)],
+    },
+    UnitDef {
+        name: "1/rad",
+        base: r#"rad="-1""#,
+        display: &[],
+    },
+    UnitDef {
+        name: "1/rad2",
+        base: r#"rad="-2""#,
+        display: &[],
+    },
+    UnitDef {
+        name: "1/rad3",
+        base: r#"rad="-3""#,
+        display: &[],
+    },
+    UnitDef {
+        name: "N.m/rad",
+        base: r#"kg="1" m="2" s="-2" rad="-1""#,
+        display: &[],
+    },
+    UnitDef {
+        name: "N.m.s/rad",
+        base: r#"kg="1" m="2" s="-1" rad="-1""#,
+        display: &[],
+    },
+    UnitDef {
+        name: "rad/m",
+        base: r#"rad="1" m="-1""#,
+        display: &[("deg/m", DEG_PER_RAD)],
+    },
+    UnitDef {
+        name: "rad/(m.s)",
+        base: r#"rad="1" m="-1" s="-1""#,
+        display: &[],
+    },
+    UnitDef {
+        name: "s/m",
+        base: r#"s="1" m="-1""#,
+        display: &[],
+    },
+];
+
+/// Check a variable table: unique value references and names, settable variables
+/// have setters, start values within range, known units. Returns the first problem.
+pub fn check_table<M>(vars: &[Variable<M>], units: &[UnitDef]) -> Result<(), String> {
+    let mut vrs = std::collections::HashSet::new();
+    let mut names = std::collections::HashSet::new();
+    for v in vars {
+        if !vrs.insert(v.value_reference) {
+            return Err(format!(
+                "value reference {} is used twice",
+                v.value_reference
+            ));
+        }
+        if !names.insert(v.name) {
+            return Err(format!("variable name `{}` is used twice", v.name));
+        }
+        let writable = matches!(v.causality, Causality::Parameter | Causality::Input);
+        if writable != v.set.is_some() {
+            return Err(format!(
+                "`{}`: parameters and inputs need a setter, other variables must not have one",
+                v.name
+            ));
+        }
+        if writable && v.start.is_none() {
+            return Err(format!(
+                "`{}`: a parameter or input needs a start value",
+                v.name
+            ));
+        }
+        if let Some(s) = v.start {
+            v.validate(s)
+                .map_err(|e| format!("`{}`: start value {s} {e}", v.name))?;
+        }
+        if v.ty != VarType::Real && (!v.unit.is_empty() || v.variability == Variability::Continuous)
+        {
+            return Err(format!(
+                "`{}`: only Real variables have units or continuous variability",
+                v.name
+            ));
+        }
+        if !v.unit.is_empty() {
+            let Some(u) = units.iter().find(|u| u.name == v.unit) else {
+                return Err(format!("`{}`: unit `{}` is not defined", v.name, v.unit));
+            };
+            if !v.display_unit.is_empty() && !u.display.iter().any(|(d, _)| *d == v.display_unit) {
+                return Err(format!(
+                    "`{}`: display unit `{}` is not defined for `{}`",
+                    v.name, v.display_unit, v.unit
+                ));
+            }
+        }
+    }
+    Ok(())
+}

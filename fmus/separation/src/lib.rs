@@ -1,0 +1,794 @@
+//! The `UuvTmvSeparation` FMU: the `uuv-tmv` plant adapted to the `fmi2-export`
+//! layer. This file is the only place where the plant meets FMI: it maps the plant's
+//! parameter and input records, its report and its trim onto FMU variables with
+//! stable value references, and its life cycle onto the layer's [`Model`] hooks.
+//!
+//! Value references are part of the public interface — system structures (SSP, OSP)
+//! and masters' scripts refer to them — so each is written here next to its name and
+//! never renumbered; new variables get new numbers. The pinned copy in
+//! `tests/pinned_value_references.txt` holds them.
+
+use std::cell::OnceCell;
+use std::path::Path;
+
+use fmi2_export::{
+    Causality, DefaultExperiment, Experiment, InstantiateContext, Logger, Model, ModelError,
+    ModelInfo, StepError, VarType, Variability, Variable,
+};
+use serde::{Deserialize, Serialize};
+use uuv_tmv::hydro_db::{self, HydroDatabase};
+use uuv_tmv::physics::record::{FieldInfo, FieldKind};
+use uuv_tmv::physics::trim::{full_trim, trim_at};
+use uuv_tmv::physics::{EventKind, Inputs, Params, Phase, Plant, Report};
+
+/// File in `resources/` that holds the default parameters (a JSON object of
+/// [`Params`] fields; absent fields take the built-in defaults).
+pub const PARAMETER_FILE: &str = "parameters.json";
+
+/// The log category of phase changes.
+pub const LOG_EVENTS: &str = "logEvents";
+
+/// Value references of the parameters, by field name.
+pub const PARAMETER_VRS: &[(u32, &str)] = &[
+    (0, "m_u"),
+    (1, "m_t"),
+    (2, "J_u"),
+    (3, "J_t"),
+    (4, "sigma"),
+    (5, "x_sp"),
+    (6, "y_sp"),
+    (7, "s0"),
+    (8, "tube_length"),
+    (9, "tmv_length"),
+    (10, "tmv_cg"),
+    (11, "tmv_diameter"),
+    (12, "S_ref"),
+    (13, "l_ref"),
+    (14, "V_u"),
+    (15, "C_Q0"),
+    (16, "C_Qa"),
+    (17, "C_Qa2"),
+    (18, "C_Ya"),
+    (19, "C_Ya2"),
+    (20, "C_Ya3"),
+    (21, "C_M0"),
+    (22, "C_Ma"),
+    (23, "X_udot"),
+    (24, "Z_wdot"),
+    (25, "M_qdot"),
+    (26, "C_Dt"),
+    (27, "C_Nt"),
+    (28, "water_pressure_model"),
+    (29, "rho"),
+    (30, "g"),
+    (31, "depth0"),
+    (32, "x0"),
+    (33, "vx0"),
+    (34, "vy0"),
+    (35, "eta0"),
+    (36, "etad0"),
+    (37, "hydrodynamics_enabled"),
+    (38, "hydrostatics_enabled"),
+    (39, "rtol"),
+    (40, "atol"),
+];
+
+/// Value references of the inputs, by field name.
+pub const INPUT_VRS: &[(u32, &str)] = &[
+    (41, "f_sep"),
+    (42, "M_elev"),
+    (43, "T_thrust"),
+    (44, "current_x"),
+    (45, "current_y"),
+];
+
+/// The trim of the stowed plant at the initial pitch and speed (calculated parameters).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Calculated {
+    /// Trim thrust, N.
+    pub thrust: f64,
+    /// Trim elevator moment, N m.
+    pub elevator_moment: f64,
+    /// Vertical force left over at the trim at eta0, N.
+    pub vertical_residual: f64,
+    /// Pitch of the full trim, rad.
+    pub eta_full: f64,
+}
+
+impl Calculated {
+    fn of(p: &Params) -> Self {
+        match trim_at(p, p.eta0) {
+            Ok(t) => Self {
+                thrust: t.thrust,
+                elevator_moment: t.elevator_moment,
+                vertical_residual: t.vertical_residual,
+                eta_full: full_trim(p, p.eta0).map(|t| t.eta).unwrap_or(f64::NAN),
+            },
+            Err(_) => Self {
+                thrust: f64::NAN,
+                elevator_moment: f64::NAN,
+                vertical_residual: f64::NAN,
+                eta_full: f64::NAN,
+            },
+        }
+    }
+}
+
+/// Where the instance is in its life: configured by the master, or running a plant.
+/// This is also the FMU state.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum Stage {
+    /// Parameters and inputs being set; `experiment` is set in initialization mode
+    /// when the parameters could not (yet) build a plant.
+    Configuring {
+        /// Parameters as set.
+        params: Params,
+        /// Inputs as set.
+        inputs: Inputs,
+        /// The experiment, once initialization mode was entered.
+        experiment: Option<Experiment>,
+    },
+    /// A plant built from valid parameters (initialization mode and after).
+    Running {
+        /// The plant (parameters, inputs, state).
+        plant: Box<Plant>,
+        /// Its trim.
+        trim: Calculated,
+    },
+}
+
+/// The FMU's model: the resource defaults (what Reset returns to) and the stage.
+pub struct Separation {
+    defaults: Params,
+    stage: Stage,
+    report: OnceCell<Report>,
+}
+
+fn build(params: &Params, inputs: &Inputs, exp: &Experiment) -> Result<Stage, String> {
+    let mut p = params.clone();
+    if let Some(tol) = exp.tolerance {
+        p.rtol = tol;
+    }
+    let trim = Calculated::of(&p);
+    let mut plant = Plant::new(p).map_err(|e| e.to_string())?;
+    plant.set_time(exp.start_time);
+    plant.set_inputs(*inputs).map_err(|e| e.to_string())?;
+    Ok(Stage::Running {
+        plant: Box::new(plant),
+        trim,
+    })
+}
+
+impl Separation {
+    /// The parameters in effect (after initialization: with the experiment's tolerance).
+    pub fn params(&self) -> &Params {
+        match &self.stage {
+            Stage::Configuring { params, .. } => params,
+            Stage::Running { plant, .. } => plant.params(),
+        }
+    }
+
+    /// The inputs in effect.
+    pub fn inputs(&self) -> &Inputs {
+        match &self.stage {
+            Stage::Configuring { inputs, .. } => inputs,
+            Stage::Running { plant, .. } => plant.inputs(),
+        }
+    }
+
+    /// The plant, once built.
+    pub fn plant(&self) -> Option<&Plant> {
+        match &self.stage {
+            Stage::Running { plant, .. } => Some(plant),
+            Stage::Configuring { .. } => None,
+        }
+    }
+
+    fn report(&self) -> Option<&Report> {
+        let plant = self.plant()?;
+        Some(self.report.get_or_init(|| plant.report()))
+    }
+
+    fn trim(&self) -> Option<&Calculated> {
+        match &self.stage {
+            Stage::Running { trim, .. } => Some(trim),
+            Stage::Configuring { .. } => None,
+        }
+    }
+
+    fn edit_params(&mut self, f: impl FnOnce(&mut Params)) {
+        self.report = OnceCell::new();
+        if let Stage::Running { plant, .. } = &self.stage {
+            // Initialization mode: rebuilt from the new parameters in `after_set`.
+            let start_time = plant.time();
+            self.stage = Stage::Configuring {
+                params: plant.params().clone(),
+                inputs: *plant.inputs(),
+                experiment: Some(Experiment {
+                    tolerance: None,
+                    start_time,
+                    stop_time: None,
+                }),
+            };
+        }
+        if let Stage::Configuring { params, .. } = &mut self.stage {
+            f(params);
+        }
+    }
+
+    fn edit_inputs(&mut self, f: impl FnOnce(&mut Inputs)) {
+        self.report = OnceCell::new();
+        match &mut self.stage {
+            Stage::Configuring { inputs, .. } => f(inputs),
+            Stage::Running { plant, .. } => {
+                let mut u = *plant.inputs();
+                f(&mut u);
+                // The layer has checked that every value is finite.
+                let _ = plant.set_inputs(u);
+            }
+        }
+    }
+}
+
+/// Read `parameters.json` (and `hydro.json` over it, when the FMU carries one) from
+/// the resource directory.
+pub fn load_parameters(dir: &Path) -> Result<Params, String> {
+    let file = dir.join(PARAMETER_FILE);
+    let text = std::fs::read_to_string(&file)
+        .map_err(|e| format!("cannot read the parameter file {}: {e}", file.display()))?;
+    let mut params =
+        Params::from_json(&text).map_err(|e| format!("parameter file {}: {e}", file.display()))?;
+    let hydro = dir.join(hydro_db::FILE);
+    if hydro.exists() {
+        let text = std::fs::read_to_string(&hydro)
+            .map_err(|e| format!("cannot read {}: {e}", hydro.display()))?;
+        let db =
+            HydroDatabase::from_json(&text).map_err(|e| format!("{}: {e}", hydro.display()))?;
+        db.apply_to(&mut params)
+            .map_err(|e| format!("{}: {e}", hydro.display()))?;
+    }
+    Ok(params)
+}
+
+/// An FMU variable over one field of a plant record.
+fn field_variable<R: 'static>(
+    vr: u32,
+    f: &'static FieldInfo<R>,
+    causality: Causality,
+    start: f64,
+    get: fn(&Separation) -> &R,
+    edit: fn(&mut Separation, &dyn Fn(&mut R)),
+) -> Variable<Separation> {
+    let (ty, description, min, max) = match f.kind {
+        FieldKind::Real => (
+            VarType::Real,
+            f.description.trim().to_string(),
+            f.range.finite_min(),
+            f.range.finite_max(),
+        ),
+        FieldKind::Switch => (
+            VarType::Boolean,
+            f.description.trim().to_string(),
+            None,
+            None,
+        ),
+        FieldKind::Choice(opts) => {
+            let list: Vec<String> = opts
+                .iter()
+                .enumerate()
+                .map(|(i, o)| format!("{i} {o}"))
+                .collect();
+            (
+                VarType::Integer,
+                format!("{} ({})", f.description.trim(), list.join(", ")),
+                Some(0.0),
+                Some(opts.len().saturating_sub(1) as f64),
+            )
+        }
+    };
+    let getter = f.get;
+    let setter = f.set;
+    let mut v = Variable::new(vr, f.name, ty, causality, move |m: &Separation| {
+        getter(get(m))
+    })
+    .unit(f.unit, f.display_unit)
+    .describe(description)
+    .range(min, max)
+    .start(start)
+    .setter(move |m, x| {
+        edit(m, &|r: &mut R| {
+            let _ = setter(r, x);
+        })
+    })
+    .check(move |x| f.check(x));
+    if causality == Causality::Input {
+        v = v.variability(Variability::Continuous);
+    }
+    v
+}
+
+/// An output read from the plant's report (NaN before the plant exists).
+fn output(
+    vr: u32,
+    name: &'static str,
+    unit: &'static str,
+    display: &'static str,
+    description: &'static str,
+    get: fn(&Report) -> f64,
+) -> Variable<Separation> {
+    Variable::new(
+        vr,
+        name,
+        VarType::Real,
+        Causality::Output,
+        move |m: &Separation| m.report().map(get).unwrap_or(f64::NAN),
+    )
+    .unit(unit, display)
+    .describe(description)
+}
+
+/// A separation metric: an output that changes only at events.
+fn metric(
+    vr: u32,
+    name: &'static str,
+    unit: &'static str,
+    display: &'static str,
+    description: &'static str,
+    get: fn(&Report) -> f64,
+) -> Variable<Separation> {
+    output(vr, name, unit, display, description, get).variability(Variability::Discrete)
+}
+
+fn calculated(
+    vr: u32,
+    name: &'static str,
+    unit: &'static str,
+    display: &'static str,
+    description: &'static str,
+    get: fn(&Calculated) -> f64,
+) -> Variable<Separation> {
+    Variable::new(
+        vr,
+        name,
+        VarType::Real,
+        Causality::CalculatedParameter,
+        move |m: &Separation| m.trim().map(get).unwrap_or(f64::NAN),
+    )
+    .unit(unit, display)
+    .describe(description)
+}
+
+fn edit_params(m: &mut Separation, f: &dyn Fn(&mut Params)) {
+    m.edit_params(f)
+}
+
+fn edit_inputs(m: &mut Separation, f: &dyn Fn(&mut Inputs)) {
+    m.edit_inputs(f)
+}
+
+/// The variable table. Parameters and inputs come from the plant's records (their
+/// units, ranges and descriptions are declared there); outputs and calculated
+/// parameters are declared here.
+pub fn variables() -> Vec<Variable<Separation>> {
+    let p0 = Params::default();
+    let u0 = Inputs::default();
+    let mut v = Vec::new();
+    for &(vr, name) in PARAMETER_VRS {
+        if let Some(f) = Params::field(name) {
+            v.push(field_variable(
+                vr,
+                f,
+                Causality::Parameter,
+                (f.get)(&p0),
+                Separation::params,
+                edit_params,
+            ));
+        }
+    }
+    for &(vr, name) in INPUT_VRS {
+        if let Some(f) = Inputs::field(name) {
+            v.push(field_variable(
+                vr,
+                f,
+                Causality::Input,
+                (f.get)(&u0),
+                Separation::inputs,
+                edit_inputs,
+            ));
+        }
+    }
+    v.extend([
+        output(46, "x_u", "m", "", "UUV CoM x in A", |r| r.uuv.position[0]),
+        output(
+            47,
+            "y_u",
+            "m",
+            "",
+            "UUV CoM y in A (up positive; depth = -y_u)",
+            |r| r.uuv.position[1],
+        ),
+        output(48, "eta", "rad", "deg", "UUV pitch angle", |r| r.uuv.pitch),
+        output(49, "vx_u", "m/s", "", "UUV CoM velocity x in A", |r| {
+            r.uuv.velocity[0]
+        }),
+        output(50, "vy_u", "m/s", "", "UUV CoM velocity y in A", |r| {
+            r.uuv.velocity[1]
+        }),
+        output(51, "etad", "rad/s", "deg/s", "UUV pitch rate", |r| {
+            r.uuv.pitch_rate
+        }),
+        output(52, "alpha", "rad", "deg", "UUV angle of attack", |r| {
+            r.alpha
+        }),
+        output(53, "theta", "rad", "deg", "UUV trajectory angle", |r| {
+            r.theta
+        }),
+        output(
+            54,
+            "s",
+            "m",
+            "",
+            "TMV CoM distance from the tube bottom along the tube axis",
+            |r| r.slide.0,
+        ),
+        output(55, "sd", "m/s", "", "Rate of s", |r| r.slide.1),
+        output(56, "x_t", "m", "", "TMV CoM x in A", |r| r.tmv.position[0]),
+        output(57, "y_t", "m", "", "TMV CoM y in A", |r| r.tmv.position[1]),
+        output(58, "vx_t", "m/s", "", "TMV CoM velocity x in A", |r| {
+            r.tmv.velocity[0]
+        }),
+        output(59, "vy_t", "m/s", "", "TMV CoM velocity y in A", |r| {
+            r.tmv.velocity[1]
+        }),
+        output(60, "pitch_t", "rad", "deg", "TMV axis angle in A", |r| {
+            r.tmv.pitch
+        }),
+        output(61, "pitchd_t", "rad/s", "deg/s", "TMV pitch rate", |r| {
+            r.tmv.pitch_rate
+        }),
+        output(
+            62,
+            "Fu_xB",
+            "N",
+            "",
+            "UUV hydraulic force (hydrodynamics + buoyancy), x_B",
+            |r| r.uuv_force_b[0],
+        ),
+        output(
+            63,
+            "Fu_yB",
+            "N",
+            "",
+            "UUV hydraulic force (hydrodynamics + buoyancy), y_B",
+            |r| r.uuv_force_b[1],
+        ),
+        output(
+            64,
+            "Mu",
+            "N.m",
+            "",
+            "UUV hydrodynamic pitch moment about its CoM",
+            |r| r.uuv_moment,
+        ),
+        output(
+            65,
+            "Ft_xB",
+            "N",
+            "",
+            "TMV hydraulic force (water pressure + hydrodynamics), x_B",
+            |r| r.tmv_force_b[0],
+        ),
+        output(66, "Ft_yB", "N", "", "TMV hydraulic force, y_B", |r| {
+            r.tmv_force_b[1]
+        }),
+        output(
+            67,
+            "Ft_xC",
+            "N",
+            "",
+            "TMV hydraulic force, x_C (along the tube axis)",
+            |r| r.tmv_force_c[0],
+        ),
+        output(68, "Ft_yC", "N", "", "TMV hydraulic force, y_C", |r| {
+            r.tmv_force_c[1]
+        }),
+        output(
+            69,
+            "Mt",
+            "N.m",
+            "",
+            "TMV hydraulic moment about its CoM",
+            |r| r.tmv_moment,
+        ),
+        Variable::new(
+            70,
+            "phase",
+            VarType::Integer,
+            Causality::Output,
+            |m: &Separation| m.report().map(|r| r.phase as i32 as f64).unwrap_or(0.0),
+        )
+        .describe("0 stowed, 1 in tube, 2 separated"),
+        metric(
+            71,
+            "t_release",
+            "s",
+            "",
+            "Time the latch released (NaN before)",
+            |r| r.metrics.t_release,
+        ),
+        metric(
+            72,
+            "t_exit",
+            "s",
+            "",
+            "Time the TMV tail passed the mouth (NaN before)",
+            |r| r.metrics.t_exit,
+        ),
+        metric(
+            73,
+            "t_L",
+            "s",
+            "",
+            "Separation duration t_exit - t_release",
+            |r| r.metrics.t_L,
+        ),
+        metric(
+            74,
+            "d_eta",
+            "rad",
+            "deg",
+            "UUV pitch change from release to exit",
+            |r| r.metrics.d_eta,
+        ),
+        metric(
+            75,
+            "v_s",
+            "m/s",
+            "",
+            "Slide rate s-dot at exit (the paper's v_s)",
+            |r| r.metrics.v_s,
+        ),
+        metric(
+            76,
+            "v_t_exit",
+            "m/s",
+            "",
+            "TMV absolute speed |v_t| at exit (renamed from v_s_abs)",
+            |r| r.metrics.tmv_speed_exit,
+        ),
+        metric(
+            77,
+            "impulse_sep",
+            "N.s",
+            "",
+            "Separation impulse: integral of f_sep while the TMV is in the tube (renamed from J_h)",
+            |r| r.impulse,
+        ),
+        metric(
+            78,
+            "t_broach",
+            "s",
+            "",
+            "Time the free TMV CoM reached the surface (NaN before)",
+            |r| r.metrics.t_broach,
+        ),
+        metric(
+            79,
+            "vx_t_broach",
+            "m/s",
+            "",
+            "TMV velocity x at broach",
+            |r| r.metrics.tmv_velocity_broach[0],
+        ),
+        metric(
+            80,
+            "vy_t_broach",
+            "m/s",
+            "",
+            "TMV velocity y at broach",
+            |r| r.metrics.tmv_velocity_broach[1],
+        ),
+        calculated(
+            81,
+            "T_trim",
+            "N",
+            "",
+            "Trim thrust at eta0, vx0 with the TMV stowed",
+            |c| c.thrust,
+        ),
+        calculated(
+            82,
+            "M_elev_trim",
+            "N.m",
+            "",
+            "Trim elevator moment at eta0, vx0 with the TMV stowed",
+            |c| c.elevator_moment,
+        ),
+        calculated(
+            83,
+            "trim_residual",
+            "N",
+            "",
+            "Vertical force left over at the trim at eta0",
+            |c| c.vertical_residual,
+        ),
+        calculated(
+            84,
+            "eta_trim",
+            "rad",
+            "deg",
+            "Pitch angle of the full trim (vertical residual zero)",
+            |c| c.eta_full,
+        ),
+    ]);
+    v
+}
+
+fn event_message(kind: EventKind, t: f64, plant: &Plant) -> String {
+    let m = plant.metrics();
+    match kind {
+        EventKind::Release => format!(
+            "t = {t:.9} s: latch released (f_sep = {} N)",
+            plant.inputs().f_sep
+        ),
+        EventKind::BottomStop => format!("t = {t:.9} s: TMV landed on the tube bottom"),
+        EventKind::LeaveStop => format!("t = {t:.9} s: TMV left the tube bottom"),
+        EventKind::NoseAtMouth => format!("t = {t:.9} s: TMV nose at the tube mouth"),
+        EventKind::Exit => format!(
+            "t = {t:.9} s: TMV left the tube (separation): t_L = {:.6} s, d_eta = {:.6} deg, v_s = {:.6} m/s",
+            m.t_L,
+            m.d_eta.to_degrees(),
+            m.v_s
+        ),
+        EventKind::Broach => format!("t = {t:.9} s: TMV reached the free surface"),
+    }
+}
+
+impl Model for Separation {
+    type State = Stage;
+    const STATE_VERSION: u32 = 2;
+
+    fn info() -> ModelInfo {
+        ModelInfo {
+            model_name: "UuvTmvSeparation",
+            model_identifier: "UuvTmvSeparation",
+            description: "Coupled planar dynamics of a UUV ejecting a trans-medium vehicle through a launch tube (Chen et al., Drones 2024, 8, 533)",
+            generation_tool: format!("uuv-tmv-fmu {} on fmi2-export", env!("CARGO_PKG_VERSION")),
+            version: env!("CARGO_PKG_VERSION"),
+            author: "",
+            license: "MIT OR Apache-2.0",
+            default_experiment: Some(DefaultExperiment {
+                start_time: 0.0,
+                stop_time: 0.83,
+                step_size: 0.001,
+            }),
+            log_categories: &[(LOG_EVENTS, "Phase changes: release, bottom stop, exit, broach")],
+            units: &[],
+            can_get_and_set_state: true,
+        }
+    }
+
+    fn variables() -> Vec<Variable<Self>> {
+        variables()
+    }
+
+    fn instantiate(ctx: &InstantiateContext<'_>, log: &Logger<'_>) -> Result<Self, ModelError> {
+        let defaults = match &ctx.resource_dir {
+            Some(dir) => load_parameters(dir)?,
+            None => {
+                log.warning("no resources: using the built-in default parameters");
+                Params::default()
+            }
+        };
+        Ok(Self {
+            stage: Stage::Configuring {
+                params: defaults.clone(),
+                inputs: Inputs::default(),
+                experiment: None,
+            },
+            defaults,
+            report: OnceCell::new(),
+        })
+    }
+
+    fn enter_initialization_mode(
+        &mut self,
+        experiment: &Experiment,
+        _log: &Logger<'_>,
+    ) -> Result<(), ModelError> {
+        self.report = OnceCell::new();
+        self.stage = build(self.params(), self.inputs(), experiment)?;
+        Ok(())
+    }
+
+    fn after_set(&mut self) {
+        if let Stage::Configuring {
+            params,
+            inputs,
+            experiment: Some(exp),
+        } = &self.stage
+        {
+            // In initialization mode; invalid parameters are reported at exit.
+            if let Ok(stage) = build(params, inputs, exp) {
+                self.stage = stage;
+            }
+        }
+    }
+
+    fn exit_initialization_mode(
+        &mut self,
+        experiment: &Experiment,
+        _log: &Logger<'_>,
+    ) -> Result<(), ModelError> {
+        if let Stage::Configuring { params, inputs, .. } = &self.stage {
+            self.report = OnceCell::new();
+            self.stage = build(params, inputs, experiment)?;
+        }
+        Ok(())
+    }
+
+    fn do_step(&mut self, t: f64, h: f64, log: &Logger<'_>) -> Result<(), StepError> {
+        self.report = OnceCell::new();
+        let Stage::Running { plant, .. } = &mut self.stage else {
+            return Err(StepError::Error("no plant (initialization failed)".into()));
+        };
+        match plant.advance(t + h) {
+            Ok(events) => {
+                if log.enabled(LOG_EVENTS) {
+                    for e in events {
+                        log.log(
+                            LOG_EVENTS,
+                            fmi2_export::Status::Ok,
+                            &event_message(e.kind, e.t, plant),
+                        );
+                    }
+                }
+                Ok(())
+            }
+            Err(e) => Err(StepError::Error(e.to_string())),
+        }
+    }
+
+    fn reset(&mut self) {
+        self.report = OnceCell::new();
+        self.stage = Stage::Configuring {
+            params: self.defaults.clone(),
+            inputs: Inputs::default(),
+            experiment: None,
+        };
+    }
+
+    fn save_state(&self) -> Stage {
+        self.stage.clone()
+    }
+
+    fn validate_state(state: &Stage) -> Result<(), String> {
+        match state {
+            Stage::Configuring { params, inputs, .. } => {
+                params
+                    .check_fields()
+                    .map_err(|(name, v, why)| format!("parameter `{name}` = {v} {why}"))?;
+                inputs
+                    .check_fields()
+                    .map_err(|(name, v, why)| format!("input `{name}` = {v} {why}"))
+            }
+            Stage::Running { plant, .. } => {
+                plant.params().validate().map_err(|e| e.to_string())?;
+                if plant.state().iter().any(|x| !x.is_finite()) || !plant.time().is_finite() {
+                    return Err("the plant state holds a value that is not finite".into());
+                }
+                if plant.phase() == Phase::Stowed && plant.metrics().t_release.is_finite() {
+                    return Err("a stowed plant cannot have released".into());
+                }
+                Ok(())
+            }
+        }
+    }
+
+    fn restore_state(&mut self, state: &Stage) {
+        self.report = OnceCell::new();
+        self.stage = state.clone();
+    }
+}
+
+fmi2_export::export_fmu!(Separation);

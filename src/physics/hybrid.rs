@@ -1,0 +1,337 @@
+//! The hybrid model of the separation: discrete modes, their event functions and
+//! reset maps, over the continuous equations of motion (`equations`).
+//!
+//! Phases: 0 stowed (locked 3-DOF, tube closed) → 1 in tube (4-DOF, tube open; the
+//! latch releases the first time f_sep > 0 at the start of an advance) → 2 separated
+//! (the TMV tail passes the mouth, s = tube_length + tmv_cg; the UUV alone, the TMV a
+//! free body until its CoM reaches the free surface). In phase 1 a bottom stop keeps
+//! s ≥ tmv_cg: the TMV lands on it with a plastic impact and leaves it when the
+//! reaction λ turns negative. The driver that integrates between events and locates
+//! them is [`super::plant`].
+
+use serde::{Deserialize, Serialize};
+
+use super::equations::{coupled_rhs, ix, separated_rhs, Coupled, Slide, State, N_STATE};
+use super::frames::{dot, omega_cross, rotate};
+use super::loads::Inputs;
+use super::params::Params;
+
+/// The plant's phase.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Phase {
+    /// The TMV latched in the closed tube.
+    Stowed = 0,
+    /// The TMV sliding in the open tube.
+    InTube = 1,
+    /// The TMV has left the tube.
+    Separated = 2,
+}
+
+/// What happened inside an advance, in time order.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum EventKind {
+    /// The latch released (f_sep > 0 for the first time).
+    Release,
+    /// The TMV tail landed on the tube bottom (plastic impact).
+    BottomStop,
+    /// The TMV left the bottom stop.
+    LeaveStop,
+    /// The TMV nose crossed the tube mouth (the exited length changes law).
+    NoseAtMouth,
+    /// The TMV tail passed the mouth: separation.
+    Exit,
+    /// The free TMV's CoM reached the free surface.
+    Broach,
+}
+
+/// An event and its time.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Event {
+    /// What happened.
+    pub kind: EventKind,
+    /// When, s.
+    pub t: f64,
+}
+
+/// Separation metrics, NaN until latched (the paper's Table 5 quantities).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Metrics {
+    /// Release time, s.
+    pub t_release: f64,
+    /// Exit time, s.
+    pub t_exit: f64,
+    /// Separation duration t_exit − t_release, s.
+    pub t_L: f64,
+    /// Pitch change η_exit − η_release, rad.
+    pub d_eta: f64,
+    /// ṡ at exit (the paper's v_s), m/s.
+    pub v_s: f64,
+    /// |v_t| of the TMV CoM at exit, m/s.
+    pub tmv_speed_exit: f64,
+    /// ∫ f dt while the TMV was in the tube, N s.
+    pub impulse: f64,
+    /// Time the free TMV's CoM reached the surface, s.
+    pub t_broach: f64,
+    /// TMV CoM velocity in A at broach, m/s.
+    pub tmv_velocity_broach: [f64; 2],
+    /// Pitch angle of the UUV at release, rad (for d_eta).
+    pub eta_release: f64,
+}
+
+impl Default for Metrics {
+    fn default() -> Self {
+        Self {
+            t_release: f64::NAN,
+            t_exit: f64::NAN,
+            t_L: f64::NAN,
+            d_eta: f64::NAN,
+            v_s: f64::NAN,
+            tmv_speed_exit: f64::NAN,
+            impulse: f64::NAN,
+            t_broach: f64::NAN,
+            tmv_velocity_broach: [f64::NAN; 2],
+            eta_release: f64::NAN,
+        }
+    }
+}
+
+/// Discrete mode of the hybrid system.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Mode {
+    /// The phase.
+    pub phase: Phase,
+    /// Phase 1 only: the TMV tail rests on the tube bottom.
+    pub on_stop: bool,
+    /// Phase 2 only: the TMV is still below the surface and integrated.
+    pub tmv_free: bool,
+}
+
+impl Mode {
+    /// The stowed mode.
+    pub const STOWED: Mode = Mode {
+        phase: Phase::Stowed,
+        on_stop: false,
+        tmv_free: false,
+    };
+
+    fn slide(&self) -> Slide {
+        match (self.phase, self.on_stop) {
+            (Phase::Stowed, _) => Slide::Locked { tube_open: false },
+            (_, true) => Slide::Locked { tube_open: true },
+            _ => Slide::Free,
+        }
+    }
+}
+
+/// Time derivative of the state in the given mode; returns the locked reaction λ.
+pub fn rhs(p: &Params, mode: &Mode, u: &Inputs, y: &State, dy: &mut State) -> f64 {
+    match mode.phase {
+        Phase::Separated => {
+            separated_rhs(p, y, u, mode.tmv_free, dy);
+            0.0
+        }
+        _ => coupled_rhs(p, y, mode.slide(), u, dy),
+    }
+}
+
+/// An event function active in a mode; a sign change across a step is an event.
+#[derive(Debug, Clone, Copy)]
+pub struct Watch {
+    /// The event it detects.
+    pub kind: EventKind,
+    /// +1: only rising crossings count, −1 only falling, 0 both.
+    pub direction: i8,
+}
+
+/// Most event functions active at once.
+pub const MAX_WATCH: usize = 4;
+
+/// The hybrid system's state: time, continuous state, mode and latched metrics.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Hybrid {
+    /// Parameters (validated).
+    pub params: Params,
+    /// Time, s.
+    pub t: f64,
+    /// Continuous state.
+    pub y: State,
+    /// Discrete mode.
+    pub mode: Mode,
+    /// Metrics latched at the events.
+    pub metrics: Metrics,
+}
+
+impl Hybrid {
+    /// The initial condition: stowed, at (x0, −depth0), velocity (vx0, vy0), pitch
+    /// eta0, rate etad0, TMV at s0. `params` must be valid.
+    pub fn initial(params: Params) -> Self {
+        let mut y = [0.0; N_STATE];
+        y[ix::X] = params.x0;
+        y[ix::Y] = -params.depth0;
+        y[ix::ETA] = params.eta0;
+        y[ix::S] = params.s0;
+        y[ix::VX] = params.vx0;
+        y[ix::VY] = params.vy0;
+        y[ix::ETAD] = params.etad0;
+        let mut h = Self {
+            params,
+            t: 0.0,
+            y,
+            mode: Mode::STOWED,
+            metrics: Metrics::default(),
+        };
+        h.sync_tmv_body();
+        h
+    }
+
+    /// Keep the TMV body states equal to the coupled kinematics while it rides the tube.
+    pub fn sync_tmv_body(&mut self) {
+        if self.mode.phase == Phase::Separated {
+            return;
+        }
+        let kin = Coupled::new(&self.params, &self.y);
+        let r_t = kin.r_t(&self.y);
+        self.y[ix::XT] = r_t[0];
+        self.y[ix::YT] = r_t[1];
+        self.y[ix::PITCH_T] = kin.phi;
+        self.y[ix::VXT] = kin.v_t[0];
+        self.y[ix::VYT] = kin.v_t[1];
+        self.y[ix::QT] = self.y[ix::ETAD];
+    }
+
+    /// The event functions of the current mode.
+    pub fn watches(&self) -> ([Watch; MAX_WATCH], usize) {
+        let mut w = [Watch {
+            kind: EventKind::Exit,
+            direction: 0,
+        }; MAX_WATCH];
+        let mut n = 0;
+        let mut push = |kind, direction| {
+            w[n] = Watch { kind, direction };
+            n += 1;
+        };
+        match self.mode.phase {
+            Phase::Stowed => {}
+            Phase::InTube if self.mode.on_stop => push(EventKind::LeaveStop, -1),
+            Phase::InTube => {
+                push(EventKind::Exit, 1);
+                push(EventKind::BottomStop, -1);
+                push(EventKind::NoseAtMouth, 0);
+            }
+            Phase::Separated if self.mode.tmv_free => push(EventKind::Broach, 1),
+            Phase::Separated => {}
+        }
+        (w, n)
+    }
+
+    /// Value of an event function at state `y` in the current mode with inputs `u`.
+    pub fn event_value(&self, kind: EventKind, u: &Inputs, y: &State) -> f64 {
+        let p = &self.params;
+        match kind {
+            EventKind::Exit => y[ix::S] - p.s_exit(),
+            EventKind::BottomStop => y[ix::S] - p.s_stop(),
+            EventKind::NoseAtMouth => y[ix::S] + p.tmv_nose() - p.tube_length,
+            EventKind::LeaveStop => {
+                let mut dy = [0.0; N_STATE];
+                rhs(p, &self.mode, u, y, &mut dy)
+            }
+            EventKind::Broach => y[ix::YT],
+            EventKind::Release => 0.0,
+        }
+    }
+
+    /// Put a located state exactly on the event's switching surface.
+    pub fn project_onto_surface(&self, kind: EventKind, y: &mut State) {
+        let p = &self.params;
+        match kind {
+            EventKind::Exit => y[ix::S] = p.s_exit(),
+            EventKind::BottomStop => y[ix::S] = p.s_stop(),
+            EventKind::NoseAtMouth => y[ix::S] = p.tube_length - p.tmv_nose(),
+            EventKind::Broach => y[ix::YT] = 0.0,
+            _ => {}
+        }
+    }
+
+    /// Reset map of the release: the latch opens, the impulse integral restarts.
+    pub fn release(&mut self) {
+        self.mode.phase = Phase::InTube;
+        self.metrics.t_release = self.t;
+        self.metrics.eta_release = self.y[ix::ETA];
+        self.y[ix::IMPULSE] = 0.0;
+        // The TMV may be stowed with its tail on the bottom.
+        if self.y[ix::S] <= self.params.s_stop() {
+            self.mode.on_stop = true;
+        }
+    }
+
+    /// Reset map of an event located at the current time and state.
+    pub fn handle(&mut self, kind: EventKind) {
+        match kind {
+            EventKind::Exit => {
+                self.sync_tmv_body();
+                let y = &self.y;
+                let m = &mut self.metrics;
+                m.t_exit = self.t;
+                m.t_L = self.t - m.t_release;
+                m.d_eta = y[ix::ETA] - m.eta_release;
+                m.v_s = y[ix::SD];
+                m.tmv_speed_exit = y[ix::VXT].hypot(y[ix::VYT]);
+                m.impulse = y[ix::IMPULSE];
+                self.mode = Mode {
+                    phase: Phase::Separated,
+                    on_stop: false,
+                    tmv_free: self.y[ix::YT] < 0.0,
+                };
+                if !self.mode.tmv_free {
+                    self.latch_broach();
+                }
+            }
+            EventKind::BottomStop => {
+                // Plastic impact: the stop's impulse Λ acts along δs only, M Δq̇ = e4 Λ,
+                // with Δṡ = −ṡ. Total momentum and angular momentum are conserved.
+                let kin = Coupled::new(&self.params, &self.y);
+                let mm = kin.mass_matrix(&self.params);
+                let e4 = nalgebra::Vector4::new(0.0, 0.0, 0.0, 1.0);
+                if let Some(z) = mm.lu().solve(&e4) {
+                    let scale = -self.y[ix::SD] / z[3];
+                    self.y[ix::VX] += scale * z[0];
+                    self.y[ix::VY] += scale * z[1];
+                    self.y[ix::ETAD] += scale * z[2];
+                }
+                self.y[ix::SD] = 0.0;
+                self.mode.on_stop = true;
+            }
+            EventKind::LeaveStop => self.mode.on_stop = false,
+            EventKind::Broach => self.latch_broach(),
+            EventKind::NoseAtMouth | EventKind::Release => {}
+        }
+    }
+
+    fn latch_broach(&mut self) {
+        self.mode.tmv_free = false;
+        self.metrics.t_broach = self.t;
+        self.metrics.tmv_velocity_broach = [self.y[ix::VXT], self.y[ix::VYT]];
+    }
+
+    /// The TMV CoM coordinate along the tube axis from o_C, and its rate, in any phase
+    /// (after separation: the projection of the TMV CoM on the moving tube axis).
+    pub fn slide_coordinate(&self) -> (f64, f64) {
+        if self.mode.phase != Phase::Separated {
+            return (self.y[ix::S], self.y[ix::SD]);
+        }
+        let p = &self.params;
+        let y = &self.y;
+        let eta = y[ix::ETA];
+        let w = y[ix::ETAD];
+        let o_c = rotate(eta, [p.x_sp, p.y_sp]);
+        let e = rotate(eta + p.sigma, [1.0, 0.0]);
+        let d = [y[ix::XT] - y[ix::X] - o_c[0], y[ix::YT] - y[ix::Y] - o_c[1]];
+        let o_c_dot = omega_cross(w, o_c);
+        let d_dot = [
+            y[ix::VXT] - y[ix::VX] - o_c_dot[0],
+            y[ix::VYT] - y[ix::VY] - o_c_dot[1],
+        ];
+        let e_dot = omega_cross(w, e);
+        (dot(d, e), dot(d_dot, e) + dot(d, e_dot))
+    }
+}
