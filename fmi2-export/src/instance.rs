@@ -471,6 +471,8 @@ impl<M: Model> Instance<M> {
     }
 
     /// fmi2FreeFMUstate (NULL is a no-op).
+    // The pointer is dereferenced only once it has been found in the registry.
+    #[allow(clippy::not_unsafe_ptr_arg_deref)]
     pub fn free_fmu_state(&mut self, ptr: *mut Snapshot<M::State>) -> Res<()> {
         self.check("fmi2FreeFMUstate", allowed::ANY)?;
         if ptr.is_null() {

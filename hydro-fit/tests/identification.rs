@@ -1,4 +1,4 @@
-//! Round trips from known coefficients, the seed paper's own tables, and bad input
+//! Round trips from known coefficients, Hua et al.'s own tables, and bad input
 //! (issue #4).
 
 use std::f64::consts::PI;
@@ -348,7 +348,7 @@ fn short_pmm_records_and_collinear_sweeps_warn() {
     );
 }
 
-const SEED: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/data/seed001");
+const SEED: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/data/hua");
 
 fn seed(kind: &str, file: &str, c: Conditions) -> Fit {
     let (req, opt) = columns(kind).unwrap();
@@ -356,7 +356,7 @@ fn seed(kind: &str, file: &str, c: Conditions) -> Fit {
     run(kind, &t, &c).unwrap().fit
 }
 
-/// seeds/001 Tables 7 and 9 (PMM) against its Tables 8 and 10: the heave coefficients
+/// Hua et al.'s Tables 7 and 9 (PMM) against its Tables 8 and 10: the heave coefficients
 /// agree in the SNAME normalisation with L = 2.4 m; the pitch ones agree only once
 /// multiplied by L (the paper's Eq. 18 uses one power of L less than SNAME), and then
 /// Z'_q and M'_q still differ by 4 % and 3 % from what its own Table 9 implies.
@@ -419,7 +419,7 @@ fn seed_pmm_tables_against_the_paper() {
     );
 }
 
-/// seeds/001 Tables 4–6 run through the tool (their normalisation is not stated; the
+/// Hua et al.'s Tables 4–6 run through the tool (their normalisation is not stated; the
 /// documentation sets the results beside the paper's and says where they disagree).
 #[test]
 fn seed_steady_tables_run() {
