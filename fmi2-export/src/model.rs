@@ -37,6 +37,31 @@ pub struct ModelInfo {
     pub can_get_and_set_state: bool,
 }
 
+impl ModelInfo {
+    /// A model named by its identifier, with no default experiment, no categories or
+    /// units of its own, and FMU states supported; change fields with struct update
+    /// syntax: `ModelInfo { default_experiment: Some(…), ..ModelInfo::new(…) }`.
+    pub fn new(
+        model_identifier: &'static str,
+        description: &'static str,
+        generation_tool: String,
+    ) -> Self {
+        Self {
+            model_name: model_identifier,
+            model_identifier,
+            description,
+            generation_tool,
+            version: "",
+            author: "",
+            license: "",
+            default_experiment: None,
+            log_categories: &[],
+            units: &[],
+            can_get_and_set_state: true,
+        }
+    }
+}
+
 /// `<DefaultExperiment>` attributes.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DefaultExperiment {

@@ -265,3 +265,16 @@ def test_fmpy_simulate_fmu_with_an_input_table_reproduces_the_reference(fmu_path
     for key in ["t_exit", "d_eta", "v_s", "impulse_sep"]:
         assert rel_close(float(last[key]), ref.metrics[key], 1e-7), (key, last[key], ref.metrics[key])
     assert rel_close(float(last["eta"]), ref.final_state["eta"], 1e-7)
+
+
+def test_rtol_reports_the_tolerance_in_effect_after_setup_experiment(fmu_path):
+    from uuvtmv.driver import Plant
+    p = Plant(fmu_path)
+    p.fmu.setupExperiment(tolerance=1e-6, startTime=0.0)
+    p.fmu.enterInitializationMode()
+    p.fmu.exitInitializationMode()
+    assert p.get("rtol") == [1e-6]
+    p.fmu.reset()
+    p.initialize()
+    assert p.get("rtol") == [1e-9], "without a tolerance the parameter stands"
+    p.close()

@@ -49,21 +49,18 @@ impl Model for Lag {
 
     fn info() -> ModelInfo {
         ModelInfo {
-            model_name: "FirstOrderLag",
-            model_identifier: "FirstOrderLag",
-            description: "First-order lag tau*dy/dt = k*u - y (the fmi2-export layer's test model)",
-            generation_tool: format!("fmi2-export-lag {}", env!("CARGO_PKG_VERSION")),
             version: env!("CARGO_PKG_VERSION"),
-            author: "",
             license: "MIT OR Apache-2.0",
             default_experiment: Some(DefaultExperiment {
                 start_time: 0.0,
                 stop_time: 2.0,
                 step_size: 0.01,
             }),
-            log_categories: &[],
-            units: &[],
-            can_get_and_set_state: true,
+            ..ModelInfo::new(
+                "FirstOrderLag",
+                "First-order lag tau*dy/dt = k*u - y (the fmi2-export layer's test model)",
+                format!("fmi2-export-lag {}", env!("CARGO_PKG_VERSION")),
+            )
         }
     }
 

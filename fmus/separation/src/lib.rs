@@ -650,12 +650,7 @@ impl Model for Separation {
 
     fn info() -> ModelInfo {
         ModelInfo {
-            model_name: "UuvTmvSeparation",
-            model_identifier: "UuvTmvSeparation",
-            description: "Coupled planar dynamics of a UUV ejecting a trans-medium vehicle through a launch tube (Chen et al., Drones 2024, 8, 533)",
-            generation_tool: format!("uuv-tmv-fmu {} on fmi2-export", env!("CARGO_PKG_VERSION")),
             version: env!("CARGO_PKG_VERSION"),
-            author: "",
             license: "MIT OR Apache-2.0",
             default_experiment: Some(DefaultExperiment {
                 start_time: 0.0,
@@ -663,8 +658,11 @@ impl Model for Separation {
                 step_size: 0.001,
             }),
             log_categories: &[(LOG_EVENTS, "Phase changes: release, bottom stop, exit, broach")],
-            units: &[],
-            can_get_and_set_state: true,
+            ..ModelInfo::new(
+                "UuvTmvSeparation",
+                "Coupled planar dynamics of a UUV ejecting a trans-medium vehicle through a launch tube (Chen et al., Drones 2024, 8, 533)",
+                format!("uuv-tmv-fmu {} on fmi2-export", env!("CARGO_PKG_VERSION")),
+            )
         }
     }
 
