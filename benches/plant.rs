@@ -2,6 +2,10 @@
 //! one right-hand-side evaluation, one 1-ms macro step, and the whole k_m = 5
 //! reference scenario (0.83 s simulated) at rtol 1e-9.
 
+// `criterion_group!` generates `pub fn plant()` and takes no attributes, so its function
+// cannot carry a doc comment.
+#![allow(missing_docs)]
+
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use uuv_tmv::physics::equations::N_STATE;
 use uuv_tmv::physics::hybrid::{rhs, Mode};

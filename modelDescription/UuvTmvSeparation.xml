@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="UuvTmvSeparation" guid="{41a597d3-c266-0083-dc39-986761072324}" description="Coupled planar dynamics of a UUV ejecting a trans-medium vehicle through a launch tube (Chen et al., Drones 2024, 8, 533)" generationTool="uuv-tmv-fmu 0.2.0 on fmi2-export" version="0.2.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="UuvTmvSeparation" guid="{ba7e24cf-e999-ed30-5fe3-7a61743a4a50}" description="Coupled planar dynamics of a UUV ejecting a trans-medium vehicle through a launch tube (Chen et al., Drones 2024, 8, 533)" generationTool="uuv-tmv-fmu 0.2.0 on fmi2-export" version="0.2.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="UuvTmvSeparation" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -190,6 +190,9 @@
     <ScalarVariable name="atol" valueReference="40" description="Integrator absolute tolerance." causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.0" max="1.0" start="1e-12"/>
     </ScalarVariable>
+    <ScalarVariable name="max_rhs_per_advance" valueReference="85" description="Work bound of one advance (one FMU DoStep): the most right-hand-side evaluations it may take before it gives up and leaves the plant where it was (the FMU returns fmi2Discard). A bound on work, not on the clock; the whole reference scenario takes about 400." causality="parameter" variability="fixed" initial="exact">
+      <Integer min="100" max="1000000000" start="1000000"/>
+    </ScalarVariable>
     <ScalarVariable name="f_sep" valueReference="41" description="Separation force f on the TMV along the tube axis (reaction on the UUV); the latch releases when it first turns positive." causality="input" variability="continuous">
       <Real unit="N" start="0.0"/>
     </ScalarVariable>
@@ -325,7 +328,6 @@
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="47"/>
       <Unknown index="48"/>
       <Unknown index="49"/>
       <Unknown index="50"/>
@@ -360,9 +362,9 @@
       <Unknown index="79"/>
       <Unknown index="80"/>
       <Unknown index="81"/>
+      <Unknown index="82"/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="47"/>
       <Unknown index="48"/>
       <Unknown index="49"/>
       <Unknown index="50"/>
@@ -401,6 +403,7 @@
       <Unknown index="83"/>
       <Unknown index="84"/>
       <Unknown index="85"/>
+      <Unknown index="86"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

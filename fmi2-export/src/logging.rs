@@ -52,7 +52,7 @@ pub struct LogFilter {
 
 impl LogFilter {
     /// All categories of a model; loggingOn enables all of them, off leaves only
-    /// errors (an error is always worth a line).
+    /// errors and discards (a failed call is always worth a line).
     pub fn new(model_categories: &[(&'static str, &'static str)], logging_on: bool) -> Self {
         let names: Vec<&'static str> = model_categories
             .iter()
@@ -61,7 +61,7 @@ impl LogFilter {
             .collect();
         let enabled = names
             .iter()
-            .map(|n| logging_on || *n == LOG_STATUS_ERROR)
+            .map(|n| logging_on || *n == LOG_STATUS_ERROR || *n == LOG_STATUS_DISCARD)
             .collect();
         Self { names, enabled }
     }

@@ -392,17 +392,16 @@ fn run(args: Args) -> Result<(), String> {
         }
         if f.identifier == "UuvTmvSeparation" {
             plant_resources(&args, &root, &mut files)?;
-        } else if args.params.is_some() || args.hydro.is_some() {
-            if args
+        } else if (args.params.is_some() || args.hydro.is_some())
+            && args
                 .fmus
                 .iter()
                 .any(|w| w == &f.identifier || w == &f.package)
-            {
-                return Err(format!(
-                    "--params and --hydro apply to UuvTmvSeparation, not {}",
-                    f.identifier
-                ));
-            }
+        {
+            return Err(format!(
+                "--params and --hydro apply to UuvTmvSeparation, not {}",
+                f.identifier
+            ));
         }
         let out_dir = if args.out_dir.is_absolute() {
             args.out_dir.clone()

@@ -1,4 +1,4 @@
-//! The identification runs (seeds/000 §3.2 Eqs. 65–68; seeds/001 §4 Eqs. 8–20) and their
+//! The identification runs (Chen et al. 2024 §3.2 Eqs. 65–68; Hua et al. §4 Eqs. 8–20) and their
 //! SNAME/ITTC prime non-dimensionalisation.
 //!
 //! | kind | columns | model (dimensional) |
@@ -233,7 +233,7 @@ fn ev(f: &LsqFit, basis: &[fn(f64) -> f64], x: f64) -> f64 {
     f.coef.iter().zip(basis).map(|(c, b)| c * b(x)).sum()
 }
 
-// --- α sweep (seeds/000 Eqs. 65–68) --------------------------------------------------
+// --- α sweep (Chen et al. Eqs. 65–68) --------------------------------------------------
 
 pub fn alpha(t: &Table, c: &Conditions) -> Result<Outcome, FitError> {
     let u = need(c.speed, "speed", "alpha")?;
@@ -540,7 +540,7 @@ pub fn drift(t: &Table, c: &Conditions) -> Result<Outcome, FitError> {
     regressions("drift", t, c, x, responses)
 }
 
-// --- planar motion mechanism (seeds/001 Eqs. 12–20) -----------------------------------
+// --- planar motion mechanism (Hua et al. Eqs. 12–20) -----------------------------------
 
 /// How many leading samples span the largest whole number of periods, [t0, t0 + nT).
 /// A record of n samples at spacing Δt covers t_last − t0 + Δt. Warns when it holds

@@ -1,5 +1,5 @@
-//! Equations of motion (design.md §2; the paper's Eqs. 54–57 with their lost signs
-//! restored, re-derived by Lagrange).
+//! Equations of motion (the paper's Eqs. 54–57 with their lost signs restored,
+//! re-derived by Lagrange).
 //!
 //! Generalised coordinates q = (x, y, η, s). With ρ = R(η)(x_sp + s cos σ, y_sp + s sin σ)
 //! the TMV CoM relative to the UUV CoM (A components), e = (cos(η+σ), sin(η+σ)) the tube
@@ -32,31 +32,53 @@ pub const N_STATE: usize = 15;
 /// phase integrates 0..3, 4..7 (UUV) and 8..14 (free TMV); s and ṡ then hold their exit
 /// values in the state (the outputs report the TMV's coordinate along the tube axis).
 pub mod ix {
+    /// UUV CoM position x in A, m.
     pub const X: usize = 0;
+    /// UUV CoM position y in A (up; −depth), m.
     pub const Y: usize = 1;
+    /// UUV pitch angle η, x_B against x_A (nose up positive), rad.
     pub const ETA: usize = 2;
+    /// Slide coordinate s, the TMV CoM distance from the tube bottom o_C along the tube
+    /// axis e, m.
     pub const S: usize = 3;
+    /// UUV CoM velocity ẋ in A, m/s.
     pub const VX: usize = 4;
+    /// UUV CoM velocity ẏ in A, m/s.
     pub const VY: usize = 5;
+    /// UUV pitch rate η̇, rad/s.
     pub const ETAD: usize = 6;
+    /// Slide rate ṡ, the TMV velocity relative to the tube along e, m/s.
     pub const SD: usize = 7;
+    /// Free TMV CoM position x in A (separated phase), m.
     pub const XT: usize = 8;
+    /// Free TMV CoM position y in A (separated phase), m.
     pub const YT: usize = 9;
+    /// Free TMV pitch angle φ_t, its axis against x_A (φ = η + σ at the exit), rad.
     pub const PITCH_T: usize = 10;
+    /// Free TMV CoM velocity ẋ_t in A, m/s.
     pub const VXT: usize = 11;
+    /// Free TMV CoM velocity ẏ_t in A, m/s.
     pub const VYT: usize = 12;
+    /// Free TMV pitch rate φ̇_t, rad/s.
     pub const QT: usize = 13;
     /// ∫ f dt while the TMV is in the tube (the separation impulse), N s.
     pub const IMPULSE: usize = 14;
 }
 
+/// The state vector y of the hybrid plant, indexed by [`ix`]: UUV (x, y, η, s, ẋ, ẏ, η̇, ṡ),
+/// free TMV (x_t, y_t, φ_t, ẋ_t, ẏ_t, φ̇_t) and the separation impulse; SI units,
+/// positions and velocities in A.
 pub type State = [f64; N_STATE];
 
 /// How the slide degree of freedom is constrained.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Slide {
     /// Held by the latch (stowed, tube closed) or by the bottom stop: s̈ = 0.
-    Locked { tube_open: bool },
+    Locked {
+        /// The tube is open, so the exited part of the TMV carries water loads (false
+        /// only when stowed).
+        tube_open: bool,
+    },
     /// Free to slide (tube open).
     Free,
 }
@@ -81,6 +103,8 @@ pub struct Coupled {
 }
 
 impl Coupled {
+    /// Evaluate the kinematics at the state `y`: ρ = R(η)(x_sp + s cos σ, y_sp + s sin σ),
+    /// e = R(η)(cos σ, sin σ), and the TMV CoM velocity v_t = ṙ_u + η̇ b3 × ρ + ṡ e.
     pub fn new(p: &Params, y: &State) -> Self {
         let (eta, s) = (y[ix::ETA], y[ix::S]);
         let (ss, cs) = p.sigma.sin_cos();
@@ -153,13 +177,19 @@ impl Coupled {
 /// All loads of the coupled phases, kept for the outputs.
 #[derive(Debug, Clone, Copy)]
 pub struct CoupledLoads {
+    /// UUV hydrodynamic state and load (θ, α, drag, lift, moment).
     pub hydro: UuvHydro,
-    /// UUV external load (hydro, buoyancy, weight, thrust, elevator), A.
+    /// UUV external load (hydro, buoyancy, weight, thrust, elevator, added-mass velocity
+    /// wrench), A, about the UUV CoM.
     pub uuv: Wrench,
     /// TMV water load (pressure + exited-part hydrodynamics), A, about the TMV CoM.
     pub tmv_water: Wrench,
 }
 
+/// The external loads of a coupled phase at the state `y`: the UUV's hydrodynamics
+/// (velocity relative to the current), hydrostatics, thrust and elevator, plus the
+/// added-mass velocity wrench, and, once the tube is open, the water load on the TMV's
+/// exited part ([`tmv_in_tube_water_load`]); zero TMV water load while stowed.
 pub fn coupled_loads(
     p: &Params,
     y: &State,
@@ -227,10 +257,15 @@ pub fn coupled_generalised_forces(
 /// (N, on the TMV along +e).
 #[derive(Debug, Clone, Copy)]
 pub struct CoupledAccel {
+    /// q̈ = (ẍ, ÿ, η̈, s̈): m/s², m/s², rad/s², m/s² (s̈ = 0 when locked).
     pub qdd: [f64; 4],
+    /// Reaction λ of the latch or bottom stop on the TMV along +e, N (0 when sliding).
     pub reaction: f64,
 }
 
+/// Solve M(q) q̈ = Q for the generalised accelerations. Free slide: the full 4×4
+/// system. Locked: s̈ = 0, the (x, y, η) rows M₃ q̈₃ = Q₃ are solved and row 4 gives
+/// the reaction λ = Σ_j M_4j q̈_j − Q_4. A singular M yields NaN.
 pub fn coupled_accelerations(
     p: &Params,
     kin: &Coupled,
@@ -291,11 +326,18 @@ pub fn coupled_rhs(p: &Params, y: &State, slide: Slide, u: &Inputs, dy: &mut Sta
 /// Loads of the separated phase: the UUV alone and the free TMV.
 #[derive(Debug, Clone, Copy)]
 pub struct SeparatedLoads {
+    /// UUV hydrodynamic state and load (θ, α, drag, lift, moment).
     pub hydro: UuvHydro,
+    /// UUV external load (hydro, buoyancy, weight, thrust, elevator, added-mass velocity
+    /// wrench), A, about the UUV CoM.
     pub uuv: Wrench,
+    /// Free-TMV water load (buoyancy and drag; weight excluded), A, about the TMV CoM.
     pub tmv_water: Wrench,
 }
 
+/// The loads of the separated phase at the state `y`: the UUV's as in the coupled
+/// phases (without the tube), and the free TMV's water load ([`free_tmv_water_load`])
+/// from its pitch, pitch rate and CoM velocity.
 pub fn separated_loads(p: &Params, y: &State, u: &Inputs) -> SeparatedLoads {
     let cur = u.current();
     let hydro = uuv_hydrodynamics(p, y[ix::ETA], [y[ix::VX] - cur[0], y[ix::VY] - cur[1]]);

@@ -20,12 +20,13 @@ pub fn unrotate(phi: f64, v: Vec2) -> Vec2 {
     [c * v[0] + s * v[1], -s * v[0] + c * v[1]]
 }
 
-/// Scalar (b3) cross product a × b.
+/// Scalar (b3) cross product a × b = a_x b_y − a_y b_x (both in the same frame).
 #[inline]
 pub fn cross(a: Vec2, b: Vec2) -> f64 {
     a[0] * b[1] - a[1] * b[0]
 }
 
+/// Scalar product a · b = a_x b_x + a_y b_y (both in the same frame).
 #[inline]
 pub fn dot(a: Vec2, b: Vec2) -> f64 {
     a[0] * b[0] + a[1] * b[1]

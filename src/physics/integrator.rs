@@ -28,30 +28,50 @@ const MAX_FACTOR: f64 = 10.0;
 /// Rejected-step limit before giving up on one step.
 const MAX_REJECTIONS: u32 = 60;
 
+/// Why a step could not be taken.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum IntegrationError {
+    /// The step size fell below 10⁻¹⁴ max(|t|, 1) s, or more than 60 rejections in a row
+    /// were needed: the equations are too stiff or singular at t.
     #[error("step size underflow at t = {t} s (h = {h} s): the equations are too stiff or singular here")]
-    StepSizeUnderflow { t: f64, h: f64 },
+    StepSizeUnderflow {
+        /// Time of the step's start, s.
+        t: f64,
+        /// The last step size tried or proposed, s.
+        h: f64,
+    },
+    /// The error estimate stays NaN or infinite as the step shrinks: the right-hand side
+    /// or the new state is not finite.
     #[error("the right-hand side is not finite at t = {t} s")]
-    NotFinite { t: f64 },
+    NotFinite {
+        /// Time of the step's start, s.
+        t: f64,
+    },
 }
 
 /// Step-size controller state; carried across calls so that the way a caller chops
 /// time does not change the step sequence more than necessary.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Controller {
+    /// Relative tolerance in the error scale sc_i = atol + rtol max(|y_i|, |y_new,i|).
     pub rtol: f64,
+    /// Absolute tolerance in the error scale, in the units of each state component.
     pub atol: f64,
     /// Proposed size of the next step, s (0: choose one from the derivatives).
     pub h_next: f64,
     /// Largest step allowed, s.
     pub h_max: f64,
+    /// Right-hand-side evaluations so far (a step attempt costs 12, a dense output 3).
     pub n_rhs: u64,
+    /// Accepted steps so far.
     pub n_accepted: u64,
+    /// Rejected step attempts so far (error above tolerance, or a non-finite result).
     pub n_rejected: u64,
 }
 
 impl Controller {
+    /// A fresh controller with the given tolerances: no step proposed yet (the first step
+    /// size is chosen from the derivatives), no step limit, zero counters.
     pub fn new(rtol: f64, atol: f64) -> Self {
         Self {
             rtol,
@@ -68,9 +88,13 @@ impl Controller {
 /// One accepted step, with what the dense output needs.
 #[derive(Debug, Clone)]
 pub struct Step<const N: usize> {
+    /// Start time of the step, s.
     pub t0: f64,
+    /// Step size, s (the step ends at t0 + h).
     pub h: f64,
+    /// State at t0.
     pub y0: [f64; N],
+    /// 8th-order state at t0 + h.
     pub y1: [f64; N],
     /// f(t0 + h, y1), valid as the next step's f0 when nothing switches in between.
     pub f1: [f64; N],
@@ -129,6 +153,9 @@ impl<const N: usize> TryFrom<DenseRepr> for Dense<N> {
 }
 
 impl<const N: usize> Dense<N> {
+    /// The interpolant at time `t` (s), θ = (t − t0)/h:
+    /// y = y0 + θ(r0 + (1−θ)(r1 + θ(r2 + (1−θ)(r3 + θ(r4 + (1−θ)(r5 + θ r6)))))).
+    /// Accurate to 7th order for t in [t0, t0 + h].
     pub fn eval(&self, t: f64) -> [f64; N] {
         let x = (t - self.t0) / self.h;
         let mut y = [0.0; N];
@@ -311,6 +338,7 @@ where
 }
 
 impl<const N: usize> Step<N> {
+    /// End time of the step t1 = t0 + h, s.
     pub fn t1(&self) -> f64 {
         self.t0 + self.h
     }

@@ -1,4 +1,4 @@
-//! External loads (design.md §3; the paper's §3).
+//! External loads (the paper's §3).
 //!
 //! Every force is returned in A components and applies at the named body's CoM;
 //! every moment is about that CoM, positive nose up (b3 out of the page).
@@ -38,8 +38,9 @@ pub struct UuvHydro {
     pub theta: f64,
     /// Angle of attack α = wrap(η − θ), rad.
     pub alpha: f64,
-    /// Drag Q and lift Y, N (D frame: Q along −x_D, Y along +y_D).
+    /// Drag Q = q S C_Q(α), N, along −x_D (against the water-relative velocity).
     pub drag: f64,
+    /// Lift Y = q S C_Y(α), N, along +y_D.
     pub lift: f64,
     /// Hydrodynamic force in A, N.
     pub force_a: Vec2,
@@ -86,7 +87,9 @@ pub fn uuv_hydrodynamics(p: &Params, eta: f64, v_rel: Vec2) -> UuvHydro {
 /// A force in A and a moment about the CoM of the body it acts on.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Wrench {
+    /// Force, A components, N.
     pub force: Vec2,
+    /// Moment about the body's CoM, positive nose up (b3), N m.
     pub moment: f64,
 }
 
@@ -112,7 +115,8 @@ impl Wrench {
     }
 }
 
-/// Geometry of the TMV inside the tube at slide coordinate s (design.md §3).
+/// Geometry of the TMV's part outside the tube mouth at slide coordinate s (lengths
+/// along the tube axis e).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ExitedPart {
     /// Exited length ℓ = clip(s + b − tube_length, 0, L_t), m.
@@ -126,6 +130,8 @@ pub struct ExitedPart {
 }
 
 impl ExitedPart {
+    /// The exited part at slide coordinate `s` (m), with b the TMV nose ahead of its CoM:
+    /// ℓ = clip(s + b − tube_length, 0, L_t), V2 = S_t ℓ, δ_V = b − ℓ/2, δ_m = tube_length − s.
     pub fn new(p: &Params, s: f64) -> Self {
         let b = p.tmv_nose();
         let length = (s + b - p.tube_length).clamp(0.0, p.tmv_length);
@@ -283,12 +289,16 @@ pub fn free_tmv_water_load(p: &Params, pitch: f64, omega: f64, v_t: Vec2, curren
 /// is conserved in an ideal fluid (tested).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AddedMass {
+    /// Surge added mass a11 = −X_u̇ along x_B, kg.
     pub a11: f64,
+    /// Heave added mass a22 = −Z_ẇ along y_B, kg.
     pub a22: f64,
+    /// Pitch added inertia a33 = −M_q̇, kg m².
     pub a33: f64,
 }
 
 impl AddedMass {
+    /// The added mass of the parameters' derivatives: (a11, a22, a33) = −(X_u̇, Z_ẇ, M_q̇).
     pub fn of(p: &Params) -> Self {
         Self {
             a11: -p.X_udot,
@@ -297,6 +307,7 @@ impl AddedMass {
         }
     }
 
+    /// Whether all three terms vanish (the paper's model, no added mass).
     pub fn is_zero(&self) -> bool {
         self.a11 == 0.0 && self.a22 == 0.0 && self.a33 == 0.0
     }
@@ -461,7 +472,7 @@ mod water_pressure_tests {
         assert!((w.force[1] - (rg * part.volume - fp * e[1])).abs() < 1e-9);
         assert!((w.moment - part.centroid * e[0] * rg * part.volume).abs() < 1e-9);
         // Along the tube the exact model resists with the full ρ g h2 S_t; the paper's
-        // model only with its sin²φ share (design.md §3).
+        // model only with its sin²φ share.
         let (pp, ..) = setup(WaterPressureModel::Paper);
         let wp = tmv_in_tube_water_load(&pp, &part, e, 0.0, [0.0; 2], h2, [0.0; 2]);
         let axial = |w: &Wrench| w.force[0] * e[0] + w.force[1] * e[1];

@@ -185,6 +185,11 @@ crate::record! {
         rtol: f64 = 1e-9, unit "1", range Range::open(0.0, 0.1);
         /// Integrator absolute tolerance.
         atol: f64 = 1e-12, unit "1", range Range::closed(0.0, 1.0);
+        /// Work bound of one advance (one FMU DoStep): the most right-hand-side
+        /// evaluations it may take before it gives up and leaves the plant where it was
+        /// (the FMU returns fmi2Discard). A bound on work, not on the clock; the whole
+        /// reference scenario takes about 400.
+        max_rhs_per_advance: u32 = 1_000_000, range Range::closed(100.0, 1e9);
     }
 }
 
@@ -250,7 +255,9 @@ impl Params {
             let x = match (f.kind, v) {
                 (FieldKind::Real, serde_json::Value::Number(n)) => n.as_f64(),
                 (FieldKind::Switch, serde_json::Value::Bool(b)) => Some(b.to_f64()),
-                (FieldKind::Choice(_), serde_json::Value::Number(n)) => n.as_f64(),
+                (FieldKind::Choice(_) | FieldKind::Count, serde_json::Value::Number(n)) => {
+                    n.as_f64()
+                }
                 (FieldKind::Choice(opts), serde_json::Value::String(s)) => {
                     opts.iter().position(|o| o == s).map(|i| i as f64)
                 }
@@ -258,6 +265,7 @@ impl Params {
             };
             let expected = match f.kind {
                 FieldKind::Real => "a number".to_string(),
+                FieldKind::Count => "a whole number".to_string(),
                 FieldKind::Switch => "true or false".to_string(),
                 FieldKind::Choice(opts) => format!(
                     "one of {}",
@@ -436,8 +444,10 @@ mod tests {
 
     #[test]
     fn binary_round_trip_keeps_every_field() {
-        let mut p = Params::default();
-        p.water_pressure_model = WaterPressureModel::Exact;
+        let p = Params {
+            water_pressure_model: WaterPressureModel::Exact,
+            ..Params::default()
+        };
         let b = bincode::serialize(&p).unwrap();
         assert_eq!(bincode::deserialize::<Params>(&b).unwrap(), p);
     }

@@ -26,6 +26,17 @@ pub enum PlantError {
     /// An input is NaN or infinite.
     #[error("input `{0}` is not a finite number")]
     BadInput(&'static str),
+    /// The advance needed more right-hand-side evaluations than its work bound
+    /// (`max_rhs_per_advance`); the plant is left where it was.
+    #[error("the step from t = {now} s to {target} s needs more than {limit} right-hand-side evaluations (max_rhs_per_advance); the plant stays at t = {now} s: try a shorter step")]
+    WorkLimit {
+        /// The plant's time, s (unchanged).
+        now: f64,
+        /// The requested time, s.
+        target: f64,
+        /// The bound.
+        limit: u32,
+    },
     /// A target time before the plant's time, or not finite.
     #[error("cannot advance to t = {target} s from t = {now} s")]
     BadTarget {
@@ -178,12 +189,19 @@ impl Plant {
                 t: work.h.t,
             });
         }
-        work.advance_inner(t_end, &mut events)?;
+        let budget = work.ctl.n_rhs + u64::from(work.h.params.max_rhs_per_advance);
+        work.advance_inner(t_end, budget, &mut events)?;
         *self = work;
         Ok(events)
     }
 
-    fn advance_inner(&mut self, t_end: f64, events: &mut Vec<Event>) -> Result<(), PlantError> {
+    fn advance_inner(
+        &mut self,
+        t_end: f64,
+        budget: u64,
+        events: &mut Vec<Event>,
+    ) -> Result<(), PlantError> {
+        let now = self.h.t;
         if let Some(la) = &self.lookahead {
             if la.inputs != self.inputs || la.mode != self.h.mode {
                 self.lookahead = None;
@@ -218,6 +236,13 @@ impl Plant {
                 }
                 self.h.sync_tmv_body();
                 continue;
+            }
+            if self.ctl.n_rhs > budget {
+                return Err(PlantError::WorkLimit {
+                    now,
+                    target: t_end,
+                    limit: self.h.params.max_rhs_per_advance,
+                });
             }
             if fresh {
                 rhs(

@@ -15,6 +15,8 @@ pub enum FieldKind {
     Switch,
     /// One of a fixed list of named options (by position).
     Choice(&'static [&'static str]),
+    /// A count (a whole number ≥ 0).
+    Count,
 }
 
 /// A value that can live in a record field: converted to and from `f64` for
@@ -55,6 +57,16 @@ impl FieldValue for bool {
         } else {
             None
         }
+    }
+}
+
+impl FieldValue for u32 {
+    const KIND: FieldKind = FieldKind::Count;
+    fn to_f64(self) -> f64 {
+        self as f64
+    }
+    fn from_f64(v: f64) -> Option<Self> {
+        (v >= 0.0 && v <= u32::MAX as f64 && v.fract() == 0.0).then_some(v as u32)
     }
 }
 
@@ -214,6 +226,11 @@ impl<R> FieldInfo<R> {
                     Err(format!("must be {}", self.range))
                 }
             }
+            FieldKind::Count if v.fract() != 0.0 || v < 0.0 => {
+                Err("must be a whole number >= 0".into())
+            }
+            FieldKind::Count if self.range.contains(v) => Ok(()),
+            FieldKind::Count => Err(format!("must be {}", self.range)),
             FieldKind::Switch if v == 0.0 || v == 1.0 => Ok(()),
             FieldKind::Switch => Err("must be 0 (off) or 1 (on)".into()),
             FieldKind::Choice(opts) => {

@@ -11,11 +11,13 @@ use super::trim::{trim_at, Trim, TrimError};
 /// Timeline and pulse of one separation run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Scenario {
+    /// Plant parameters (initial depth, velocity and pitch included).
     pub params: Params,
     /// Stowed cruise before the pulse, s.
     pub cruise: f64,
-    /// Pulse magnitude f, N, and duration t_h, s.
+    /// Separation pulse magnitude f, N.
     pub pulse_force: f64,
+    /// Separation pulse duration t_h, s.
     pub pulse_duration: f64,
     /// How long to go on after the exit, s.
     pub after_exit: f64,
@@ -43,22 +45,32 @@ impl Scenario {
     }
 }
 
+/// What a scenario run produced.
 #[derive(Debug, Clone)]
 pub struct ScenarioResult {
+    /// The cruise trim at η0; its T and M_δe are held throughout the run.
     pub trim: Trim,
+    /// The plant's report at t = 0 and after every chunk (of at most `sample_dt`).
     pub samples: Vec<Report>,
+    /// Events located during the run (release, bottom stop, nose at mouth, exit, ...), in
+    /// time order.
     pub events: Vec<Event>,
+    /// The plant at the end of the run (metrics, integrator counters).
     pub final_plant: Plant,
     /// Most negative pitch rate seen from release to the end, rad/s.
     pub min_pitch_rate: f64,
 }
 
+/// Why a scenario run failed.
 #[derive(Debug, thiserror::Error)]
 pub enum ScenarioError {
+    /// No cruise trim at the initial pitch η0.
     #[error(transparent)]
     Trim(#[from] TrimError),
+    /// The plant rejected its parameters or inputs, or failed to advance.
     #[error(transparent)]
     Plant(#[from] PlantError),
+    /// The TMV had not left the tube `max_in_tube` (s, the payload) after release.
     #[error("the TMV did not leave the tube within {0} s of release")]
     NoExit(f64),
 }

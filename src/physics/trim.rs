@@ -18,6 +18,9 @@ use super::loads::Inputs;
 use super::params::Params;
 use thiserror::Error;
 
+/// A cruise trim of the stowed plant at pitch η: the thrust T and elevator moment M_δe
+/// that balance the horizontal force and the pitch moment at the velocity (vx0, vy0), and
+/// the vertical force left over.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Trim {
     /// Pitch angle of the trim, rad.
@@ -41,10 +44,14 @@ impl Trim {
     }
 }
 
+/// Why no trim was found.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum TrimError {
+    /// |cos η| < 10⁻⁹: thrust along x_B has no horizontal component to balance F_hx.
     #[error("no trim: cos η = 0, thrust along x_B cannot balance the horizontal force")]
     VerticalBody,
+    /// The full trim's secant iteration on η ended with a vertical residual |r| (N, the
+    /// payload) above rounding.
     #[error("the full trim did not converge (last |residual| = {0} N)")]
     NoConvergence(f64),
 }

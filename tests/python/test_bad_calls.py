@@ -247,3 +247,31 @@ def test_parameter_file_sets_start_values_and_master_overrides(fmu_path, tmp_pat
 def test_fmpy_validate_is_clean(profile):
     from fmpy.validation import validate_fmu
     assert validate_fmu(profile["path"]) == []
+
+
+def test_a_step_over_its_work_bound_is_discarded_in_bounded_time(fmu_path):
+    """A DoStep that would need more right-hand-side evaluations than
+    max_rhs_per_advance returns fmi2Discard with the plant where it was, and the master
+    can rewind and take shorter steps (issue #11: a DoStep must never run for ever)."""
+    from fmpy.fmi2 import fmi2LastSuccessfulTime
+    x = Logged(fmu_path)
+    x.p.initialize(max_rhs_per_advance=200)
+    x.p.fmu.doStep(0.0, 1e-3)
+    saved = x.p.fmu.getFMUstate()
+    x.p.set(f_sep=5e4)
+    x.expect(fmi2Discard, "max_rhs_per_advance", x.p.fmu.doStep, 1e-3, 1e4)
+    assert x.p.fmu.getRealStatus(fmi2LastSuccessfulTime) == 1e-3
+    with pytest.raises(FMICallException):
+        x.p.fmu.doStep(1e-3, 1e-3)  # StepFailed: rewind first
+    x.p.fmu.setFMUstate(saved)
+    x.p.set(f_sep=5e4)
+    x.p.fmu.doStep(1e-3, 1e-3)
+    x.p.fmu.freeFMUstate(saved)
+
+
+def test_an_unrepresentable_step_is_an_error_not_a_silent_ok(fmu_path):
+    x = Logged(fmu_path)
+    x.p.fmu.setupExperiment(startTime=1e15)
+    x.p.fmu.enterInitializationMode()
+    x.p.fmu.exitInitializationMode()
+    x.expect(fmi2Error, "too small to advance the time", x.p.fmu.doStep, 1e15, 1e-3)

@@ -19,7 +19,7 @@ use serde::{Deserialize, Serialize};
 use uuv_tmv::hydro_db::{self, HydroDatabase};
 use uuv_tmv::physics::record::{FieldInfo, FieldKind};
 use uuv_tmv::physics::trim::{full_trim, trim_at};
-use uuv_tmv::physics::{EventKind, Inputs, Params, Phase, Plant, Report};
+use uuv_tmv::physics::{EventKind, Inputs, Params, Phase, Plant, PlantError, Report};
 
 /// File in `resources/` that holds the default parameters (a JSON object of
 /// [`Params`] fields; absent fields take the built-in defaults).
@@ -71,6 +71,7 @@ pub const PARAMETER_VRS: &[(u32, &str)] = &[
     (38, "hydrostatics_enabled"),
     (39, "rtol"),
     (40, "atol"),
+    (85, "max_rhs_per_advance"),
 ];
 
 /// Value references of the inputs, by field name.
@@ -122,7 +123,7 @@ pub enum Stage {
     /// when the parameters could not (yet) build a plant.
     Configuring {
         /// Parameters as set.
-        params: Params,
+        params: Box<Params>,
         /// Inputs as set.
         inputs: Inputs,
         /// The experiment, once initialization mode was entered.
@@ -202,7 +203,7 @@ impl Separation {
             // Initialization mode: rebuilt from the new parameters in `after_set`.
             let start_time = plant.time();
             self.stage = Stage::Configuring {
-                params: plant.params().clone(),
+                params: Box::new(plant.params().clone()),
                 inputs: *plant.inputs(),
                 experiment: Some(Experiment {
                     tolerance: None,
@@ -250,6 +251,9 @@ pub fn load_parameters(dir: &Path) -> Result<Params, String> {
     Ok(params)
 }
 
+/// Edit one record of the model through a closure (parameters or inputs).
+type Edit<R> = fn(&mut Separation, &dyn Fn(&mut R));
+
 /// An FMU variable over one field of a plant record.
 fn field_variable<R: 'static>(
     vr: u32,
@@ -257,7 +261,7 @@ fn field_variable<R: 'static>(
     causality: Causality,
     start: f64,
     get: fn(&Separation) -> &R,
-    edit: fn(&mut Separation, &dyn Fn(&mut R)),
+    edit: Edit<R>,
 ) -> Variable<Separation> {
     let (ty, description, min, max) = match f.kind {
         FieldKind::Real => (
@@ -271,6 +275,12 @@ fn field_variable<R: 'static>(
             f.description.trim().to_string(),
             None,
             None,
+        ),
+        FieldKind::Count => (
+            VarType::Integer,
+            f.description.trim().to_string(),
+            f.range.finite_min(),
+            f.range.finite_max(),
         ),
         FieldKind::Choice(opts) => {
             let list: Vec<String> = opts
@@ -680,7 +690,7 @@ impl Model for Separation {
         };
         Ok(Self {
             stage: Stage::Configuring {
-                params: defaults.clone(),
+                params: Box::new(defaults.clone()),
                 inputs: Inputs::default(),
                 experiment: None,
             },
@@ -743,6 +753,10 @@ impl Model for Separation {
                 }
                 Ok(())
             }
+            Err(e @ PlantError::WorkLimit { now, .. }) => Err(StepError::Discard {
+                reached: now,
+                message: e.to_string(),
+            }),
             Err(e) => Err(StepError::Error(e.to_string())),
         }
     }
@@ -750,7 +764,7 @@ impl Model for Separation {
     fn reset(&mut self) {
         self.report = OnceCell::new();
         self.stage = Stage::Configuring {
-            params: self.defaults.clone(),
+            params: Box::new(self.defaults.clone()),
             inputs: Inputs::default(),
             experiment: None,
         };
