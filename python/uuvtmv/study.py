@@ -1,0 +1,594 @@
+"""Study files (TOML): what to vary, how to sample it, how to run each case.
+
+A study is checked as a whole against the FMU's modelDescription before any case runs;
+every problem raises `StudyError` with the key it is about (``factors.depth0.sd``).
+
+    [design]  kind = "grid" | "lhs" | "mc", cases (lhs/mc), seed (lhs/mc)
+    [run]     step, end, pulse_start (default 0.3 s)
+    [parameters]  constants applied to every case (any target, see below)
+    [factors.NAME]  one table per factor
+    [limits.METRIC] max = ... and/or min = ...  (exceedance probabilities in the report)
+    [report]  surface = "d_eta" (the metric of the response-surface map)
+
+Targets. A factor or a constant sets a *target*: any FMU parameter by its name
+(causality "parameter" in the modelDescription) or a scenario quantity of the master
+(`pulse_force` N, `pulse_duration` s, `pulse_start` s). Targets come from `Component`s;
+a second FMU (an autopilot, a launcher) is added by registering another component whose
+parameters then resolve the same way (by name, or qualified ``component.name``).
+
+Factors. For "mc" and "lhs" every factor has a distribution, sampled by inverse CDF from
+one uniform per case and factor (Monte Carlo: numpy Generator; LHS: one point per
+stratum):
+
+    dist = "uniform"      low, high
+    dist = "normal"       mean, sd
+    dist = "truncnormal"  mean, sd, low, high
+    dist = "choice"       values = [...], weights = [...] (optional)
+
+For "grid" a factor has levels: ``values = [...]`` or ``low, high, n`` (linspace); the
+grid is the full factorial, the first factor varying slowest.
+
+A choice/levels factor may set several targets together through parallel lists
+(``sets.m_u = [...]`` one entry per value); its own name then need not be a target (a
+label such as ``k_m``), e.g. the paper's mass cases.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+import math
+import tomllib
+from dataclasses import dataclass, field
+from statistics import NormalDist
+
+import numpy as np
+
+
+class StudyError(ValueError):
+    """A study file problem; the message starts with the key it is about."""
+
+    def __init__(self, key: str, problem: str):
+        self.key = key
+        self.problem = problem
+        super().__init__(f"{key}: {problem}")
+
+
+# ---------------------------------------------------------------- targets
+
+@dataclass(frozen=True)
+class Target:
+    name: str        # the name in study files and result columns
+    component: str   # which component owns it ("fmu", "scenario"; later "autopilot", ...)
+    key: str         # its name inside the component
+    type: str        # "Real" | "Integer" | "Boolean"
+
+
+@dataclass
+class Component:
+    """A set of settable quantities under one name."""
+    name: str
+    targets: dict  # key -> type
+    defaults: dict = field(default_factory=dict)
+
+
+# The master's scenario quantities: the ejection pulse on f_sep.
+SCENARIO = Component("scenario", {"pulse_force": "Real", "pulse_duration": "Real", "pulse_start": "Real"},
+                     defaults={"pulse_force": 145600.0, "pulse_duration": 0.06, "pulse_start": 0.3})
+
+# Names computed by the master from the sampled trajectory (never FMU names).
+TRAJECTORY_METRICS = ("traj_etad_min", "traj_d_depth_max")
+
+
+@dataclass(frozen=True)
+class Variable:
+    name: str
+    type: str      # Real | Integer | Boolean | String | Enumeration
+    unit: str | None
+    display_unit: str | None
+
+
+@dataclass
+class FmuInfo:
+    """What the study needs from a modelDescription."""
+    parameters: dict          # name -> type
+    metrics: list             # [Variable], every output with variability "discrete"
+    calculated: list          # names of calculatedParameters
+    guid: str
+
+    @classmethod
+    def from_model_description(cls, md) -> "FmuInfo":
+        def unit_of(v):
+            return getattr(v, "unit", None) or (v.declaredType.unit if getattr(v, "declaredType", None) else None)
+
+        def display_of(v):
+            return getattr(v, "displayUnit", None)
+
+        params = {v.name: v.type for v in md.modelVariables if v.causality == "parameter"}
+        metrics = [Variable(v.name, v.type, unit_of(v), display_of(v)) for v in md.modelVariables
+                   if v.causality == "output" and v.variability == "discrete"]
+        calc = [v.name for v in md.modelVariables if v.causality == "calculatedParameter"]
+        return cls(params, metrics, calc, md.guid)
+
+    @classmethod
+    def from_fmu(cls, path: str) -> "FmuInfo":
+        from fmpy import read_model_description
+        return cls.from_model_description(read_model_description(path))
+
+
+class Targets:
+    """Name resolution over the components (unqualified names must be unique)."""
+
+    def __init__(self, components):
+        self.components = list(components)
+        self.by_name = {}
+        self.ambiguous = set()
+        for c in self.components:
+            for k, t in c.targets.items():
+                tgt = Target(k, c.name, k, t)
+                self.by_name[f"{c.name}.{k}"] = tgt
+                if k in self.by_name:
+                    self.ambiguous.add(k)
+                else:
+                    self.by_name[k] = tgt
+
+    def resolve(self, name: str, key: str) -> Target:
+        if name in self.ambiguous:
+            owners = [c.name for c in self.components if name in c.targets]
+            raise StudyError(key, f"`{name}` is ambiguous (in {', '.join(owners)}); qualify it as component.name")
+        t = self.by_name.get(name)
+        if t is None:
+            raise StudyError(key, f"unknown factor `{name}`: not a parameter of the FMU (causality "
+                                  f"\"parameter\") nor one of {', '.join(sorted(SCENARIO.targets))}")
+        return t
+
+    def defaults(self) -> dict:
+        out = {}
+        for c in self.components:
+            out.update(c.defaults)
+        return out
+
+
+def fmu_component(info: FmuInfo) -> Component:
+    return Component("fmu", dict(info.parameters))
+
+
+# ---------------------------------------------------------------- checked reading
+
+def _is_num(v):
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+
+def _num(tbl, k, key, required=True, default=None):
+    if k not in tbl:
+        if required:
+            raise StudyError(f"{key}.{k}", "missing")
+        return default
+    v = tbl[k]
+    if not _is_num(v):
+        raise StudyError(f"{key}.{k}", f"must be a number (got {type(v).__name__} {v!r})")
+    if not math.isfinite(v):
+        raise StudyError(f"{key}.{k}", f"must be finite (got {v})")
+    return float(v)
+
+
+def _int(tbl, k, key, required=True, default=None, minimum=None):
+    if k not in tbl:
+        if required:
+            raise StudyError(f"{key}.{k}", "missing")
+        return default
+    v = tbl[k]
+    if not isinstance(v, int) or isinstance(v, bool):
+        raise StudyError(f"{key}.{k}", f"must be an integer (got {type(v).__name__} {v!r})")
+    if minimum is not None and v < minimum:
+        raise StudyError(f"{key}.{k}", f"must be >= {minimum} (got {v})")
+    return v
+
+
+def _table(tbl, k, key, required=True):
+    if k not in tbl:
+        if required:
+            raise StudyError(f"{key}.{k}" if key else k, "missing")
+        return {}
+    v = tbl[k]
+    if not isinstance(v, dict):
+        raise StudyError(f"{key}.{k}" if key else k, f"must be a table (got {type(v).__name__})")
+    return v
+
+
+def _only(tbl, allowed, key):
+    for k in tbl:
+        if k not in allowed:
+            raise StudyError(f"{key}.{k}" if key else k, f"unknown key (allowed here: {', '.join(allowed)})")
+
+
+def _check_value(v, target: Target | None, key):
+    """A value for a target, converted to its type."""
+    if target is None:  # a label
+        if isinstance(v, (bool, int, float, str)):
+            return v
+        raise StudyError(key, f"must be a number, string or boolean (got {type(v).__name__})")
+    if target.type == "Real":
+        if not _is_num(v) or not math.isfinite(v):
+            raise StudyError(key, f"`{target.name}` is Real: needs a finite number (got {v!r})")
+        return float(v)
+    if target.type in ("Integer", "Enumeration"):
+        if not isinstance(v, int) or isinstance(v, bool):
+            raise StudyError(key, f"`{target.name}` is {target.type}: needs an integer (got {v!r})")
+        return v
+    if target.type == "Boolean":
+        if not isinstance(v, bool):
+            raise StudyError(key, f"`{target.name}` is Boolean: needs true/false (got {v!r})")
+        return v
+    raise StudyError(key, f"`{target.name}` is {target.type}: not supported as a factor")
+
+
+# ---------------------------------------------------------------- factors
+
+_ND = NormalDist()
+_inv = np.vectorize(_ND.inv_cdf, otypes=[float])
+_U_EPS = 1e-16
+
+
+def _clip_u(u):
+    return np.clip(u, _U_EPS, 1.0 - _U_EPS)
+
+
+@dataclass
+class Factor:
+    name: str
+    target: Target | None      # None: a label whose `sets` do the setting
+    kind: str                  # uniform | normal | truncnormal | choice | levels
+    args: dict
+    sets: dict = field(default_factory=dict)   # target name -> list parallel to values
+
+    # -- sampling
+    def ppf(self, u: np.ndarray) -> np.ndarray:
+        a = self.args
+        if self.kind == "uniform":
+            return a["low"] + u * (a["high"] - a["low"])
+        if self.kind == "normal":
+            return a["mean"] + a["sd"] * _inv(_clip_u(u))
+        if self.kind == "truncnormal":
+            lo, hi = self._trunc_cdf()
+            x = a["mean"] + a["sd"] * _inv(_clip_u(lo + u * (hi - lo)))
+            return np.clip(x, a["low"], a["high"])
+        if self.kind == "choice":
+            idx = self.choice_index(u)
+            return self.values_array()[idx]
+        raise AssertionError(self.kind)
+
+    def cdf(self, x: np.ndarray) -> np.ndarray:
+        """The factor's CDF (continuous kinds), for checking strata."""
+        a = self.args
+        if self.kind == "uniform":
+            return (np.asarray(x) - a["low"]) / (a["high"] - a["low"])
+        z = np.vectorize(_ND.cdf, otypes=[float])((np.asarray(x) - a["mean"]) / a["sd"])
+        if self.kind == "normal":
+            return z
+        lo, hi = self._trunc_cdf()
+        return (z - lo) / (hi - lo)
+
+    def _trunc_cdf(self):
+        a = self.args
+        return _ND.cdf((a["low"] - a["mean"]) / a["sd"]), _ND.cdf((a["high"] - a["mean"]) / a["sd"])
+
+    def choice_index(self, u):
+        w = np.asarray(self.args.get("weights") or [1.0] * len(self.args["values"]), dtype=float)
+        c = np.cumsum(w / w.sum())
+        c[-1] = 1.0
+        return np.minimum(np.searchsorted(c, u, side="right"), len(w) - 1)
+
+    def values_array(self):
+        vals = self.args["values"]
+        return np.array(vals, dtype=object if any(isinstance(v, str) for v in vals) else None)
+
+    @property
+    def levels(self):
+        return list(self.args["values"])
+
+    def assignments(self, value) -> dict:
+        """target name -> value for one drawn factor value."""
+        out = {}
+        if self.target is not None:
+            out[self.target.name] = value
+        if self.sets:
+            i = self._index_of(value)
+            for t, vals in self.sets.items():
+                out[t] = vals[i]
+        return out
+
+    def _index_of(self, value):
+        for i, v in enumerate(self.args["values"]):
+            if v == value and type(v) is type(value) or (
+                    _is_num(v) and _is_num(value) and float(v) == float(value)):
+                return i
+        raise KeyError(f"{self.name} = {value!r} is not one of its values")
+
+
+FACTOR_KEYS = {
+    "uniform": ("dist", "low", "high"),
+    "normal": ("dist", "mean", "sd"),
+    "truncnormal": ("dist", "mean", "sd", "low", "high"),
+    "choice": ("dist", "values", "weights", "sets"),
+}
+DISTS = tuple(FACTOR_KEYS)
+DESIGNS = ("grid", "lhs", "mc")
+
+
+def _parse_values(spec, key, target):
+    vals = spec["values"]
+    if not isinstance(vals, list):
+        raise StudyError(f"{key}.values", f"must be a list (got {type(vals).__name__})")
+    if not vals:
+        raise StudyError(f"{key}.values", "is empty")
+    out = [_check_value(v, target, f"{key}.values[{i}]") for i, v in enumerate(vals)]
+    if len(set(map(repr, out))) != len(out):
+        raise StudyError(f"{key}.values", "has repeated values")
+    return out
+
+
+def _parse_sets(spec, key, targets: Targets, n):
+    sets_spec = spec.get("sets", {})
+    if not isinstance(sets_spec, dict):
+        raise StudyError(f"{key}.sets", "must be a table of lists, one entry per value")
+    sets = {}
+    for tname, vals in sets_spec.items():
+        k = f"{key}.sets.{tname}"
+        t = targets.resolve(tname, k)
+        if not isinstance(vals, list):
+            raise StudyError(k, "must be a list with one entry per value")
+        if len(vals) != n:
+            raise StudyError(k, f"has {len(vals)} entries for {n} values")
+        sets[t.name] = [_check_value(v, t, f"{k}[{i}]") for i, v in enumerate(vals)]
+    return sets
+
+
+def parse_factor(name, spec, kind: str, targets: Targets) -> Factor:
+    key = f"factors.{name}"
+    if not isinstance(spec, dict):
+        raise StudyError(key, "must be a table")
+    has_sets = "sets" in spec
+    target = None
+    if name in targets.by_name or not has_sets:
+        target = targets.resolve(name, key)
+    if kind == "grid":
+        if "dist" in spec and spec["dist"] != "choice":
+            raise StudyError(f"{key}.dist", "a grid factor has levels (`values`, or `low`, `high`, `n`), "
+                                            "not a distribution")
+        if "values" in spec:
+            _only(spec, ("dist", "values", "sets"), key)
+            vals = _parse_values(spec, key, target)
+        else:
+            _only(spec, ("low", "high", "n", "sets"), key)
+            if "low" not in spec and "high" not in spec and "n" not in spec:
+                raise StudyError(f"{key}.values", "missing (give `values`, or `low`, `high`, `n`)")
+            lo, hi = _num(spec, "low", key), _num(spec, "high", key)
+            n = _int(spec, "n", key)
+            if n < 1:
+                raise StudyError(f"{key}.n", f"must be >= 1 (got {n}): the grid would be empty")
+            if lo >= hi and n > 1:
+                raise StudyError(f"{key}.low", f"must be < high (got low {lo} >= high {hi})")
+            if target is not None and target.type != "Real":
+                raise StudyError(key, f"`{name}` is {target.type}: give its levels as `values`")
+            vals = [float(v) for v in np.linspace(lo, hi, n)]
+        return Factor(name, target, "levels", {"values": vals}, _parse_sets(spec, key, targets, len(vals)))
+
+    if "dist" not in spec:
+        raise StudyError(f"{key}.dist", f"missing (one of {', '.join(DISTS)})")
+    dist = spec["dist"]
+    if dist == "truncated_normal":
+        dist = "truncnormal"
+    if dist not in FACTOR_KEYS:
+        raise StudyError(f"{key}.dist", f"unknown distribution {dist!r} (one of {', '.join(DISTS)})")
+    _only(spec, FACTOR_KEYS[dist], key)
+    if has_sets and dist != "choice":
+        raise StudyError(f"{key}.sets", "only a choice factor can set other targets")
+    if target is not None and dist != "choice" and target.type != "Real":
+        raise StudyError(f"{key}.dist", f"`{name}` is {target.type}: use dist = \"choice\"")
+    args = {}
+    if dist == "uniform":
+        args["low"], args["high"] = _num(spec, "low", key), _num(spec, "high", key)
+        if args["low"] >= args["high"]:
+            raise StudyError(f"{key}.low", f"must be < high (got low {args['low']} >= high {args['high']})")
+    elif dist in ("normal", "truncnormal"):
+        args["mean"], args["sd"] = _num(spec, "mean", key), _num(spec, "sd", key)
+        if args["sd"] <= 0:
+            raise StudyError(f"{key}.sd", f"must be > 0 (got {args['sd']})")
+        if dist == "truncnormal":
+            args["low"], args["high"] = _num(spec, "low", key), _num(spec, "high", key)
+            if args["low"] >= args["high"]:
+                raise StudyError(f"{key}.low", f"must be < high (got low {args['low']} >= high {args['high']})")
+            f = Factor(name, target, dist, args)
+            lo, hi = f._trunc_cdf()
+            if hi - lo < 1e-12:
+                raise StudyError(key, f"the interval [{args['low']}, {args['high']}] has probability "
+                                      f"{hi - lo:.1e} under N({args['mean']}, {args['sd']})")
+    else:
+        if "values" not in spec:
+            raise StudyError(f"{key}.values", "missing")
+        args["values"] = _parse_values(spec, key, target)
+        if "weights" in spec:
+            w = spec["weights"]
+            if not isinstance(w, list) or not all(_is_num(x) for x in w):
+                raise StudyError(f"{key}.weights", "must be a list of numbers")
+            if len(w) != len(args["values"]):
+                raise StudyError(f"{key}.weights", f"has {len(w)} entries for {len(args['values'])} values")
+            if any(x < 0 for x in w) or sum(w) <= 0:
+                raise StudyError(f"{key}.weights", "must be >= 0 with a positive sum")
+            args["weights"] = [float(x) for x in w]
+    f = Factor(name, target, dist, args)
+    if dist == "choice":
+        f.sets = _parse_sets(spec, key, targets, len(args["values"]))
+    return f
+
+
+# ---------------------------------------------------------------- the study
+
+@dataclass
+class Study:
+    kind: str
+    cases: int
+    seed: int | None
+    step: float
+    end: float
+    factors: list
+    parameters: dict          # target name -> value (constants)
+    defaults: dict            # scenario defaults (pulse_*), after [run]
+    limits: dict              # metric -> {"min": x, "max": y}
+    surface: str | None
+    info: FmuInfo
+    targets: Targets
+    raw: dict
+
+    @property
+    def factor_names(self):
+        return [f.name for f in self.factors]
+
+    def derived_names(self):
+        """Targets set through `sets` (result columns beside the factors)."""
+        out = []
+        for f in self.factors:
+            for t in f.sets:
+                if t not in out:
+                    out.append(t)
+        return out
+
+    def metric_names(self):
+        return [m.name for m in self.info.metrics]
+
+    def fingerprint(self) -> str:
+        """Hash of what determines the results (the study as parsed, the FMU's GUID)."""
+        blob = json.dumps({"study": self.raw, "guid": self.info.guid}, sort_keys=True, default=str)
+        return hashlib.sha256(blob.encode()).hexdigest()
+
+    # -- the design
+    def design(self) -> dict:
+        """Factor name -> array of values, one per case (case i is row i)."""
+        if self.kind == "grid":
+            levels = [f.levels for f in self.factors]
+            rows = list(itertools.product(*levels))
+            return {f.name: _column([r[j] for r in rows]) for j, f in enumerate(self.factors)}
+        rng = np.random.default_rng(self.seed)
+        n = self.cases
+        out = {}
+        for f in self.factors:
+            if self.kind == "mc":
+                u = rng.random(n)
+            else:  # lhs: one point in each of the n strata, strata in random order
+                u = (rng.permutation(n) + rng.random(n)) / n
+            out[f.name] = _column(list(f.ppf(u)))
+        return out
+
+    def n_cases(self):
+        if self.kind == "grid":
+            return int(np.prod([len(f.levels) for f in self.factors]))
+        return self.cases
+
+
+def _column(vals):
+    if all(isinstance(v, (bool, np.bool_)) for v in vals):
+        return np.array(vals, dtype=bool)
+    if all(isinstance(v, (int, np.integer)) and not isinstance(v, (bool, np.bool_)) for v in vals):
+        return np.array(vals, dtype=np.int64)
+    if all(_is_num(v) or isinstance(v, (np.floating, np.integer)) for v in vals):
+        return np.array(vals, dtype=np.float64)
+    return np.array([str(v) for v in vals], dtype=object)
+
+
+def load_study(path_or_text: str, info: FmuInfo, extra_components=(), text: bool = False) -> Study:
+    """Read and check a study file (or its text) against the FMU; raises StudyError."""
+    if text:
+        src = path_or_text
+    else:
+        try:
+            with open(path_or_text, "rb") as f:
+                src = f.read().decode()
+        except OSError as e:
+            raise StudyError("study", f"cannot read {path_or_text}: {e.strerror}") from None
+    try:
+        raw = tomllib.loads(src)
+    except tomllib.TOMLDecodeError as e:
+        raise StudyError("study", f"not valid TOML: {e}") from None
+    return parse_study(raw, info, extra_components)
+
+
+def parse_study(raw: dict, info: FmuInfo, extra_components=()) -> Study:
+    _only(raw, ("design", "run", "factors", "parameters", "limits", "report"), "")
+    targets = Targets([SCENARIO, fmu_component(info), *extra_components])
+    clash = set(TRAJECTORY_METRICS) & (set(info.parameters) | {m.name for m in info.metrics})
+    if clash:
+        raise StudyError("fmu", f"the FMU has variables named like the master's metrics: {sorted(clash)}")
+
+    d = _table(raw, "design", "")
+    _only(d, ("kind", "cases", "seed"), "design")
+    if "kind" not in d:
+        raise StudyError("design.kind", f"missing (one of {', '.join(DESIGNS)})")
+    kind = d["kind"]
+    if kind not in DESIGNS:
+        raise StudyError("design.kind", f"unknown design {kind!r} (one of {', '.join(DESIGNS)})")
+    if kind == "grid":
+        for k in ("cases", "seed"):
+            if k in d:
+                raise StudyError(f"design.{k}", "not used by a grid (its size is the product of the levels)")
+        cases, seed = None, None
+    else:
+        cases = _int(d, "cases", "design", minimum=1)
+        seed = _int(d, "seed", "design", minimum=0)
+
+    r = _table(raw, "run", "")
+    _only(r, ("step", "end", "pulse_start"), "run")
+    step, end = _num(r, "step", "run"), _num(r, "end", "run")
+    if step <= 0:
+        raise StudyError("run.step", f"must be > 0 (got {step})")
+    if end <= 0:
+        raise StudyError("run.end", f"must be > 0 (got {end})")
+    defaults = targets.defaults()
+    defaults["pulse_start"] = _num(r, "pulse_start", "run", required=False, default=defaults["pulse_start"])
+    if not 0 <= defaults["pulse_start"] < end:
+        raise StudyError("run.pulse_start", f"must be in [0, end) (got {defaults['pulse_start']})")
+
+    fs = _table(raw, "factors", "")
+    if not fs:
+        raise StudyError("factors", "no factors: give at least one [factors.NAME] table")
+    factors = [parse_factor(name, spec, kind, targets) for name, spec in fs.items()]
+
+    setters = {}
+    for f in factors:
+        for t in ([f.target.name] if f.target else []) + list(f.sets):
+            if t in setters:
+                raise StudyError(f"factors.{f.name}", f"sets `{t}`, which `{setters[t]}` sets already")
+            setters[t] = f"factors.{f.name}"
+
+    params = {}
+    for name, v in _table(raw, "parameters", "", required=False).items():
+        key = f"parameters.{name}"
+        t = targets.resolve(name, key)
+        if t.name in setters:
+            raise StudyError(key, f"`{t.name}` is also set by {setters[t.name]}")
+        params[t.name] = _check_value(v, t, key)
+
+    metric_names = [m.name for m in info.metrics] + list(TRAJECTORY_METRICS)
+    limits = {}
+    for name, spec in _table(raw, "limits", "", required=False).items():
+        key = f"limits.{name}"
+        if name not in metric_names:
+            raise StudyError(key, f"unknown metric `{name}` (one of {', '.join(metric_names)})")
+        if not isinstance(spec, dict):
+            raise StudyError(key, "must be a table with `min` and/or `max`")
+        _only(spec, ("min", "max"), key)
+        if not spec:
+            raise StudyError(key, "give `min` and/or `max`")
+        limits[name] = {k: _num(spec, k, key) for k in spec}
+
+    rep = _table(raw, "report", "", required=False)
+    _only(rep, ("surface",), "report")
+    surface = rep.get("surface")
+    if surface is not None and surface not in metric_names:
+        raise StudyError("report.surface", f"unknown metric `{surface}` (one of {', '.join(metric_names)})")
+
+    study = Study(kind, cases, seed, step, end, factors, params, defaults, limits, surface, info, targets, raw)
+    if study.n_cases() < 1:
+        raise StudyError("factors", "the grid is empty")
+    return study
