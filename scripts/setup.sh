@@ -22,3 +22,10 @@ if [ ! -x .venv/bin/python ] || ! cmp -s requirements.txt .venv/.requirements 2>
   .venv/bin/pip install -q --disable-pip-version-check -r requirements.txt
   cp requirements.txt .venv/.requirements
 fi
+
+# The uuvtmv package (python/, console command `uuvtmv`), editable, its dependencies
+# already pinned above.
+if ! .venv/bin/python -c 'import uuvtmv.sweep' >/dev/null 2>&1 || [ ! -x .venv/bin/uuvtmv ]; then
+  echo "setup: installing python/ (uuvtmv) into .venv"
+  .venv/bin/pip install -q --disable-pip-version-check --no-deps -e python
+fi
