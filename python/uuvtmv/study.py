@@ -549,7 +549,7 @@ def parse_study(raw: dict, info: FmuInfo, extra_components=()) -> Study:
     if not 0 <= defaults["pulse_start"] < end:
         raise StudyError("run.pulse_start", f"must be in [0, end) (got {defaults['pulse_start']})")
 
-    fs = _table(raw, "factors", "")
+    fs = _table(raw, "factors", "", required=False)
     if not fs:
         raise StudyError("factors", "no factors: give at least one [factors.NAME] table")
     factors = [parse_factor(name, spec, kind, targets) for name, spec in fs.items()]

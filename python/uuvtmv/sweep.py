@@ -245,7 +245,8 @@ def wilson(k: int, n: int, z: float = 1.959963984540054):
     d = 1 + z * z / n
     c = (p + z * z / (2 * n)) / d
     h = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / d
-    return (max(0.0, c - h), min(1.0, c + h))
+    # at k = 0 (k = n) the lower (upper) end is 0 (1) exactly, not a rounding residue
+    return (0.0 if k == 0 else max(0.0, c - h), 1.0 if k == n else min(1.0, c + h))
 
 
 def exceedance(values: np.ndarray, lim: dict):
@@ -330,7 +331,8 @@ def summary_text(s: dict, manifest: dict) -> str:
         for name, e in s["exceedance"].items():
             lim = " and ".join(f"{'>' if k == 'max' else '<'} {v:g}" for k, v in e["limit"].items())
             lines.append(f"P({name} {lim}) = {e['exceed']}/{e['n']} = {e['p']:.4g}, "
-                         f"95% Wilson [{e['wilson95'][0]:.4g}, {e['wilson95'][1]:.4g}]")
+                         f"95% Wilson [{e['wilson95'][0]:.4g}, {e['wilson95'][1]:.4g}]"
+                         + (f"; {e['not_finite']} ok cases without a finite {name} left out" if e["not_finite"] else ""))
     for k in ("sensitivity_ranking",):
         if k in s:
             lines.append("")
