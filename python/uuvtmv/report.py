@@ -189,27 +189,36 @@ def make_report(out: str, t: pa.Table, manifest: dict) -> dict:
         if manifest.get("kind") == "grid":  # the two factors with the most levels
             pair = sorted(factors, key=lambda f: -len(np.unique(numeric(ok, f))))[:2]
         fx, fy = pair
-        x, y, z = numeric(ok, fx), numeric(ok, fy), _values(ok, manifest, sm)
-        m = np.isfinite(z)
-        x, y, z = x[m], y[m], z[m]
+        x_all, y_all, z_all = numeric(ok, fx), numeric(ok, fy), _values(ok, manifest, sm)
+        m = np.isfinite(z_all)
+        x, y, z = x_all[m], y_all[m], z_all[m]
         others = [f for f in factors if f not in pair]
         fig, a = plt.subplots(figsize=(6.4, 4.8))
-        logx = x.min() > 0 and x.max() / x.min() > 20
-        logy = y.min() > 0 and y.max() / y.min() > 20
+        logx = x_all.min() > 0 and x_all.max() / x_all.min() > 20
+        logy = y_all.min() > 0 and y_all.max() / y_all.min() > 20
         tx, ty = (np.log10(x) if logx else x), (np.log10(y) if logy else y)
         title_extra = ""
         if manifest.get("kind") == "grid":
-            import matplotlib.tri as mtri
-            # the grid's own values (averaged over any further factors), contoured
-            key = np.stack([tx, ty], 1)
-            uk, inv = np.unique(key, axis=0, return_inverse=True)
-            zz = np.bincount(inv.ravel(), weights=z) / np.bincount(inv.ravel())
-            # Delaunay on the unit square (the factors' scales differ by orders), drawn in data units
-            unit = mtri.Triangulation((uk[:, 0] - uk[:, 0].min()) / np.ptp(uk[:, 0]),
-                                      (uk[:, 1] - uk[:, 1].min()) / np.ptp(uk[:, 1]))
-            tri = mtri.Triangulation(uk[:, 0], uk[:, 1], triangles=unit.triangles)
-            cs = a.tricontourf(tri, zz, levels=14, cmap="viridis")
-            a.tricontour(tri, zz, levels=14, colors="k", linewidths=0.3)
+            # the grid's own values on its levels (mean over any further factors);
+            # cells with no finite value (e.g. the TMV still in the tube at `end`) marked
+            ux, uy = np.unique(x_all), np.unique(y_all)
+            Z = np.full((uy.size, ux.size), np.nan)
+            for j, yv in enumerate(uy):
+                for i, xv in enumerate(ux):
+                    cell = z_all[(x_all == xv) & (y_all == yv)]
+                    cell = cell[np.isfinite(cell)]
+                    if cell.size:
+                        Z[j, i] = cell.mean()
+            PX = np.log10(ux) if logx else ux
+            PY = np.log10(uy) if logy else uy
+            Zm = np.ma.masked_invalid(Z)
+            cs = a.contourf(PX, PY, Zm, levels=14, cmap="viridis")
+            a.contour(PX, PY, Zm, levels=14, colors="k", linewidths=0.3)
+            gx, gy = np.meshgrid(PX, PY)
+            bad = ~np.isfinite(Z)
+            if bad.any():
+                a.plot(gx[bad], gy[bad], "rx", ms=6, clip_on=False, label=f"no finite {sm}")
+                a.legend(fontsize=7, loc="best")
             if others:
                 title_extra = f" (mean over {', '.join(others)})"
         else:

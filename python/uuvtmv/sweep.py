@@ -16,6 +16,7 @@ import glob
 import json
 import math
 import os
+import re
 import sys
 import time
 from dataclasses import dataclass, field
@@ -289,7 +290,7 @@ def summarize(out: str, t: pa.Table, manifest: dict, extra: dict | None = None) 
     ok = t.filter(pa.array(ok_mask))
     errors = {}
     for m in t.filter(pa.array(~ok_mask)).column("message").to_pylist():
-        key = m.split(" | ")[-1][:160]
+        key = re.sub(r"(?<![\w.])-?\d+(\.\d+)?([eE][-+]?\d+)?(?!\w)", "#", m.split(" | ")[-1])[:160]  # one line per kind
         errors[key] = errors.get(key, 0) + 1
     s = {"cases": t.num_rows, "ok": int(ok_mask.sum()), "failed": int((~ok_mask).sum()),
          "errors": dict(sorted(errors.items(), key=lambda kv: -kv[1])[:20]),
