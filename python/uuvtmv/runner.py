@@ -130,13 +130,6 @@ class Instance:
         self._f[0] = value
         self._check(self._setReal(self.component, self._vr_f, 1, self._f), "fmi2SetReal(f_sep)")
 
-    def do_step(self, t: float, h: float):
-        self._check(self._doStep(self.component, t, h, 1), f"fmi2DoStep(t={t!r}, h={h!r})")
-
-    def sample(self):
-        self._check(self._getReal(self.component, self._vr_sample, 2, self._sample), "fmi2GetReal")
-        return self._sample[0], self._sample[1]
-
     def metrics(self, variables) -> list:
         """Values of `variables` ([(name, type)]) in their order, one call per type."""
         key = tuple(variables)
@@ -250,27 +243,35 @@ def run_case(inst: Instance, step: float, end: float, fmu_params: dict, scenario
         out["T_trim"], out["M_elev_trim"] = T, M
         p.set(T_thrust=T, M_elev=M)
 
-        f_now = 0.0  # f_sep's start value
-        etad, y = inst.sample()
-        y0 = y
-        etad_min, d_depth_max = etad, 0.0
+        # the hot loop: the raw C calls with their arrays made once per instance
+        do_step, get_real, comp = inst._doStep, inst._getReal, inst.component
+        svr, sbuf = inst._vr_sample, inst._sample
         n = len(pts)
-        for j in range(n - 1):
-            if j == i0 and force != f_now:
-                inst.set_f(force)
-                f_now = force
-            elif j == i1 and f_now != 0.0:
+        # cruise up to the pulse start: nothing sampled (the metrics start there)
+        for j in range(i0):
+            if do_step(comp, pts[j], pts[j + 1] - pts[j], 1) > 1:
+                raise FmuError(f"fmi2DoStep(t={pts[j]!r}) failed")
+        if get_real(comp, svr, 2, sbuf) > 1:
+            raise FmuError("fmi2GetReal failed")
+        etad_min, y0 = sbuf[0], sbuf[1]
+        d_depth_max = 0.0
+        f_now = 0.0  # f_sep's start value
+        if force != f_now:
+            inst.set_f(force)
+            f_now = force
+        # the pulse and the coast, sampled at every communication point
+        for j in range(i0, n - 1):
+            if j == i1 and f_now != 0.0:
                 inst.set_f(0.0)
                 f_now = 0.0
-            inst.do_step(pts[j], pts[j + 1] - pts[j])
-            etad, y = inst.sample()
-            if j + 1 == i0:
-                y0 = y
-            if j + 1 >= i0:
-                if etad < etad_min or j + 1 == i0:
-                    etad_min = etad
-                if y0 - y > d_depth_max:
-                    d_depth_max = y0 - y
+            if do_step(comp, pts[j], pts[j + 1] - pts[j], 1) > 1:
+                raise FmuError(f"fmi2DoStep(t={pts[j]!r}) failed")
+            if get_real(comp, svr, 2, sbuf) > 1:
+                raise FmuError("fmi2GetReal failed")
+            if sbuf[0] < etad_min:
+                etad_min = sbuf[0]
+            if y0 - sbuf[1] > d_depth_max:
+                d_depth_max = y0 - sbuf[1]
         out["traj_etad_min"], out["traj_d_depth_max"] = etad_min, d_depth_max
         out["metrics"] = inst.metrics(metric_vars)
     except Exception as e:  # the case failed: record why, recover the instance on the next case

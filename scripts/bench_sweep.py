@@ -1,0 +1,183 @@
+"""Speed of a sweep: the same cases three ways in one run, at a 10-ms communication step.
+
+    .venv/bin/python scripts/bench_sweep.py [--cases 20000] [--fmu PATH]
+
+1. a plain single-process FMPy loop (FMU2Slave's own methods, one instance, fmi2Reset
+   between cases, f_sep set only at the pulse edges, etad and y_u read every step as the
+   sweep does), and the sweep's own case runner in this process without Dask;
+2. the sweep (`uuvtmv.sweep.sweep`, Parquet parts included) on 1 Dask worker;
+3. the same on 2 workers.
+
+Prints cases/min, the Dask start-up time (LocalCluster up and every worker connected),
+and the resident memory growth of the loop's process / of each worker over the run. The
+workers are warmed (import, FMU unpacked, instance made) before the clock starts; the
+start-up figure is separate. A figure, not a test: the machine's other load shows in it.
+"""
+
+import argparse
+import logging
+import os
+import sys
+import tempfile
+import time
+
+import numpy as np
+import psutil
+
+ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
+sys.path.insert(0, os.path.join(ROOT, "python"))
+
+from uuvtmv.driver import DEFAULT_FMU, Plant  # noqa: E402
+from uuvtmv.runner import FmuSource, communication_points, run_batch  # noqa: E402
+from uuvtmv.study import FmuInfo, load_study  # noqa: E402
+from uuvtmv.sweep import make_plan, sweep  # noqa: E402
+
+STUDY = """
+[design]
+kind = "mc"
+cases = {cases}
+seed = 7
+[run]
+step = 0.01
+end = 0.9
+[factors.depth0]
+dist = "uniform"
+low = 8.0
+high = 30.0
+[factors.pulse_force]
+dist = "normal"
+mean = 145600.0
+sd = 5000.0
+[factors.pulse_duration]
+dist = "uniform"
+low = 0.05
+high = 0.07
+"""
+
+
+def rss():
+    return psutil.Process().memory_info().rss
+
+
+def plain_loop(plan, fmu):
+    """FMPy's FMU2Slave methods, nothing else: the baseline."""
+    p = Plant(fmu)
+    vr = p.vr
+    metric_vrs = [vr[m.name] for m in plan.study.info.metrics if m.type == "Real"]
+    f_vr, sample_vr = [vr["f_sep"]], [vr["etad"], vr["y_u"]]
+    st = plan.study
+    out = np.empty(plan.n)
+
+    def case(i):
+        _, params, scen = plan.case(i)
+        fmu_ = p.fmu
+        fmu_.setupExperiment(startTime=0.0, stopTime=st.end)
+        p.set(**params)
+        fmu_.enterInitializationMode()
+        fmu_.exitInitializationMode()
+        T, M = fmu_.getReal([vr["T_trim"], vr["M_elev_trim"]])
+        fmu_.setReal([vr["T_thrust"], vr["M_elev"]], [T, M])
+        t0 = scen["pulse_start"]
+        t1 = t0 + scen["pulse_duration"]
+        pts = communication_points(st.step, st.end, (t0, t1))
+        emin, dmax, y0 = 0.0, 0.0, None
+        for a, b in zip(pts, pts[1:]):
+            if a == t0:
+                fmu_.setReal(f_vr, [scen["pulse_force"]])
+            elif a == t1:
+                fmu_.setReal(f_vr, [0.0])
+            fmu_.doStep(a, b - a)
+            etad, y = fmu_.getReal(sample_vr)
+            if b >= t0:
+                y0 = y if y0 is None else y0
+                emin, dmax = min(emin, etad), max(dmax, y0 - y)
+        m = fmu_.getReal(metric_vrs)
+        fmu_.reset()
+        return m[metric_vrs.index(vr["d_eta"])]
+
+    case(0)  # warm
+    m0 = rss()
+    t = time.perf_counter()
+    for i in range(plan.n):
+        out[i] = case(i)
+    dt = time.perf_counter() - t
+    return dt, rss() - m0, out
+
+
+def in_process(plan, src):
+    st = plan.study
+    run_batch(src, None, st.step, st.end, plan.metric_vars, [plan.case(0)])  # warm
+    m0 = rss()
+    t = time.perf_counter()
+    cols = run_batch(src, None, st.step, st.end, plan.metric_vars, [plan.case(i) for i in range(plan.n)])
+    dt = time.perf_counter() - t
+    return dt, rss() - m0, np.array(cols["d_eta"], dtype=float)
+
+
+def dask_run(plan, text, study, src, workers, fmu):
+    from distributed import Client, LocalCluster
+    t = time.perf_counter()
+    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
+                           silence_logs=logging.ERROR, memory_limit=0)
+    client = Client(cluster)
+    client.wait_for_workers(workers)
+    startup = time.perf_counter() - t
+    try:
+        st = plan.study
+        addrs = list(client.scheduler_info()["workers"])
+        warm = [client.submit(run_batch, src, None, st.step, st.end, plan.metric_vars, [plan.case(0)],
+                              workers=[a], pure=False) for a in addrs]
+        client.gather(warm)
+        del warm
+
+        def worker_rss():
+            return psutil.Process().memory_info().rss
+        m0 = client.run(worker_rss)
+        with tempfile.TemporaryDirectory() as out:
+            t = time.perf_counter()
+            r = sweep(None, out, scheduler=cluster.scheduler_address, fmu=fmu, study=study, study_text=text,
+                      progress=False, report=False, batch=max(100, plan.n // (8 * workers)))
+            dt = time.perf_counter() - t
+        m1 = client.run(worker_rss)
+        growth = [m1[a] - m0[a] for a in m0]
+        d_eta = np.array(r.table.column("d_eta").to_pylist(), dtype=float)
+        return startup, dt, r.timing["run_s"], growth, d_eta
+    finally:
+        client.close()
+        cluster.close()
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--cases", type=int, default=20000)
+    ap.add_argument("--fmu", default=DEFAULT_FMU)
+    a = ap.parse_args()
+    text = STUDY.format(cases=a.cases)
+    study = load_study(text, FmuInfo.from_fmu(a.fmu), text=True)
+    plan = make_plan(study)
+    src = FmuSource.of(a.fmu)
+    n = plan.n
+    print(f"{n} cases (Monte Carlo over depth0, pulse_force, pulse_duration), 10-ms step to 0.9 s, "
+          f"{os.cpu_count()} cores, load average {os.getloadavg()[0]:.2f} at the start")
+    mb = 1 / 2 ** 20
+
+    dt, dm, ref = plain_loop(plan, a.fmu)
+    print(f"{'plain FMPy loop, 1 process':<38}{60 * n / dt:>10.0f} cases/min   ({1e6 * dt / n:.0f} µs/case, "
+          f"RSS +{dm * mb:.1f} MiB)")
+    dt, dm, d = in_process(plan, src)
+    print(f"{'sweep case runner, in process':<38}{60 * n / dt:>10.0f} cases/min   ({1e6 * dt / n:.0f} µs/case, "
+          f"RSS +{dm * mb:.1f} MiB, same d_eta bits: {np.array_equal(d.view(np.int64), ref.view(np.int64))})")
+    rates = {}
+    for w in (1, 2):
+        startup, dt, run_s, growth, d = dask_run(plan, text, study, src, w, a.fmu)
+        rates[w] = 60 * n / dt
+        print(f"{f'sweep on Dask, {w} worker' + ('s' if w > 1 else ''):<38}{rates[w]:>10.0f} cases/min   "
+              f"(wall {dt:.2f} s incl. parts and results.parquet, tasks {run_s:.2f} s; "
+              f"Dask start-up {startup:.2f} s; worker RSS +{', +'.join(f'{g * mb:.1f}' for g in growth)} MiB; "
+              f"same d_eta bits: {np.array_equal(d.view(np.int64), ref.view(np.int64))})")
+    print(f"\n2 workers / 1 worker = {rates[2] / rates[1]:.2f}x (target >= 1.7x); 2 workers "
+          f"{rates[2]:.0f} cases/min (target >= 450000); load average {os.getloadavg()[0]:.2f} at the end")
+
+
+if __name__ == "__main__":
+    main()
