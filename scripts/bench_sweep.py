@@ -97,21 +97,22 @@ def plain_loop(plan, fmu):
 
     case(0)  # warm
     m0 = rss()
-    t = time.perf_counter()
+    t, c = time.perf_counter(), time.process_time()
     for i in range(plan.n):
         out[i] = case(i)
-    dt = time.perf_counter() - t
-    return dt, rss() - m0, out
+    dt, cpu = time.perf_counter() - t, time.process_time() - c
+    return dt, cpu, rss() - m0, out
 
 
 def in_process(plan, src):
     st = plan.study
     run_batch(src, None, st.step, st.end, plan.metric_vars, [plan.case(0)])  # warm
+    cases = [plan.case(i) for i in range(plan.n)]
     m0 = rss()
-    t = time.perf_counter()
-    cols = run_batch(src, None, st.step, st.end, plan.metric_vars, [plan.case(i) for i in range(plan.n)])
-    dt = time.perf_counter() - t
-    return dt, rss() - m0, np.array(cols["d_eta"], dtype=float)
+    t, c = time.perf_counter(), time.process_time()
+    cols = run_batch(src, None, st.step, st.end, plan.metric_vars, cases)
+    dt, cpu = time.perf_counter() - t, time.process_time() - c
+    return dt, cpu, rss() - m0, np.array(cols["d_eta"], dtype=float)
 
 
 def dask_run(plan, text, study, src, workers, fmu):
@@ -132,16 +133,23 @@ def dask_run(plan, text, study, src, workers, fmu):
 
         def worker_rss():
             return psutil.Process().memory_info().rss
+
+        def worker_cpu():
+            c = psutil.Process().cpu_times()
+            return c.user + c.system
         m0 = client.run(worker_rss)
+        c0 = client.run(worker_cpu)
         with tempfile.TemporaryDirectory() as out:
-            t = time.perf_counter()
+            t, cm = time.perf_counter(), time.process_time()
             r = sweep(None, out, scheduler=cluster.scheduler_address, fmu=fmu, study=study, study_text=text,
                       progress=False, report=False, batch=max(100, plan.n // (8 * workers)))
-            dt = time.perf_counter() - t
+            dt, client_cpu = time.perf_counter() - t, time.process_time() - cm
         m1 = client.run(worker_rss)
+        c1 = client.run(worker_cpu)
         growth = [m1[a] - m0[a] for a in m0]
+        cpu = sum(c1[a] - c0[a] for a in c0)
         d_eta = np.array(r.table.column("d_eta").to_pylist(), dtype=float)
-        return startup, dt, r.timing["run_s"], growth, d_eta
+        return startup, dt, r.timing["run_s"], growth, cpu, client_cpu, d_eta
     finally:
         client.close()
         cluster.close()
@@ -161,21 +169,27 @@ def main():
           f"{os.cpu_count()} cores, load average {os.getloadavg()[0]:.2f} at the start")
     mb = 1 / 2 ** 20
 
-    dt, dm, ref = plain_loop(plan, a.fmu)
-    print(f"{'plain FMPy loop, 1 process':<38}{60 * n / dt:>10.0f} cases/min   ({1e6 * dt / n:.0f} µs/case, "
-          f"RSS +{dm * mb:.1f} MiB)")
-    dt, dm, d = in_process(plan, src)
-    print(f"{'sweep case runner, in process':<38}{60 * n / dt:>10.0f} cases/min   ({1e6 * dt / n:.0f} µs/case, "
-          f"RSS +{dm * mb:.1f} MiB, same d_eta bits: {np.array_equal(d.view(np.int64), ref.view(np.int64))})")
-    rates = {}
+    print(f"{'':<34}{'cases/min':>11}{'CPU µs/case':>13}  (CPU time of the process(es) running cases)")
+    dt, cpu, dm, ref = plain_loop(plan, a.fmu)
+    print(f"{'plain FMPy loop, 1 process':<34}{60 * n / dt:>11.0f}{1e6 * cpu / n:>13.0f}  "
+          f"RSS +{dm * mb:.1f} MiB")
+    dt, cpu, dm, d = in_process(plan, src)
+    print(f"{'sweep case runner, in process':<34}{60 * n / dt:>11.0f}{1e6 * cpu / n:>13.0f}  "
+          f"RSS +{dm * mb:.1f} MiB, same d_eta bits: {np.array_equal(d.view(np.int64), ref.view(np.int64))}")
+    rates, total_cpu = {}, {}
     for w in (1, 2):
-        startup, dt, run_s, growth, d = dask_run(plan, text, study, src, w, a.fmu)
+        startup, dt, run_s, growth, cpu, client_cpu, d = dask_run(plan, text, study, src, w, a.fmu)
+        total_cpu[w] = cpu + client_cpu
         rates[w] = 60 * n / dt
-        print(f"{f'sweep on Dask, {w} worker' + ('s' if w > 1 else ''):<38}{rates[w]:>10.0f} cases/min   "
-              f"(wall {dt:.2f} s incl. parts and results.parquet, tasks {run_s:.2f} s; "
+        print(f"{f'sweep on Dask, {w} worker' + ('s' if w > 1 else ''):<34}{rates[w]:>11.0f}{1e6 * cpu / n:>13.0f}  "
+              f"wall {dt:.2f} s incl. parts and results.parquet (tasks {run_s:.2f} s); "
               f"Dask start-up {startup:.2f} s; worker RSS +{', +'.join(f'{g * mb:.1f}' for g in growth)} MiB; "
-              f"same d_eta bits: {np.array_equal(d.view(np.int64), ref.view(np.int64))})")
-    print(f"\n2 workers / 1 worker = {rates[2] / rates[1]:.2f}x (target >= 1.7x); 2 workers "
+              f"same d_eta bits: {np.array_equal(d.view(np.int64), ref.view(np.int64))}; "
+              f"client + scheduler CPU {1e6 * client_cpu / n:.0f} µs/case")
+    ceiling = (os.cpu_count() or 1) * 60.0 * n / total_cpu[2]
+    print(f"\nCPU-bound ceiling on {os.cpu_count()} cores to ourselves (from the 2-worker run's CPU time, workers + "
+          f"client + scheduler): {ceiling:.0f} cases/min -- a projection, not a measurement")
+    print(f"2 workers / 1 worker = {rates[2] / rates[1]:.2f}x (target >= 1.7x); 2 workers "
           f"{rates[2]:.0f} cases/min (target >= 450000); load average {os.getloadavg()[0]:.2f} at the end")
 
 

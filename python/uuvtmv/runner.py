@@ -285,6 +285,28 @@ def run_case(inst: Instance, step: float, end: float, fmu_params: dict, scenario
     return out
 
 
+class Cases:
+    """A batch's cases, [(index, FMU parameters, scenario values)], as one object Dask
+    ships without walking it (it looks for futures inside lists, tuples and dicts, which
+    cost the client ~80 µs per case)."""
+    __slots__ = ("items",)
+
+    def __init__(self, items):
+        self.items = list(items)
+
+    def __iter__(self):
+        return iter(self.items)
+
+    def __len__(self):
+        return len(self.items)
+
+    def __getstate__(self):
+        return self.items
+
+    def __setstate__(self, items):
+        self.items = items
+
+
 def run_batch(src: FmuSource, blob, step: float, end: float, metric_vars, cases) -> dict:
     """`cases`: [(case index, fmu parameters, scenario values)]. Returns columns:
     case, the RESULT_FIELDS, and one per metric."""

@@ -25,7 +25,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from .runner import RESULT_FIELDS, FmuSource, run_batch
+from .runner import RESULT_FIELDS, Cases, FmuSource, run_batch
 from .study import TRAJECTORY_METRICS, FmuInfo, Study, StudyError, load_study
 
 PKG_PARENT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -77,12 +77,12 @@ class Plan:
     def case(self, i: int):
         """(i, FMU parameters, scenario values) for case i."""
         st = self.study
+        if not hasattr(self, "_py"):
+            self._py = {k: v.tolist() for k, v in self.design.items()}  # Python scalars, indexed fast
         values = dict(st.defaults)
         values.update(st.parameters)
         for f in st.factors:
-            v = self.design[f.name][i]
-            v = v.item() if hasattr(v, "item") else v
-            values.update(f.assignments(v))
+            values.update(f.assignments(self._py[f.name][i]))
         fmu, scen = {}, {}
         for name, v in values.items():
             t = st.targets.by_name[name]
@@ -480,7 +480,7 @@ def _run_dask(plan, src, out, batches, workers, scheduler, dashboard, bar, timin
         blob = client.scatter(open(src.path, "rb").read(), broadcast=True) if scheduler else None
         st = plan.study
         futures = [client.submit(run_batch, src, blob, st.step, st.end, plan.metric_vars,
-                                 [plan.case(i) for i in cases], pure=False, retries=1) for cases in batches]
+                                 Cases(plan.case(i) for i in cases), pure=False, retries=1) for cases in batches]
         for fut in as_completed(futures):
             try:
                 cols = fut.result()
