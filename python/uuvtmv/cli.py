@@ -40,7 +40,12 @@ def _sweep(a):
 
 def _report(a):
     from .report import report_dir
-    s = report_dir(a.dir)
+    from .sweep import SweepError
+    try:
+        s = report_dir(a.dir)
+    except SweepError as e:
+        print(f"uuvtmv: {e}", file=sys.stderr)
+        return 2
     print(open(os.path.join(a.dir, "summary.txt")).read(), end="")
     print("plots: " + ", ".join(s.get("plots", [])))
     return 0

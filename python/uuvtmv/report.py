@@ -261,9 +261,18 @@ def report_dir(out: str) -> dict:
     import pyarrow.parquet as pq
 
     from .sweep import summarize
-    with open(os.path.join(out, "manifest.json")) as f:
+    mpath = os.path.join(out, "manifest.json")
+    if not os.path.exists(mpath):
+        from .sweep import SweepError
+        raise SweepError(f"{out} is not a sweep's folder (no manifest.json)")
+    with open(mpath) as f:
         manifest = json.load(f)
-    t = pq.read_table(os.path.join(out, "results.parquet"))
+    path = os.path.join(out, "results.parquet")
+    if os.path.exists(path):
+        t = pq.read_table(path)
+    else:  # parts only (e.g. the sweep was stopped at the end): combine them, if complete
+        from .sweep import combine
+        t = combine(out, manifest["n_cases"])
     extra = make_report(out, t, manifest)
     old = os.path.join(out, "summary.json")
     if os.path.exists(old):

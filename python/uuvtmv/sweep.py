@@ -13,6 +13,7 @@ a summary.
 from __future__ import annotations
 
 import glob
+import itertools
 import json
 import math
 import os
@@ -309,9 +310,20 @@ def summarize(out: str, t: pa.Table, manifest: dict, extra: dict | None = None) 
         s["exceedance"][name] = exceedance(numeric(ok, name), lim)
     if extra:
         s.update(extra)
-    _atomic_write_text(json.dumps(s, indent=1, allow_nan=True), os.path.join(out, "summary.json"))
+    _atomic_write_text(json.dumps(_json_safe(s), indent=1, allow_nan=False), os.path.join(out, "summary.json"))
     _atomic_write_text(summary_text(s, manifest), os.path.join(out, "summary.txt"))
     return s
+
+
+def _json_safe(x):
+    """NaN/inf -> null, so summary.json is strict JSON."""
+    if isinstance(x, dict):
+        return {k: _json_safe(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_json_safe(v) for v in x]
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    return x
 
 
 def summary_text(s: dict, manifest: dict) -> str:
@@ -479,9 +491,20 @@ def _run_dask(plan, src, out, batches, workers, scheduler, dashboard, bar, timin
         # the FMU's bytes go to the workers once (they need not share this file system)
         blob = client.scatter(open(src.path, "rb").read(), broadcast=True) if scheduler else None
         st = plan.study
-        futures = [client.submit(run_batch, src, blob, st.step, st.end, plan.metric_vars,
-                                 Cases(plan.case(i) for i in cases), pure=False, retries=1) for cases in batches]
-        for fut in as_completed(futures):
+
+        def submit(cases):
+            return client.submit(run_batch, src, blob, st.step, st.end, plan.metric_vars,
+                                 Cases(plan.case(i) for i in cases), pure=False, retries=1)
+
+        # a bounded number of batches in flight: the client holds no more than that many
+        # batches' cases (a million-case study does not sit in memory), the workers stay fed
+        n_workers = max(1, len(client.scheduler_info().get("workers", {})))
+        pending = iter(batches)
+        ac = as_completed([submit(c) for c in itertools.islice(pending, 3 * n_workers + 1)])
+        for fut in ac:
+            nxt = next(pending, None)
+            if nxt is not None:
+                ac.add(submit(nxt))
             try:
                 cols = fut.result()
             except Exception as e:  # the batch itself was lost (a worker died): resumable

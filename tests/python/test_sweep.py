@@ -1,6 +1,7 @@
 """Design-of-experiments and Monte Carlo sweeps through the FMU on Dask (issue #9):
 designs, study-file checks, Dask = serial bit for bit, resume, rejected cases, the CLI."""
 
+import json
 import math
 import os
 import subprocess
@@ -471,6 +472,8 @@ min = -0.005
               "plots/histograms.png", "plots/surface.png", "plots/exceedance.png", "plots/sensitivity.png"):
         assert (out / f).exists(), f
     summary = (out / "summary.txt").read_text()
+    js = json.loads((out / "summary.json").read_text(), parse_constant=lambda c: pytest.fail(f"{c} in JSON"))
+    assert js["cases"] == 12 and js["ok"] == 12 and js["metrics"]["t_broach"]["n"] == 0
     t = pq.read_table(out / "results.parquet")
     d_eta = np.array(t.column("d_eta").to_pylist())
     k, n = int((d_eta < -0.005).sum()), int(np.isfinite(d_eta).sum())
