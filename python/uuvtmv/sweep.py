@@ -19,6 +19,7 @@ import math
 import os
 import re
 import sys
+import threading
 import time
 from dataclasses import dataclass, field
 
@@ -465,9 +466,17 @@ def _local_cluster(workers: int, dashboard: bool):
         if importlib.util.find_spec("bokeh") is None:
             raise SweepError("--dashboard needs bokeh (pip install 'bokeh>=3.1'), which requirements.txt "
                              "does not pin")
-    return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                        dashboard_address=":8787" if dashboard else None, silence_logs=logging.ERROR,
-                        memory_limit=0)
+    # Ctrl-C is the client's: the workers start with SIGINT ignored (inherited) and are
+    # shut down by the client, instead of each printing a KeyboardInterrupt traceback
+    import signal
+    old = signal.signal(signal.SIGINT, signal.SIG_IGN) if threading.current_thread() is threading.main_thread() else None
+    try:
+        return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                            dashboard_address=":8787" if dashboard else None, silence_logs=logging.ERROR,
+                            memory_limit=0)
+    finally:
+        if old is not None:
+            signal.signal(signal.SIGINT, old)
 
 
 def _run_dask(plan, src, out, batches, workers, scheduler, dashboard, bar, timing, failures) -> int:
