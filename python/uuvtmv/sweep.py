@@ -391,9 +391,17 @@ def sweep(study_path: str | None, out: str, workers: int = 2, scheduler: str | N
     fmu = os.path.abspath(fmu or DEFAULT_FMU)
     if not os.path.exists(fmu):
         raise SweepError(f"{fmu} is missing: build it with `cargo run --release -p fmu-build`")
+    if dashboard:
+        import importlib.util
+        if importlib.util.find_spec("bokeh") is None:
+            raise SweepError("--dashboard needs bokeh (pip install 'bokeh>=3.1'), which requirements.txt "
+                             "does not pin")
     if study is None:
-        with open(study_path, "rb") as f:
-            study_text = f.read().decode()
+        try:
+            with open(study_path, "rb") as f:
+                study_text = f.read().decode()
+        except OSError as e:
+            raise StudyError("study", f"cannot read {study_path}: {e.strerror}") from None
         study = load_study(study_text, FmuInfo.from_fmu(fmu), text=True)
     plan = make_plan(study)
     src = FmuSource.of(fmu)
@@ -461,11 +469,6 @@ def _local_cluster(workers: int, dashboard: bool):
     pp = os.environ.get("PYTHONPATH", "")
     if PKG_PARENT not in pp.split(os.pathsep):
         os.environ["PYTHONPATH"] = PKG_PARENT + (os.pathsep + pp if pp else "")
-    if dashboard:
-        import importlib.util
-        if importlib.util.find_spec("bokeh") is None:
-            raise SweepError("--dashboard needs bokeh (pip install 'bokeh>=3.1'), which requirements.txt "
-                             "does not pin")
     # Ctrl-C is the client's: the workers start with SIGINT ignored (inherited) and are
     # shut down by the client, instead of each printing a KeyboardInterrupt traceback
     import signal
