@@ -216,6 +216,9 @@ def make_report(out: str, t: pa.Table, manifest: dict) -> dict:
             a.contour(PX, PY, Zm, levels=14, colors="k", linewidths=0.3)
             gx, gy = np.meshgrid(PX, PY)
             bad = ~np.isfinite(Z)
+            # every grid point in its colour: cells at the edge of a blank region show too
+            a.scatter(gx[~bad], gy[~bad], c=Z[~bad], cmap="viridis", norm=cs.norm, s=28, edgecolors="k",
+                      linewidths=0.5, zorder=3, clip_on=False)
             if bad.any():
                 a.plot(gx[bad], gy[bad], "rx", ms=6, clip_on=False, label=f"no finite {sm}")
                 a.legend(fontsize=7, loc="best")
