@@ -224,8 +224,8 @@ def run_case(inst: Instance, step: float, end: float, fmu_params: dict, scenario
         duration = scenario["pulse_duration"]
         if not math.isfinite(force):
             raise CaseError(f"pulse_force = {force!r} is not finite")
-        if not duration > 0:
-            raise CaseError(f"pulse_duration = {duration!r} must be > 0")
+        if not duration >= 1e-6:
+            raise CaseError(f"pulse_duration = {duration!r} must be >= 1e-6 s")
         if not 0 <= start < end:
             raise CaseError(f"pulse_start = {start!r} must be in [0, end = {end!r})")
         stop = start + duration

@@ -459,8 +459,10 @@ class Study:
         return [m.name for m in self.info.metrics]
 
     def fingerprint(self) -> str:
-        """Hash of what determines the results (the study as parsed, the FMU's GUID)."""
-        blob = json.dumps({"study": self.raw, "guid": self.info.guid}, sort_keys=True, default=str)
+        """Hash of what determines the results: the study less its [limits] and [report]
+        (they only change the report), and the FMU's GUID."""
+        cases = {k: v for k, v in self.raw.items() if k not in ("limits", "report")}
+        blob = json.dumps({"study": cases, "guid": self.info.guid}, sort_keys=True, default=str)
         return hashlib.sha256(blob.encode()).hexdigest()
 
     # -- the design

@@ -180,6 +180,11 @@ def prepare_dir(out: str, plan: Plan, src: FmuSource, study_text: str | None):
             if old.get(k) != manifest[k]:
                 raise SweepError(f"{out} holds results of another {what} ({k} differs): use another --out, "
                                  "or delete it to start over")
+        if (old.get("limits"), old.get("surface")) != (manifest["limits"], manifest["surface"]):
+            # the same cases with other limits or another surface metric: report with the new ones
+            _atomic_write_text(json.dumps(manifest, indent=1), mpath)
+            if study_text is not None:
+                _atomic_write_text(study_text, os.path.join(out, "study.toml"))
     else:
         _atomic_write_text(json.dumps(manifest, indent=1), mpath)
         if study_text is not None:

@@ -365,6 +365,9 @@ def test_interrupted_sweep_resumes_with_every_case_once(info, src, fmu_path, tmp
     assert not list((tmp_path / "parts").glob("*.tmp"))
     r3 = run(text, info, tmp_path, scheduler=cluster, fmu=fmu_path)
     assert r3.complete and r3.ran == 0 and r3.skipped == 40
+    # other limits are the same cases: nothing runs again, the summary has the new limit
+    r4 = run(text + "[limits.d_eta]\nmin = -0.006\n", info, tmp_path, scheduler=cluster, fmu=fmu_path)
+    assert r4.complete and r4.ran == 0 and "d_eta" in r4.summary["exceedance"]
     # the same folder refuses another study
     with pytest.raises(SweepError, match="another study"):
         run(mc(cases=40, seed=4), info, tmp_path, scheduler=cluster, fmu=fmu_path)
@@ -412,6 +415,18 @@ def test_cases_the_fmu_rejects_are_recorded_and_the_rest_complete(info, src, fmu
         if ref[i] is not None:
             assert all(row[k] == v or (math.isnan(v) and math.isnan(row[k])) for k, v in ref[i].items())
     assert r.summary["ok"] == int((~bad).sum()) and r.summary["failed"] == int(bad.sum())
+
+
+def test_an_invalid_pulse_is_a_failed_case_not_a_crash(info, src):
+    text = mc(cases=30, seed=5).replace('low = 0.05\nhigh = 0.07', 'low = -0.02\nhigh = 0.07')
+    t = serial_results(make_plan(study(text, info)), src).to_pylist()
+    bad = [r for r in t if r["pulse_duration"] < 1e-6]
+    assert bad and len(bad) < len(t)
+    for r in t:
+        if r in bad:
+            assert r["status"] == "error" and "pulse_duration" in r["message"] and r["t_exit"] is None
+        else:
+            assert r["status"] == "ok" and r["message"] == "" and r["t_release"] == 0.3
 
 
 def test_a_worker_reinstantiates_when_reset_fails(info, src, monkeypatch):
