@@ -283,8 +283,8 @@ def plain_loop(plan, unzipdir, fmu_path):
         _, params, scen = plan.case(i)
         p = Plant(fmu_path, unzipdir=unzipdir)
         p.fmu.setupExperiment(startTime=0.0, stopTime=plan.study.end)
-        p.set(**params)
         try:
+            p.set(**params)
             p.fmu.enterInitializationMode()
         except Exception:
             rows[i] = None
@@ -403,7 +403,10 @@ def test_cases_the_fmu_rejects_are_recorded_and_the_rest_complete(info, src, fmu
     for row in t:
         if row["status"] == "error":
             msg = row["message"]
-            assert "fmi2EnterInitializationMode" in msg and "must be > 0" in msg, msg
+            # The FMU refuses the value where it is set (below the parameter's declared
+            # minimum 0) or at initialization (0 itself: must be > 0), naming the field.
+            named = ("`m_u`" in msg) or ("`depth0`" in msg)
+            assert named and ("below the minimum 0" in msg or "must be > 0" in msg), msg
             assert ("`depth0`" in msg and row["depth0"] <= 0) or ("`m_u`" in msg and row["m_u"] <= 0), msg
             assert row["d_eta"] is None and row["t_exit"] is None
         else:
