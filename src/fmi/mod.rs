@@ -5,6 +5,7 @@
 //! * [`instance`]: the state machine, get/set, DoStep, FMU state, logging;
 //! * [`state_blob`]: the serialized FMU-state format;
 //! * [`resources`]: resource-location URIs and the shipped parameter file;
+//! * [`uri`]: the `file:` URI parser (POSIX, drive-letter and UNC forms), platform-independent;
 //! * `exports`: the 34 `extern "C"` functions.
 
 mod exports;
@@ -12,4 +13,5 @@ pub mod instance;
 pub mod model_description;
 pub mod resources;
 pub mod state_blob;
+pub mod uri;
 pub mod variables;

@@ -3,8 +3,6 @@
 
 use std::path::PathBuf;
 
-use percent_encoding::percent_decode_str;
-
 use super::variables::{by_name, Access};
 use crate::hydro_db::{self, HydroDatabase};
 use crate::physics::Params;
@@ -13,34 +11,10 @@ use crate::physics::Params;
 /// [`Params`] fields; absent fields take the built-in defaults).
 pub const PARAMETER_FILE: &str = "parameters.json";
 
-/// Turn a `file:` URI into a path. Accepts `file:///p`, `file://localhost/p`,
-/// `file:/p` and percent-encoding; rejects other schemes and hosts.
+/// Turn a `file:` URI into a path for `std::fs`: drive letters, UNC hosts, backslashes
+/// and percent-encoding as [`super::uri`] parses them; rejects other schemes.
 pub fn uri_to_path(uri: &str) -> Result<PathBuf, String> {
-    let rest = uri
-        .strip_prefix("file:")
-        .ok_or_else(|| format!("resource location `{uri}` is not a file: URI"))?;
-    let path = if let Some(after) = rest.strip_prefix("//") {
-        // Authority present: empty or localhost.
-        let (host, path) = match after.find('/') {
-            Some(i) => (&after[..i], &after[i..]),
-            None => (after, "/"),
-        };
-        if !(host.is_empty() || host.eq_ignore_ascii_case("localhost")) {
-            return Err(format!(
-                "resource location `{uri}` names a remote host `{host}`"
-            ));
-        }
-        path
-    } else {
-        rest
-    };
-    if !path.starts_with('/') {
-        return Err(format!("resource location `{uri}` is not an absolute path"));
-    }
-    let decoded = percent_decode_str(path).decode_utf8().map_err(|_| {
-        format!("resource location `{uri}` is not valid UTF-8 after percent-decoding")
-    })?;
-    Ok(PathBuf::from(decoded.as_ref()))
+    super::uri::file_uri_to_path(uri)
 }
 
 /// Read and validate the parameter file from the resource directory, then apply the
