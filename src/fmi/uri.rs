@@ -165,7 +165,9 @@ pub fn parse_file_uri(uri: &str) -> Result<LocalPath, String> {
     let root = match server {
         Some(server) => {
             if server.is_empty() {
-                return Err(format!("resource location `{uri}` has an empty server name"));
+                return Err(format!(
+                    "resource location `{uri}` has an empty server name"
+                ));
             }
             let share = match raw.next() {
                 Some(s) => decode(uri, s)?,
@@ -188,11 +190,7 @@ pub fn parse_file_uri(uri: &str) -> Result<LocalPath, String> {
                     Root::Drive(d)
                 }
                 None if path.starts_with('/') => Root::Posix,
-                None => {
-                    return Err(format!(
-                        "resource location `{uri}` is not an absolute path"
-                    ))
-                }
+                None => return Err(format!("resource location `{uri}` is not an absolute path")),
             }
         }
     };
@@ -367,7 +365,10 @@ mod tests {
         } else {
             assert_eq!(p, Ok(PathBuf::from("/tmp/a b")));
             let e = d.unwrap_err();
-            assert!(e.contains("file:///C:/a%20b") && e.contains("drive C:"), "{e}");
+            assert!(
+                e.contains("file:///C:/a%20b") && e.contains("drive C:"),
+                "{e}"
+            );
         }
     }
 }
