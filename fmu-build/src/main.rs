@@ -4,6 +4,8 @@
 //! UuvTmvSeparation.fmu
 //! ├── modelDescription.xml                 (generated from the variable table)
 //! ├── binaries/linux64/UuvTmvSeparation.so (cargo's libuuv_tmv.so, renamed)
+//! ├── binaries/win64/UuvTmvSeparation.dll  (x86_64-pc-windows-gnu, mingw-w64)
+//! ├── binaries/darwin64/UuvTmvSeparation.dylib (universal x86_64 + arm64, cargo-zigbuild)
 //! ├── resources/parameters.json            (default parameters; --params to replace)
 //! ├── resources/hydro.json                 (optional, --hydro: coefficient database)
 //! └── documentation/index.html
@@ -12,14 +14,17 @@
 use std::fs;
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::process::{Command, ExitCode};
+use std::process::ExitCode;
 
 use clap::Parser;
+use platform::{Platform, PLATFORMS};
 use uuv_tmv::fmi::model_description::{model_description, MODEL_IDENTIFIER};
 use uuv_tmv::fmi::resources::{apply_database, PARAMETER_FILE};
 use uuv_tmv::hydro_db::{self, HydroDatabase};
 use uuv_tmv::physics::Params;
 use zip::write::SimpleFileOptions;
+
+mod platform;
 
 #[derive(Parser, Debug)]
 #[command(about = "Build and package the UuvTmvSeparation FMI 2.0 co-simulation FMU")]
@@ -37,9 +42,13 @@ struct Args {
     /// Also write the OSP sidecar UuvTmvSeparation_OspModelDescription.xml next to the .fmu.
     #[arg(long)]
     osp: bool,
-    /// Do not run cargo; package the library already in target/release.
+    /// Do not run cargo; package the libraries already built.
     #[arg(long)]
     skip_cargo: bool,
+    /// Platforms to build and pack (linux64, win64, darwin64; repeat or comma-separate).
+    /// Default: all three; one this machine cannot build is reported and left out.
+    #[arg(long = "platform", value_delimiter = ',')]
+    platforms: Vec<String>,
     /// Only check that modelDescription/modelDescription.xml is current.
     #[arg(long)]
     check: bool,
@@ -74,27 +83,38 @@ fn run(args: Args) -> Result<(), String> {
         println!("wrote {}", md_path.display());
     }
 
-    if !args.skip_cargo {
-        let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-        let status = Command::new(cargo)
-            .current_dir(&root)
-            .args(["build", "--release", "--lib", "-p", "uuv-tmv"])
-            .status()
-            .map_err(|e| format!("cannot run cargo: {e}"))?;
-        if !status.success() {
-            return Err("cargo build of the FMU library failed".into());
+    let platforms: Vec<Platform> = if args.platforms.is_empty() {
+        PLATFORMS.to_vec()
+    } else {
+        args.platforms
+            .iter()
+            .map(|f| platform::by_folder(f).ok_or_else(|| format!("unknown platform `{f}`")))
+            .collect::<Result<_, _>>()?
+    };
+    let request = platform::Request {
+        root: root.clone(),
+        target_dir: std::env::var("CARGO_TARGET_DIR")
+            .map(PathBuf::from)
+            .unwrap_or_else(|_| root.join("target")),
+        package: "uuv-tmv".into(),
+        lib_name: "uuv_tmv".into(),
+        model_identifier: MODEL_IDENTIFIER.into(),
+        skip_cargo: args.skip_cargo,
+    };
+    let mut binaries = Vec::new();
+    for p in &platforms {
+        match platform::build(p, &request) {
+            Ok(lib) => {
+                let data = fs::read(&lib).map_err(|e| format!("{}: {e}", lib.display()))?;
+                binaries.push((p.fmu_path(MODEL_IDENTIFIER), data));
+            }
+            Err(e @ platform::BuildError::Unavailable { .. }) => eprintln!("fmu-build: {e}"),
+            Err(e) => return Err(e.to_string()),
         }
     }
-    let target = std::env::var("CARGO_TARGET_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|_| root.join("target"));
-    let lib = target.join("release/libuuv_tmv.so");
-    let binary = fs::read(&lib).map_err(|e| {
-        format!(
-            "{}: {e} (build it with cargo build --release)",
-            lib.display()
-        )
-    })?;
+    if binaries.is_empty() {
+        return Err("no platform could be built".into());
+    }
 
     let params_path = if args.params.is_absolute() {
         args.params.clone()
@@ -107,7 +127,6 @@ fn run(args: Args) -> Result<(), String> {
 
     let mut files: Vec<(String, Vec<u8>)> = vec![
         ("modelDescription.xml".into(), xml.into_bytes()),
-        (format!("binaries/linux64/{MODEL_IDENTIFIER}.so"), binary),
         (
             format!("resources/{PARAMETER_FILE}"),
             params_text.clone().into_bytes(),
@@ -117,6 +136,7 @@ fn run(args: Args) -> Result<(), String> {
             documentation().into_bytes(),
         ),
     ];
+    files.extend(binaries);
     if let Some(h) = &args.hydro {
         let text = fs::read_to_string(h).map_err(|e| format!("{}: {e}", h.display()))?;
         let db = HydroDatabase::from_json(&text).map_err(|e| format!("{}: {e}", h.display()))?;
