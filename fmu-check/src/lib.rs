@@ -1,0 +1,347 @@
+//! Read an FMU's shared libraries from their own headers and symbol tables (ELF dynamic
+//! symbols, the PE export table, each slice of a universal Mach-O) and check them
+//! against FMI 2.0 co-simulation and the platform's rules:
+//!
+//! * all 34 `fmi2*` functions of the standard's `fmi2Functions.h` are exported;
+//! * the CPU and format fit the FMI folder (`linux64`: ELF x86_64; `win64`: PE32+
+//!   x86_64; `darwin64`: a universal Mach-O with exactly an x86_64 and an arm64 slice);
+//! * the library needs only what every such system has: glibc's libraries on Linux,
+//!   Windows system DLLs (no `libgcc_s_seh-1.dll`, `libwinpthread-1.dll`, …), and on
+//!   macOS `/usr/lib/libSystem.B.dylib` alone, every undefined symbol bound to it.
+
+use std::collections::BTreeSet;
+
+use object::read::elf::{Dyn as _, SectionHeader as _};
+use object::read::macho::{FatArch as _, MachHeader, MachOFile};
+use object::{elf, macho, Architecture, Object, ObjectSymbol};
+
+/// The 34 functions an FMI 2.0 co-simulation FMU exports (fmi2Functions.h: the common
+/// functions and those for co-simulation).
+pub const FMI2_CS_FUNCTIONS: [&str; 34] = [
+    "fmi2GetTypesPlatform",
+    "fmi2GetVersion",
+    "fmi2SetDebugLogging",
+    "fmi2Instantiate",
+    "fmi2FreeInstance",
+    "fmi2SetupExperiment",
+    "fmi2EnterInitializationMode",
+    "fmi2ExitInitializationMode",
+    "fmi2Terminate",
+    "fmi2Reset",
+    "fmi2GetReal",
+    "fmi2GetInteger",
+    "fmi2GetBoolean",
+    "fmi2GetString",
+    "fmi2SetReal",
+    "fmi2SetInteger",
+    "fmi2SetBoolean",
+    "fmi2SetString",
+    "fmi2GetFMUstate",
+    "fmi2SetFMUstate",
+    "fmi2FreeFMUstate",
+    "fmi2SerializedFMUstateSize",
+    "fmi2SerializeFMUstate",
+    "fmi2DeSerializeFMUstate",
+    "fmi2GetDirectionalDerivative",
+    "fmi2SetRealInputDerivatives",
+    "fmi2GetRealOutputDerivatives",
+    "fmi2DoStep",
+    "fmi2CancelStep",
+    "fmi2GetStatus",
+    "fmi2GetRealStatus",
+    "fmi2GetIntegerStatus",
+    "fmi2GetBooleanStatus",
+    "fmi2GetStringStatus",
+];
+
+/// What one (slice of a) library declares.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Slice {
+    /// `x86_64`, `arm64`, …
+    pub arch: String,
+    /// Exported function names (Mach-O's leading `_` removed).
+    pub exports: BTreeSet<String>,
+    /// Libraries it loads: ELF `DT_NEEDED`, PE import DLLs, Mach-O `LC_LOAD_DYLIB` & co.
+    pub libraries: BTreeSet<String>,
+    /// Undefined symbols and the library each is bound to (Mach-O two-level namespace;
+    /// empty for ELF and PE, whose imports are listed per library).
+    pub undefined: Vec<(String, String)>,
+}
+
+/// A library file: its format and its slices (one, except for universal Mach-O).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Library {
+    pub format: &'static str,
+    pub slices: Vec<Slice>,
+}
+
+fn arch_name(a: Architecture) -> String {
+    match a {
+        Architecture::X86_64 => "x86_64".into(),
+        Architecture::Aarch64 => "arm64".into(),
+        Architecture::I386 => "i386".into(),
+        other => format!("{other:?}"),
+    }
+}
+
+fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+/// Parse a library: ELF, PE, thin or universal Mach-O.
+pub fn read_library(data: &[u8]) -> Result<Library, String> {
+    let kind = object::FileKind::parse(data).map_err(|e| e.to_string())?;
+    match kind {
+        object::FileKind::MachOFat32 => {
+            let fat =
+                object::read::macho::MachOFatFile32::parse(data).map_err(|e| e.to_string())?;
+            let mut slices = Vec::new();
+            for arch in fat.arches() {
+                let bytes = arch.data(data).map_err(|e| e.to_string())?;
+                let mut lib = read_library(bytes)?;
+                if lib.format != "Mach-O" {
+                    return Err(format!("a fat slice is {}, not thin Mach-O", lib.format));
+                }
+                if arch_name(arch.architecture()) != lib.slices[0].arch {
+                    return Err("a fat header's CPU type disagrees with its slice".into());
+                }
+                slices.append(&mut lib.slices);
+            }
+            Ok(Library {
+                format: "universal Mach-O",
+                slices,
+            })
+        }
+        object::FileKind::MachO64 => {
+            let file = MachOFile::<macho::MachHeader64<object::Endianness>>::parse(data)
+                .map_err(|e| e.to_string())?;
+            Ok(Library {
+                format: "Mach-O",
+                slices: vec![macho_slice(&file)?],
+            })
+        }
+        object::FileKind::Elf64 => {
+            let file = object::read::elf::ElfFile64::<object::Endianness>::parse(data)
+                .map_err(|e| e.to_string())?;
+            Ok(Library {
+                format: "ELF",
+                slices: vec![elf_slice(&file)?],
+            })
+        }
+        object::FileKind::Pe64 => {
+            let file = object::read::pe::PeFile64::parse(data).map_err(|e| e.to_string())?;
+            let exports = file
+                .exports()
+                .map_err(|e| e.to_string())?
+                .iter()
+                .map(|e| text(e.name()))
+                .collect();
+            let libraries = file
+                .imports()
+                .map_err(|e| e.to_string())?
+                .iter()
+                .map(|i| text(i.library()))
+                .collect();
+            Ok(Library {
+                format: "PE32+",
+                slices: vec![Slice {
+                    arch: arch_name(file.architecture()),
+                    exports,
+                    libraries,
+                    undefined: Vec::new(),
+                }],
+            })
+        }
+        other => Err(format!("not a 64-bit shared library ({other:?})")),
+    }
+}
+
+fn macho_slice<Mach: MachHeader<Endian = object::Endianness>>(
+    file: &MachOFile<'_, Mach>,
+) -> Result<Slice, String> {
+    let endian = file.endian();
+    let mut libraries = BTreeSet::new();
+    let mut commands = file.macho_load_commands().map_err(|e| e.to_string())?;
+    while let Some(cmd) = commands.next().map_err(|e| e.to_string())? {
+        if let Some(d) = cmd.dylib().map_err(|e| e.to_string())? {
+            libraries.insert(text(
+                cmd.string(endian, d.dylib.name)
+                    .map_err(|e| e.to_string())?,
+            ));
+        }
+    }
+    let strip = |n: &[u8]| text(n.strip_prefix(b"_").unwrap_or(n));
+    let exports = file
+        .exports()
+        .map_err(|e| e.to_string())?
+        .iter()
+        .map(|e| strip(e.name()))
+        .collect();
+    // imports(): the undefined symbols with the library their two-level ordinal names
+    // (an error for flat-namespace / dynamic-lookup ordinals).
+    let undefined = file
+        .imports()
+        .map_err(|e| format!("undefined symbols: {e}"))?
+        .iter()
+        .map(|i| (strip(i.name()), text(i.library())))
+        .collect();
+    Ok(Slice {
+        arch: arch_name(file.architecture()),
+        exports,
+        libraries,
+        undefined,
+    })
+}
+
+fn elf_slice(file: &object::read::elf::ElfFile64<'_, object::Endianness>) -> Result<Slice, String> {
+    let endian = file.endian();
+    let data = file.data();
+    let sections = file.elf_section_table();
+    let mut libraries = BTreeSet::new();
+    if let Some((dynamic, link)) = sections.dynamic(endian, data).map_err(|e| e.to_string())? {
+        let strings = sections
+            .section(link)
+            .and_then(|s| s.strings(endian, data))
+            .map_err(|e| e.to_string())?
+            .ok_or("the dynamic section has no string table")?;
+        for d in dynamic {
+            if d.tag32(endian) == Some(elf::DT_NEEDED) {
+                let name = d.string(endian, strings).map_err(|e| e.to_string())?;
+                libraries.insert(text(name));
+            }
+        }
+    }
+    let exports = file
+        .dynamic_symbols()
+        .filter(|s| s.is_definition() && s.is_global())
+        .filter_map(|s| s.name().ok().map(str::to_owned))
+        .collect();
+    Ok(Slice {
+        arch: arch_name(file.architecture()),
+        exports,
+        libraries,
+        undefined: Vec::new(),
+    })
+}
+
+/// Libraries a Linux FMU may need: glibc's own.
+const LINUX_LIBS: [&str; 7] = [
+    "libc.so.6",
+    "libm.so.6",
+    "libdl.so.2",
+    "libpthread.so.0",
+    "librt.so.1",
+    "libgcc_s.so.1",
+    "ld-linux-x86-64.so.2",
+];
+
+/// DLLs every 64-bit Windows (8.1 and later) has in System32. `api-ms-win-*` API sets
+/// are allowed too.
+const WINDOWS_DLLS: [&str; 12] = [
+    "kernel32.dll",
+    "ntdll.dll",
+    "msvcrt.dll",
+    "advapi32.dll",
+    "bcrypt.dll",
+    "bcryptprimitives.dll",
+    "userenv.dll",
+    "ws2_32.dll",
+    "user32.dll",
+    "shell32.dll",
+    "ole32.dll",
+    "secur32.dll",
+];
+
+const LIBSYSTEM: &str = "/usr/lib/libSystem.B.dylib";
+
+/// Problems of `lib` as the library of FMI folder `folder`; empty when it is fine.
+pub fn problems(folder: &str, lib: &Library) -> Vec<String> {
+    let mut p = Vec::new();
+    let (format, archs): (&str, &[&str]) = match folder {
+        "linux64" => ("ELF", &["x86_64"]),
+        "win64" => ("PE32+", &["x86_64"]),
+        "darwin64" => ("universal Mach-O", &["x86_64", "arm64"]),
+        other => return vec![format!("unknown FMI platform folder `{other}`")],
+    };
+    if lib.format != format {
+        p.push(format!(
+            "{folder}: {} where {format} is required",
+            lib.format
+        ));
+    }
+    let have: Vec<&str> = lib.slices.iter().map(|s| s.arch.as_str()).collect();
+    let mut have_sorted = have.clone();
+    have_sorted.sort_unstable();
+    let mut want_sorted = archs.to_vec();
+    want_sorted.sort_unstable();
+    if have_sorted != want_sorted {
+        p.push(format!("{folder}: architectures {have:?}, want {archs:?}"));
+    }
+    for s in &lib.slices {
+        let missing: Vec<&str> = FMI2_CS_FUNCTIONS
+            .iter()
+            .copied()
+            .filter(|f| !s.exports.contains(*f))
+            .collect();
+        if !missing.is_empty() {
+            p.push(format!(
+                "{folder} {}: {} of the 34 fmi2 functions not exported: {}",
+                s.arch,
+                missing.len(),
+                missing.join(", ")
+            ));
+        }
+        for l in &s.libraries {
+            let ok = match folder {
+                "linux64" => LINUX_LIBS.contains(&l.as_str()),
+                "win64" => {
+                    let l = l.to_ascii_lowercase();
+                    WINDOWS_DLLS.contains(&l.as_str()) || l.starts_with("api-ms-win-")
+                }
+                _ => l == LIBSYSTEM,
+            };
+            if !ok {
+                p.push(format!(
+                    "{folder} {}: needs the non-system library {l}",
+                    s.arch
+                ));
+            }
+        }
+        if folder == "darwin64" {
+            if !s.libraries.contains(LIBSYSTEM) {
+                p.push(format!("{folder} {}: does not load {LIBSYSTEM}", s.arch));
+            }
+            let outside: Vec<String> = s
+                .undefined
+                .iter()
+                .filter(|(_, l)| l != LIBSYSTEM)
+                .map(|(n, l)| format!("{n} ({})", if l.is_empty() { "self" } else { l }))
+                .collect();
+            if !outside.is_empty() {
+                p.push(format!(
+                    "{folder} {}: {} undefined symbols outside libSystem: {}",
+                    s.arch,
+                    outside.len(),
+                    outside.join(", ")
+                ));
+            }
+        }
+    }
+    p
+}
+
+/// A JSON report of a library (for the tests).
+pub fn to_json(folder: &str, lib: &Library) -> serde_json::Value {
+    serde_json::json!({
+        "folder": folder,
+        "format": lib.format,
+        "slices": lib.slices.iter().map(|s| serde_json::json!({
+            "arch": s.arch,
+            "fmi2_exports": s.exports.iter().filter(|e| e.starts_with("fmi2")).collect::<Vec<_>>(),
+            "libraries": s.libraries,
+            "undefined": s.undefined.len(),
+            "undefined_outside_libsystem": s.undefined.iter().filter(|(_, l)| l != LIBSYSTEM).count(),
+        })).collect::<Vec<_>>(),
+        "problems": problems(folder, lib),
+    })
+}
