@@ -22,3 +22,33 @@ if [ ! -x .venv/bin/python ] || ! cmp -s requirements.txt .venv/.requirements 2>
   .venv/bin/pip install -q --disable-pip-version-check -r requirements.txt
   cp requirements.txt .venv/.requirements
 fi
+
+# --- Cross platforms (issue #10, docs/platforms.md) -----------------------------------
+# fmu-build packs win64 and darwin64 binaries besides linux64: Rust's standard library for
+# the three cross targets, Debian's mingw-w64 linker (win64), Wine for the win64 test, and
+# zig + cargo-zigbuild from PyPI in .venv-cross (darwin64). Safe to run again.
+if command -v rustup >/dev/null 2>&1; then
+  installed_targets="$(rustup target list --installed)"
+  for t in x86_64-pc-windows-gnu x86_64-apple-darwin aarch64-apple-darwin; do
+    grep -qx "$t" <<<"$installed_targets" || { echo "setup: rustup target add $t"; rustup target add "$t"; }
+  done
+else
+  echo "setup: rustup not found: fmu-build will report win64/darwin64 as unavailable" >&2
+fi
+cross_apt=()
+for pkg in gcc-mingw-w64-x86-64 wine wine64; do
+  dpkg -s "$pkg" >/dev/null 2>&1 || cross_apt+=("$pkg")
+done
+if [ ${#cross_apt[@]} -gt 0 ]; then
+  echo "setup: installing ${cross_apt[*]}"
+  SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${cross_apt[@]}" >/dev/null
+fi
+if [ ! -x .venv-cross/bin/cargo-zigbuild ] || ! cmp -s requirements-cross.txt .venv-cross/.requirements 2>/dev/null; then
+  echo "setup: creating .venv-cross with requirements-cross.txt"
+  python3 -m venv .venv-cross
+  .venv-cross/bin/pip install -q --disable-pip-version-check -r requirements-cross.txt
+  cp requirements-cross.txt .venv-cross/.requirements
+fi
+# --- end of cross platforms ---------------------------------------------------------
