@@ -14,7 +14,7 @@
 //! |---|---|---|---|
 //! | linux64 | x86_64-unknown-linux-gnu (host) | cargo | none |
 //! | win64 | x86_64-pc-windows-gnu | cargo, Debian's mingw-w64 | `CARGO_TARGET_X86_64_PC_WINDOWS_GNU_LINKER=x86_64-w64-mingw32-gcc`, rustflags `-C target-feature=+crt-static` (static libgcc/pthread: system DLLs only), `BINDGEN_EXTRA_CLANG_ARGS_x86_64_pc_windows_gnu=-I<clang resource dir>/include` |
-//! | darwin64 | x86_64-apple-darwin + aarch64-apple-darwin | cargo-zigbuild (zig from PyPI) | rustflags `-C link-arg=-Wl,-install_name,@rpath/<id>.dylib`, the same bindgen include, and cargo-zigbuild run from the target directory (see [`build`]) |
+//! | darwin64 | x86_64-apple-darwin + aarch64-apple-darwin | cargo-zigbuild (zig from PyPI) | rustflags `-C link-arg=-Wl,-install_name,@rpath/<id>.dylib`, `MACOSX_DEPLOYMENT_TARGET` 10.12 / 11.0, the same bindgen include, and cargo-zigbuild run from the target directory (see [`build`]) |
 //!
 //! Rust flags are passed as `CARGO_ENCODED_RUSTFLAGS` (any `RUSTFLAGS` of the caller
 //! first), which with `--target` reaches the target's crates only, not build scripts.
@@ -309,6 +309,14 @@ fn environment(platform: &Platform, target: &str, req: &Request) -> Result<Invoc
             if let Some(include) = include {
                 inv.env.push(bindgen_include(target, &include));
             }
+            // Rust's own minimum macOS for the target (zig would otherwise stamp 13.0).
+            let min = if target.starts_with("aarch64") {
+                "11.0"
+            } else {
+                "10.12"
+            };
+            inv.env
+                .push(("MACOSX_DEPLOYMENT_TARGET".into(), min.into()));
             // No build-machine path as the install name.
             rustflags.extend([
                 "-C".into(),
