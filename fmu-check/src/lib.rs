@@ -7,7 +7,9 @@
 //!   x86_64; `darwin64`: a universal Mach-O with exactly an x86_64 and an arm64 slice);
 //! * the library needs only what every such system has: glibc's libraries on Linux,
 //!   Windows system DLLs (no `libgcc_s_seh-1.dll`, `libwinpthread-1.dll`, …), and on
-//!   macOS `/usr/lib/libSystem.B.dylib` alone, every undefined symbol bound to it.
+//!   macOS `/usr/lib/libSystem.B.dylib` alone, every undefined symbol bound to it;
+//! * the arm64 slice carries a code signature (an ad-hoc one will do; macOS on arm64
+//!   loads no unsigned code).
 
 use std::collections::BTreeSet;
 
@@ -66,6 +68,8 @@ pub struct Slice {
     /// Undefined symbols and the library each is bound to (Mach-O two-level namespace;
     /// empty for ELF and PE, whose imports are listed per library).
     pub undefined: Vec<(String, String)>,
+    /// Mach-O: carries a code signature (`LC_CODE_SIGNATURE`); false for ELF and PE.
+    pub signed: bool,
 }
 
 /// A library file: its format and its slices (one, except for universal Mach-O).
@@ -149,6 +153,7 @@ pub fn read_library(data: &[u8]) -> Result<Library, String> {
                     exports,
                     libraries,
                     undefined: Vec::new(),
+                    signed: false,
                 }],
             })
         }
@@ -161,8 +166,10 @@ fn macho_slice<Mach: MachHeader<Endian = object::Endianness>>(
 ) -> Result<Slice, String> {
     let endian = file.endian();
     let mut libraries = BTreeSet::new();
+    let mut signed = false;
     let mut commands = file.macho_load_commands().map_err(|e| e.to_string())?;
     while let Some(cmd) = commands.next().map_err(|e| e.to_string())? {
+        signed |= cmd.cmd() == macho::LC_CODE_SIGNATURE;
         if let Some(d) = cmd.dylib().map_err(|e| e.to_string())? {
             libraries.insert(text(
                 cmd.string(endian, d.dylib.name)
@@ -190,6 +197,7 @@ fn macho_slice<Mach: MachHeader<Endian = object::Endianness>>(
         exports,
         libraries,
         undefined,
+        signed,
     })
 }
 
@@ -221,6 +229,7 @@ fn elf_slice(file: &object::read::elf::ElfFile64<'_, object::Endianness>) -> Res
         exports,
         libraries,
         undefined: Vec::new(),
+        signed: false,
     })
 }
 
@@ -308,6 +317,11 @@ pub fn problems(folder: &str, lib: &Library) -> Vec<String> {
             }
         }
         if folder == "darwin64" {
+            if s.arch == "arm64" && !s.signed {
+                p.push(format!(
+                    "{folder} arm64: no code signature (LC_CODE_SIGNATURE): macOS on arm64 refuses unsigned code"
+                ));
+            }
             if !s.libraries.contains(LIBSYSTEM) {
                 p.push(format!("{folder} {}: does not load {LIBSYSTEM}", s.arch));
             }
@@ -340,6 +354,7 @@ pub fn to_json(folder: &str, lib: &Library) -> serde_json::Value {
             "fmi2_exports": s.exports.iter().filter(|e| e.starts_with("fmi2")).collect::<Vec<_>>(),
             "libraries": s.libraries,
             "undefined": s.undefined.len(),
+            "signed": s.signed,
             "undefined_outside_libsystem": s.undefined.iter().filter(|(_, l)| l != LIBSYSTEM).count(),
         })).collect::<Vec<_>>(),
         "problems": problems(folder, lib),

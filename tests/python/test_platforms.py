@@ -118,6 +118,7 @@ def test_each_binary_exports_fmi2_and_needs_system_libraries_only(fmu_dir, model
     for s in libs["darwin64"]["slices"]:
         assert s["libraries"] == ["/usr/lib/libSystem.B.dylib"], s
         assert s["undefined"] > 0 and s["undefined_outside_libsystem"] == 0, s
+    assert libs["darwin64"]["slices"][1]["signed"], "the arm64 slice has no code signature"
 
 
 def test_the_checker_fails_on_bad_binaries(tmp_path, hosts, fmu_dir):
@@ -147,6 +148,28 @@ def test_the_checker_fails_on_bad_binaries(tmp_path, hosts, fmu_dir):
     assert "darwin64: Mach-O where universal Mach-O is required" in text, text
     assert "architectures [\"x86_64\"], want [\"x86_64\", \"arm64\"]" in text, text
     assert "binaries/win32 is missing" in text, text
+
+
+def test_the_checker_wants_a_signed_arm64_slice(tmp_path, fmu_dir):
+    """The FMU's universal library with the arm64 slice's LC_CODE_SIGNATURE command renamed."""
+    fat = bytearray(open(os.path.join(fmu_dir, "binaries", "darwin64", "UuvTmvSeparation.dylib"), "rb").read())
+    u32 = lambda b, at, order: int.from_bytes(b[at:at + 4], order)  # noqa: E731
+    arm = next(u32(fat, 16 + 20 * i, "big") for i in range(u32(fat, 4, "big"))
+               if u32(fat, 8 + 20 * i, "big") == 0x0100000C)
+    assert u32(fat, arm, "little") == 0xFEEDFACF and u32(fat, arm + 4, "little") == 0x0100000C
+    at, renamed = arm + 32, 0
+    for _ in range(u32(fat, arm + 16, "little")):
+        if u32(fat, at, "little") == 0x1D:  # LC_CODE_SIGNATURE
+            fat[at:at + 4] = (0x7F00).to_bytes(4, "little")
+            renamed += 1
+        at += u32(fat, at + 4, "little")
+    assert renamed == 1
+    d = tmp_path / "binaries" / "darwin64"
+    d.mkdir(parents=True)
+    (d / "M.dylib").write_bytes(bytes(fat))
+    rc, rep, _ = fmu_check(str(tmp_path))
+    assert rc == 1
+    assert rep["problems"] and all("arm64: no code signature" in p for p in rep["problems"]), rep["problems"]
 
 
 def test_win64_under_wine_matches_linux64(fmu_dir, model, hosts):
