@@ -13,7 +13,12 @@ use std::ffi::{CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use fmi_sys::fmi2::*;
-use libc::{c_char, size_t};
+use std::ffi::c_char;
+
+/// C's `size_t`: `usize` on every FMI 2.0 platform (linux64, win64, darwin64). The
+/// `libc` crate is not used: on macOS it links libiconv, which is not part of libSystem.
+#[allow(non_camel_case_types)]
+pub type size_t = usize;
 
 use crate::instance::{allowed, Instance, Res, Snapshot};
 use crate::logging::{Status, LOG_STATUS_ERROR, LOG_STATUS_WARNING};

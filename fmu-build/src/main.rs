@@ -17,10 +17,15 @@
 //! ```text
 //! X.fmu
 //! ├── modelDescription.xml
-//! ├── binaries/<platform>/X.<so|dll|dylib>
+//! ├── binaries/linux64/X.so          (host build)
+//! ├── binaries/win64/X.dll           (x86_64-pc-windows-gnu, mingw-w64)
+//! ├── binaries/darwin64/X.dylib      (universal x86_64 + arm64, cargo-zigbuild)
 //! ├── resources/…
 //! └── documentation/index.html
 //! ```
+//!
+//! A platform this machine cannot build (a missing target or tool) is reported and
+//! left out; the others are still packed (`docs/platforms.md`).
 
 use std::fs;
 use std::io::Write;
@@ -28,9 +33,12 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
 
 use clap::Parser;
+use platform::{Platform, LINUX64, PLATFORMS};
 use uuv_tmv::hydro_db::{self, HydroDatabase};
 use uuv_tmv::physics::Params;
 use zip::write::SimpleFileOptions;
+
+mod platform;
 
 #[derive(Parser, Debug)]
 #[command(about = "Build and pack the FMI 2.0 co-simulation FMUs of the workspace")]
@@ -55,9 +63,14 @@ struct Args {
     /// Also write each FMU's OSP sidecar (<id>_OspModelDescription.xml) next to it.
     #[arg(long)]
     osp: bool,
-    /// Do not run cargo; pack the libraries already in target/release.
+    /// Do not run cargo; pack the libraries already built.
     #[arg(long)]
     skip_cargo: bool,
+    /// Platforms to build and pack (linux64, win64, darwin64; repeat or comma-separate).
+    /// Default: all three; one this machine cannot build is reported and left out.
+    /// linux64, the host, is always built: the model description is read from it.
+    #[arg(long = "platform", value_delimiter = ',')]
+    platforms: Vec<String>,
     /// Only check that the committed modelDescription/*.xml and
     /// resources/parameters.json are current.
     #[arg(long)]
@@ -80,36 +93,6 @@ struct FmuCrate {
     dir: PathBuf,
     resources: Vec<PathBuf>,
     osp: Option<PathBuf>,
-}
-
-/// The FMI platform folder and library file name of the host.
-struct Platform {
-    folder: &'static str,
-    prefix: &'static str,
-    suffix: &'static str,
-}
-
-fn host_platform() -> Result<Platform, String> {
-    match (std::env::consts::OS, std::env::consts::ARCH) {
-        ("linux", "x86_64") => Ok(Platform {
-            folder: "linux64",
-            prefix: "lib",
-            suffix: "so",
-        }),
-        ("windows", "x86_64") => Ok(Platform {
-            folder: "win64",
-            prefix: "",
-            suffix: "dll",
-        }),
-        ("macos", _) => Ok(Platform {
-            folder: "darwin64",
-            prefix: "lib",
-            suffix: "dylib",
-        }),
-        (os, arch) => Err(format!(
-            "no FMI 2.0 platform folder for {os}/{arch} (FMI 2.0 knows linux64, win64, darwin64)"
-        )),
-    }
 }
 
 fn root() -> PathBuf {
@@ -338,25 +321,50 @@ fn run(args: Args) -> Result<(), String> {
         &args,
         "the plant's default parameters",
     )?;
-    let platform = host_platform()?;
-    if !args.skip_cargo {
-        let mut cmd = Command::new(cargo());
-        cmd.current_dir(&root).args(["build", "--release", "--lib"]);
-        for f in &selected {
-            cmd.args(["-p", &f.package]);
-        }
-        let status = cmd.status().map_err(|e| format!("cannot run cargo: {e}"))?;
-        if !status.success() {
-            return Err("cargo build of the FMU libraries failed".into());
+    if std::env::consts::OS != "linux" || std::env::consts::ARCH != "x86_64" {
+        return Err("fmu-build runs on x86_64 Linux (it cross-builds win64 and darwin64)".into());
+    }
+    // linux64, the host, always comes first: the model description is read from it.
+    let mut platforms: Vec<Platform> = vec![LINUX64];
+    let wanted: Vec<Platform> = if args.platforms.is_empty() {
+        PLATFORMS.to_vec()
+    } else {
+        args.platforms
+            .iter()
+            .map(|f| {
+                platform::by_folder(f)
+                    .ok_or_else(|| format!("unknown platform `{f}` (linux64, win64, darwin64)"))
+            })
+            .collect::<Result<_, _>>()?
+    };
+    for p in wanted {
+        if !platforms.iter().any(|q| q.folder == p.folder) {
+            platforms.push(p);
         }
     }
-    let release = target_dir(&root).join("release");
+    if args.check || args.update {
+        platforms.truncate(1);
+    }
     for f in &selected {
-        let lib = release.join(format!(
-            "{}{}.{}",
-            platform.prefix, f.lib_name, platform.suffix
-        ));
-        let xml = description_of(&lib)?;
+        let request = platform::Request {
+            root: root.clone(),
+            target_dir: target_dir(&root),
+            package: f.package.clone(),
+            lib_name: f.lib_name.clone(),
+            model_identifier: f.identifier.clone(),
+            skip_cargo: args.skip_cargo,
+        };
+        let mut binaries = Vec::new();
+        for p in &platforms {
+            match platform::build(p, &request) {
+                Ok(lib) => binaries.push((*p, lib)),
+                Err(e @ platform::BuildError::Unavailable { .. }) if p.folder != LINUX64.folder => {
+                    eprintln!("fmu-build: {}: {e}", f.identifier)
+                }
+                Err(e) => return Err(format!("{}: {e}", f.identifier)),
+            }
+        }
+        let xml = description_of(&binaries[0].1)?;
         let md = root
             .join("modelDescription")
             .join(format!("{}.xml", f.identifier));
@@ -367,21 +375,17 @@ fn run(args: Args) -> Result<(), String> {
             }
             continue;
         }
-        let binary = fs::read(&lib).map_err(|e| format!("{}: {e}", lib.display()))?;
         let mut files: Vec<(String, Vec<u8>)> = vec![
             ("modelDescription.xml".into(), xml.clone().into_bytes()),
-            (
-                format!(
-                    "binaries/{}/{}.{}",
-                    platform.folder, f.identifier, platform.suffix
-                ),
-                binary,
-            ),
             (
                 "documentation/index.html".into(),
                 documentation(f, &xml).into_bytes(),
             ),
         ];
+        for (p, lib) in &binaries {
+            let data = fs::read(lib).map_err(|e| format!("{}: {e}", lib.display()))?;
+            files.push((p.fmu_path(&f.identifier), data));
+        }
         for r in &f.resources {
             let name = r
                 .file_name()
