@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="FirstOrderLag" guid="{0b30e108-1d51-163a-a729-afcbf5eaf4d0}" description="First-order lag tau*dy/dt = k*u - y (the fmi2-export layer's test model)" generationTool="fmi2-export-lag 0.1.0" version="0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FirstOrderLag" guid="{01ac9462-4b0d-9c8e-acea-3eede7de97e7}" description="First-order lag tau*dy/dt = k*u - y (the fmi2-export layer's test model)" generationTool="fmi2-export-lag 0.1.0" version="0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FirstOrderLag" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -25,8 +25,8 @@
     <ScalarVariable name="y0" valueReference="2" description="Initial output" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="u" valueReference="3" description="Input" causality="input" variability="continuous">
-      <Real start="0.0"/>
+    <ScalarVariable name="u" valueReference="3" description="Input (|u| &lt;= 1e6)" causality="input" variability="continuous">
+      <Real min="-1000000.0" max="1000000.0" start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="y" valueReference="4" description="Output" causality="output" variability="continuous">
       <Real/>

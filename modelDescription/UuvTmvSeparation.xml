@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="UuvTmvSeparation" guid="{ba7e24cf-e999-ed30-5fe3-7a61743a4a50}" description="Coupled planar dynamics of a UUV ejecting a trans-medium vehicle through a launch tube (Chen et al., Drones 2024, 8, 533)" generationTool="uuv-tmv-fmu 0.2.0 on fmi2-export" version="0.2.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="UuvTmvSeparation" guid="{a0236b3d-802e-e3df-a579-d186638315fe}" description="Coupled planar dynamics of a UUV ejecting a trans-medium vehicle through a launch tube (Chen et al., Drones 2024, 8, 533)" generationTool="uuv-tmv-fmu 0.2.0 on fmi2-export" version="0.2.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="UuvTmvSeparation" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -194,19 +194,19 @@
       <Integer min="100" max="1000000000" start="1000000"/>
     </ScalarVariable>
     <ScalarVariable name="f_sep" valueReference="41" description="Separation force f on the TMV along the tube axis (reaction on the UUV); the latch releases when it first turns positive." causality="input" variability="continuous">
-      <Real unit="N" start="0.0"/>
+      <Real unit="N" min="-100000000.0" max="100000000.0" start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="M_elev" valueReference="42" description="Elevator pitch moment M_δe on the UUV (nose up positive)." causality="input" variability="continuous">
-      <Real unit="N.m" start="0.0"/>
+      <Real unit="N.m" min="-100000000.0" max="100000000.0" start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="T_thrust" valueReference="43" description="Thrust T along the UUV x_B axis through its CoM." causality="input" variability="continuous">
-      <Real unit="N" start="0.0"/>
+      <Real unit="N" min="-10000000.0" max="10000000.0" start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="current_x" valueReference="44" description="Water current velocity x in A (hydrodynamic loads use velocities relative to it)." causality="input" variability="continuous">
-      <Real unit="m/s" start="0.0"/>
+      <Real unit="m/s" min="-20.0" max="20.0" start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="current_y" valueReference="45" description="Water current velocity y in A." causality="input" variability="continuous">
-      <Real unit="m/s" start="0.0"/>
+      <Real unit="m/s" min="-20.0" max="20.0" start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="x_u" valueReference="46" description="UUV CoM x in A" causality="output" variability="continuous">
       <Real unit="m"/>

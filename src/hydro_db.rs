@@ -131,8 +131,14 @@ impl HydroDatabase {
 
     /// Parse and check the schema name, version and that every FMU value is finite.
     pub fn from_json(text: &str) -> Result<Self, String> {
-        let db: HydroDatabase =
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+        let value: serde_json::Value =
             serde_json::from_str(text).map_err(|e| format!("not a hydro database: {e}"))?;
+        if !value.is_object() {
+            return Err("not a hydro database: expected a JSON object with `schema`, `version`, `fits` and `fmu_parameters`".into());
+        }
+        let db: HydroDatabase =
+            serde_json::from_value(value).map_err(|e| format!("not a hydro database: {e}"))?;
         if db.schema != SCHEMA {
             return Err(format!("schema is `{}`, expected `{SCHEMA}`", db.schema));
         }
@@ -179,5 +185,26 @@ impl HydroDatabase {
 impl Default for HydroDatabase {
     fn default() -> Self {
         Self::new()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn only_an_object_with_known_keys_is_a_database() {
+        let err = |t: &str| HydroDatabase::from_json(t).unwrap_err();
+        assert!(err(r#"["uuv-tmv/hydro-db", 1, [], {}]"#).contains("expected a JSON object"));
+        assert!(err(r#"{"schema": "uuv-tmv/hydro-db", "version": 1, "fits": [], "fmu_parameters": {}, "x": 1}"#)
+            .contains("unknown field `x`"));
+        let ok = "\u{feff}{\"schema\": \"uuv-tmv/hydro-db\", \"version\": 1, \"fits\": [], \"fmu_parameters\": {\"C_Q0\": 0.08}}";
+        let db = HydroDatabase::from_json(ok).unwrap();
+        let mut p = Params::default();
+        db.apply_to(&mut p).unwrap();
+        assert_eq!(p.C_Q0, 0.08);
+        let neg = r#"{"schema": "uuv-tmv/hydro-db", "version": 1, "fits": [], "fmu_parameters": {"C_Q0": -1}}"#;
+        let e = HydroDatabase::from_json(neg).unwrap().apply_to(&mut p).unwrap_err();
+        assert!(e.contains("C_Q0") && e.contains(">= 0"), "{e}");
     }
 }

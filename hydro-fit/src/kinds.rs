@@ -33,12 +33,20 @@ use crate::table::{Table, TableError};
 /// Test conditions and reference quantities, SI (frequency in Hz, θ0 in deg).
 #[derive(Debug, Clone, Default)]
 pub struct Conditions {
+    /// Water density ρ, kg/m³.
     pub rho: f64,
+    /// Reference length L of the primes, m (α sweep: the moment reference length l of
+    /// C_M = M / (½ρU²S l)).
     pub length: f64,
+    /// Reference (carriage, forward) speed U, m/s; every kind requires it.
     pub speed: Option<f64>,
+    /// Reference area S of the α-sweep coefficients C = F / (½ρU²S), m².
     pub area: Option<f64>,
+    /// PMM heave amplitude a of z = a sin ωt, m.
     pub amplitude: Option<f64>,
+    /// PMM pitch amplitude θ0 of θ = θ0 sin ωt, deg.
     pub theta0_deg: Option<f64>,
+    /// PMM oscillation frequency f, Hz (ω = 2πf).
     pub frequency_hz: Option<f64>,
     /// `straight` only: "quadratic" (default) or "linear".
     pub model: Option<String>,
@@ -47,10 +55,14 @@ pub struct Conditions {
     pub apply: bool,
 }
 
+/// Why an identification run failed.
 #[derive(Debug, thiserror::Error)]
 pub enum FitError {
+    /// The input table is unusable: unreadable, a column missing, a bad cell, too few rows.
     #[error(transparent)]
     Table(#[from] TableError),
+    /// A test condition is missing or not a finite positive number, an option is unknown
+    /// (`--model`), or the kind is unknown; the message names it.
     #[error("{0}")]
     Flag(String),
 }
@@ -58,17 +70,28 @@ pub enum FitError {
 /// One drawn panel of the plot: data points and the fitted curve.
 #[derive(Debug, Clone)]
 pub struct Panel {
+    /// Panel title: the response column (PMM: with the number of samples fitted).
     pub title: String,
+    /// Label of the x axis, with its unit (e.g. `beta [deg]`, `t [s]`).
     pub x_label: String,
+    /// Label of the y axis: the response column, whose name carries the unit (`Z_N`, `M_Nm`).
     pub y_label: String,
+    /// The measured points (x, y), x in the plotted unit (α and β in deg).
     pub points: Vec<(f64, f64)>,
+    /// The fitted model sampled at evenly spaced x over the range of the points.
     pub curve: Vec<(f64, f64)>,
 }
 
+/// The result of one identification run.
 #[derive(Debug, Clone)]
 pub struct Outcome {
+    /// The database entry: coefficients (dimensional, SI, with standard errors and primes),
+    /// the fit quality of each response, test conditions and warnings.
     pub fit: Fit,
+    /// FMU parameters the run sets: the α sweep's C_Q0 … C_Ma; with
+    /// [`Conditions::apply`], the PMM's Z_wdot or M_qdot (dimensional). Empty otherwise.
     pub fmu_parameters: BTreeMap<String, f64>,
+    /// One plot panel per fitted response.
     pub panels: Vec<Panel>,
 }
 
@@ -235,6 +258,18 @@ fn ev(f: &LsqFit, basis: &[fn(f64) -> f64], x: f64) -> f64 {
 
 // --- α sweep (Chen et al. Eqs. 65–68) --------------------------------------------------
 
+/// α sweep at fixed speed U (Chen et al. Eqs. 65–68): drag, lift and pitching moment
+/// against the angle of attack α (read in deg, fitted in rad) by multiple linear regression,
+///
+/// ```text
+/// Q(α) = Q_0 + Q_a α + Q_a2 α²           (drag_N)
+/// Y(α) = Y_a α + Y_a2 α² + Y_a3 α³       (lift_N, no intercept)
+/// M(α) = M_0 + M_a α                     (moment_Nm)
+/// ```
+///
+/// with the non-dimensional coefficients C_Qi = Q_i / (½ρU²S), C_Yi = Y_i / (½ρU²S) and
+/// C_Mi = M_i / (½ρU²S l), which are the FMU's and go into [`Outcome::fmu_parameters`].
+/// Requires ρ, l, U and S > 0 and at least four rows.
 pub fn alpha(t: &Table, c: &Conditions) -> Result<Outcome, FitError> {
     let u = need(c.speed, "speed", "alpha")?;
     let s = need(c.area, "area", "alpha")?;
@@ -423,6 +458,10 @@ const M0: Norm = Norm::new(3, 2);
 const M1: Norm = Norm::new(3, 1);
 const M2: Norm = Norm::new(3, 0);
 
+/// Straight-line tow, a speed sweep of the axial force X against the surge speed u:
+/// `X = X_u u + X_uu u|u|` (default, no intercept) or, with `model` = `"linear"`,
+/// `X = X_0 + X_u u`. Primes X'_0 = X_0 / (½ρL²U²), X'_u = X_u / (½ρL²U),
+/// X'_uu = X_uu / (½ρL²). Requires U > 0.
 pub fn straight(t: &Table, c: &Conditions) -> Result<Outcome, FitError> {
     need(c.speed, "speed", "straight")?;
     let u = t.col("u_mps").unwrap_or_default().to_vec();
@@ -459,6 +498,16 @@ pub fn straight(t: &Table, c: &Conditions) -> Result<Outcome, FitError> {
     regressions("straight", t, c, x, vec![resp])
 }
 
+/// Vertical-flow sweep against the heave velocity w at forward speed U:
+///
+/// ```text
+/// Z = Z_0 + Z_w w + Z_ww w|w|            (Z_N)
+/// X = X_0 + X_ww w²                      (X_N, if present)
+/// M = M_0 + M_w w + M_ww w|w|            (M_Nm, if present)
+/// ```
+///
+/// Force primes divide by ½ρL²U², ½ρL²U, ½ρL² (e.g. Z'_w = Z_w / (½ρL²U)), moment
+/// primes by ½ρL³U², ½ρL³U, ½ρL³. Requires U > 0.
 pub fn vertical(t: &Table, c: &Conditions) -> Result<Outcome, FitError> {
     need(c.speed, "speed", "vertical")?;
     let w = t.col("w_mps").unwrap_or_default().to_vec();
@@ -500,6 +549,18 @@ pub fn vertical(t: &Table, c: &Conditions) -> Result<Outcome, FitError> {
     regressions("vertical", t, c, x, responses)
 }
 
+/// Oblique tow (drift sweep) at speed U: the drift angle β (deg) gives the sway velocity
+/// v = U sin β, and
+///
+/// ```text
+/// X = X_0 + X_vv v²                      (X_N)
+/// Y = Y_0 + Y_v v                        (Y_N)
+/// K = K_0 + K_v v                        (K_Nm, if present)
+/// N = N_0 + N_v v                        (N_Nm, if present)
+/// ```
+///
+/// Primes Y'_v = Y_v / (½ρL²U), X'_vv = X_vv / (½ρL²), N'_v = N_v / (½ρL³U), …;
+/// the panels are plotted against β. Requires U > 0.
 pub fn drift(t: &Table, c: &Conditions) -> Result<Outcome, FitError> {
     let u = need(c.speed, "speed", "drift")?;
     let beta = t.col("beta_deg").unwrap_or_default().to_vec();
@@ -645,6 +706,18 @@ fn pmm(
     })
 }
 
+/// PMM pure heave (Hua et al. Eqs. 12–20) at speed U: z = a sin ωt, so
+/// w = aω cos ωt and ẇ = −aω² sin ωt. Over the whole cycles of the record the forces are
+/// fitted by their first harmonic, Z = c_0 + c_s sin ωt + c_c cos ωt, and
+///
+/// ```text
+/// Z_0 = c_0,   Z_wdot = −c_s / (a ω²),   Z_w = c_c / (a ω)
+/// ```
+///
+/// (M_0, M_wdot, M_w likewise from M). Primes Z'_wdot = Z_wdot / (½ρL³),
+/// Z'_w = Z_w / (½ρL²U), M'_wdot = M_wdot / (½ρL⁴), M'_w = M_w / (½ρL³U).
+/// With [`Conditions::apply`], Z_wdot goes into [`Outcome::fmu_parameters`].
+/// Requires a, f and U > 0 and at least four rows.
 pub fn pmm_heave(t: &Table, c: &Conditions) -> Result<Outcome, FitError> {
     let a = need(c.amplitude, "amplitude", "pmm-heave")?;
     pmm(
@@ -663,6 +736,18 @@ pub fn pmm_heave(t: &Table, c: &Conditions) -> Result<Outcome, FitError> {
     )
 }
 
+/// PMM pure pitch (Hua et al. Eqs. 12–20) at speed U with w = 0: θ = θ0 sin ωt, so
+/// q = θ0 ω cos ωt and q̇ = −θ0 ω² sin ωt. Over the whole cycles of the record the forces
+/// are fitted by their first harmonic, Z = c_0 + c_s sin ωt + c_c cos ωt, and
+///
+/// ```text
+/// Z_0 = c_0,   Z_qdot = −c_s / (θ0 ω²),   Z_q = c_c / (θ0 ω)     (θ0 in rad)
+/// ```
+///
+/// (M_0, M_qdot, M_q likewise from M). Primes Z'_qdot = Z_qdot / (½ρL⁴),
+/// Z'_q = Z_q / (½ρL³U), M'_qdot = M_qdot / (½ρL⁵), M'_q = M_q / (½ρL⁴U).
+/// With [`Conditions::apply`], M_qdot goes into [`Outcome::fmu_parameters`].
+/// Requires θ0, f and U > 0 and at least four rows.
 pub fn pmm_pitch(t: &Table, c: &Conditions) -> Result<Outcome, FitError> {
     let th = need(c.theta0_deg, "theta0", "pmm-pitch")?.to_radians();
     pmm(

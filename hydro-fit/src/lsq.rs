@@ -17,14 +17,23 @@ use nalgebra::{DMatrix, DVector};
 /// Condition numbers above this are reported as ill-conditioned.
 pub const ILL_CONDITIONED: f64 = 1e8;
 
+/// The least-squares solution of b ≈ A x and the statistics of the fit (see the module
+/// documentation for the formulas).
 #[derive(Debug, Clone)]
 pub struct LsqFit {
+    /// The estimates x_i, one per column of A, in the units of b per unit of column i.
     pub coef: Vec<f64>,
+    /// Standard errors se_i = √(s² (AᵀA)⁻¹_ii) of the estimates (NaN when n ≤ p).
     pub std_err: Vec<f64>,
+    /// Coefficient of determination R² = 1 − RSS/TSS (NaN when TSS = 0).
     pub r2: f64,
+    /// Root-mean-square residual √(RSS / n), in the units of b.
     pub rms: f64,
+    /// Condition number κ = σ_max / σ_min of the column-scaled A (∞ when σ_min = 0).
     pub condition_number: f64,
+    /// Residual degrees of freedom n − p (0 when n ≤ p).
     pub dof: usize,
+    /// The residuals b − A x, one per row.
     pub residuals: Vec<f64>,
 }
 

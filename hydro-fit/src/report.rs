@@ -9,6 +9,10 @@ use uuv_tmv::hydro_db::Fit;
 
 use crate::kinds::Panel;
 
+/// The plain-text report of a fit: kind, source and number of points; the test
+/// conditions; one row per coefficient (name, value, standard error, unit, prime name,
+/// prime value and its standard error, normalisation); one row per response (R², RMS
+/// residual, condition number, degrees of freedom); and the warnings.
 pub fn text(fit: &Fit) -> String {
     let mut s = String::new();
     let _ = writeln!(

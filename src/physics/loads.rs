@@ -5,6 +5,7 @@
 
 use super::frames::{cross, dot, omega_cross, unrotate, wrap_angle, Vec2};
 use super::params::{Params, WaterPressureModel};
+use super::record::Range;
 
 crate::record! {
     /// The inputs of the plant, piecewise constant over a communication step.
@@ -12,15 +13,15 @@ crate::record! {
     pub struct Inputs {
         /// Separation force f on the TMV along the tube axis (reaction on the UUV); the
         /// latch releases when it first turns positive.
-        f_sep: f64 = 0.0, unit "N";
+        f_sep: f64 = 0.0, unit "N", range Range::closed(-1e8, 1e8);
         /// Elevator pitch moment M_δe on the UUV (nose up positive).
-        M_elev: f64 = 0.0, unit "N.m";
+        M_elev: f64 = 0.0, unit "N.m", range Range::closed(-1e8, 1e8);
         /// Thrust T along the UUV x_B axis through its CoM.
-        T_thrust: f64 = 0.0, unit "N";
+        T_thrust: f64 = 0.0, unit "N", range Range::closed(-1e7, 1e7);
         /// Water current velocity x in A (hydrodynamic loads use velocities relative to it).
-        current_x: f64 = 0.0, unit "m/s";
+        current_x: f64 = 0.0, unit "m/s", range Range::closed(-20.0, 20.0);
         /// Water current velocity y in A.
-        current_y: f64 = 0.0, unit "m/s";
+        current_y: f64 = 0.0, unit "m/s", range Range::closed(-20.0, 20.0);
     }
 }
 

@@ -55,6 +55,8 @@ CASES = [
      lambda x: x.p.fmu.setupExperiment(startTime=0.0), fmi2Error, "illegal call sequence"),
     ("NaN input", "input", "initialized",
      lambda x: x.p.fmu.setReal([role(x, "input")], [float("nan")]), fmi2Error, "not a finite number"),
+    ("input outside its physical range", "input", "initialized",
+     lambda x: x.p.fmu.setReal([role(x, "input")], [1e300]), fmi2Error, "above the maximum"),
     ("infinite input", "input", "initialized",
      lambda x: x.p.fmu.setReal([role(x, "input")], [float("inf")]), fmi2Error, "not a finite number"),
     ("unknown value reference (get)", None, "initialized",

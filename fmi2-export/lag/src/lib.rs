@@ -92,7 +92,8 @@ impl Model for Lag {
                 .start(d.y0)
                 .setter(|m, v| m.y0 = v),
             Variable::new(3, "u", VarType::Real, Causality::Input, |m: &Lag| m.u)
-                .describe("Input")
+                .describe("Input (|u| <= 1e6)")
+                .range(Some(-1e6), Some(1e6))
                 .start(d.u)
                 .setter(|m, v| m.u = v),
             Variable::new(4, "y", VarType::Real, Causality::Output, |m: &Lag| m.y)

@@ -1,0 +1,43 @@
+"""The repository stands on its own: no code, doc or script refers to a file outside it
+(the papers are cited as papers), and no committed file names an absolute path of the
+machine it was written on."""
+
+import os
+import re
+import subprocess
+
+from conftest import ROOT
+
+# Paths that lead out of a clone: the team's notes and seed files, or a machine's tree.
+OUTSIDE = re.compile(r"design\.md|architecture\.md|\bshared/|\bseeds?/0|\.\./\.\./\.\.|/work/|/root/|/home/")
+
+
+def tracked_text_files():
+    out = subprocess.run(["git", "ls-files"], cwd=ROOT, capture_output=True, text=True, check=True).stdout
+    for name in out.splitlines():
+        path = os.path.join(ROOT, name)
+        if name.endswith((".png", ".lock", ".parquet")) or not os.path.isfile(path):
+            continue
+        try:
+            with open(path, encoding="utf-8") as f:
+                yield name, f.read()
+        except UnicodeDecodeError:
+            continue
+
+
+def test_no_file_refers_outside_the_repository():
+    hits = []
+    for name, text in tracked_text_files():
+        if name == "tests/python/test_repository.py":
+            continue
+        for i, line in enumerate(text.splitlines(), 1):
+            if OUTSIDE.search(line):
+                hits.append(f"{name}:{i}: {line.strip()[:120]}")
+    assert hits == [], "\n".join(hits)
+
+
+def test_the_pattern_finds_what_it_must():
+    for bad in ["see design.md §3", "../shared/seeds/000_x.txt", "seeds/001 Table 4", "/work/main/x", "../../../x"]:
+        assert OUTSIDE.search(bad), bad
+    for good in ["../../resources/parameters.json", "Chen et al., Drones 2024, 8, 533", "fmus/separation"]:
+        assert not OUTSIDE.search(good), good
