@@ -204,7 +204,10 @@ mod tests {
         db.apply_to(&mut p).unwrap();
         assert_eq!(p.C_Q0, 0.08);
         let neg = r#"{"schema": "uuv-tmv/hydro-db", "version": 1, "fits": [], "fmu_parameters": {"C_Q0": -1}}"#;
-        let e = HydroDatabase::from_json(neg).unwrap().apply_to(&mut p).unwrap_err();
+        let e = HydroDatabase::from_json(neg)
+            .unwrap()
+            .apply_to(&mut p)
+            .unwrap_err();
         assert!(e.contains("C_Q0") && e.contains(">= 0"), "{e}");
     }
 }
