@@ -14,6 +14,8 @@
 #   FMU_RESOURCES=dir     default resources/ (what fmu-build packs); the host also uses a
 #                         copy with tests/memcheck/hydro.json added (the coefficient database)
 #   MEMCHECK_NATIVE_ONLY=1  skip valgrind (a quick run of the host's own checks)
+#   MEMCHECK_SUPPRESSIONS=file  valgrind suppressions, e.g. tests/memcheck/issue-11-guid.supp
+#                         to look past the known leak of issue #11 (never in CI)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$PWD
@@ -63,7 +65,9 @@ log=$work/valgrind.log
 t0=$(date +%s)
 set +e
 # --keep-debuginfo keeps the symbols of the library after dlclose, for the leak stacks.
-valgrind -q --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite \
+supp=()
+[ -n "${MEMCHECK_SUPPRESSIONS:-}" ] && supp=(--suppressions="$MEMCHECK_SUPPRESSIONS")
+valgrind -q "${supp[@]}" --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite \
   --show-leak-kinds=definite --keep-debuginfo=yes --num-callers=30 --log-file="$log" \
   "$work/host" "$lib" "${uris[@]}" "${args[@]}"
 rc=$?
