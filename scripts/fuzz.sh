@@ -8,11 +8,12 @@
 # Environment: FUZZ_TIMEOUT (s per input, default 10), FUZZ_RSS_MB (default 2048).
 # One process per target, one after the other (2-core machines).
 #
-# The build is what `cargo fuzz build` does (cargo-fuzz 0.13 defaults: ASan, sancov
+# The build is what `cargo fuzz build` does (cargo-fuzz 0.13.2 defaults: ASan, sancov
 # inline-8bit-counters + pc-table + trace-compares, debug assertions, --cfg fuzzing,
-# --target so build scripts stay uninstrumented), done with cargo directly so that CI
-# needs no `cargo install`; RUSTC_BOOTSTRAP=1 lets the stable toolchain take the -Z flag.
-# `cargo fuzz run <target>` works on the same crate too (see fuzz/README.md).
+# --target so build scripts and proc macros stay uninstrumented), done with cargo
+# directly so that CI needs no `cargo install cargo-fuzz`; RUSTC_BOOTSTRAP=1 lets the
+# stable toolchain take the -Z flag. `cargo fuzz run <target>` works on the same crate
+# (see fuzz/README.md).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -25,18 +26,20 @@ triple=$(rustc -vV | sed -n 's/^host: //p')
 all_targets=$(sed -n 's/^name = "\(.*\)"$/\1/p' fuzz/Cargo.toml | grep -v '^uuv-tmv-fuzz$')
 targets=${*:-$all_targets}
 
+# Exactly the RUSTFLAGS of `cargo fuzz build` (cargo-fuzz 0.13.2, defaults, x86_64 Linux),
+# in its order, so that `cargo fuzz` and this script share one build in fuzz/target.
 flags="-Cpasses=sancov-module -Cllvm-args=-sanitizer-coverage-level=4"
 flags+=" -Cllvm-args=-sanitizer-coverage-inline-8bit-counters"
 flags+=" -Cllvm-args=-sanitizer-coverage-pc-table"
-flags+=" -Cllvm-args=-sanitizer-coverage-trace-compares"
-flags+=" -Cllvm-args=-simplifycfg-branch-fold-threshold=0"
-flags+=" -Cllvm-args=-sanitizer-coverage-stack-depth"
-flags+=" --cfg fuzzing -Clink-dead-code -Zsanitizer=address -Cdebug-assertions -Ccodegen-units=1"
+flags+=" -Cllvm-args=-sanitizer-coverage-trace-compares --cfg fuzzing"
+flags+=" -Cllvm-args=-simplifycfg-branch-fold-threshold=0 -Zsanitizer=address"
+flags+=" -Cllvm-args=-sanitizer-coverage-stack-depth -Cdebug-assertions -Ccodegen-units=1"
 
 echo "fuzz: building targets ($triple, ASan + coverage)"
 t0=$(date +%s)
-RUSTC_BOOTSTRAP=1 RUSTFLAGS="$flags ${RUSTFLAGS:-}" \
-  cargo build -q --manifest-path fuzz/Cargo.toml --release --target "$triple" \
+RUSTC_BOOTSTRAP=1 RUSTFLAGS="$flags${RUSTFLAGS:+ $RUSTFLAGS}" \
+  cargo build -q --manifest-path fuzz/Cargo.toml --target "$triple" \
+  --release --config 'profile.release.debug="line-tables-only"' \
   $(for t in $targets; do printf -- '--bin %s ' "$t"; done)
 echo "fuzz: build took $(( $(date +%s) - t0 )) s"
 bindir=fuzz/target/$triple/release
