@@ -22,3 +22,18 @@ if [ ! -x .venv/bin/python ] || ! cmp -s requirements.txt .venv/.requirements 2>
   .venv/bin/pip install -q --disable-pip-version-check -r requirements.txt
   cp requirements.txt .venv/.requirements
 fi
+
+# --- Reliability jobs (scripts/reliability.sh; docs/reliability.md) ---------------------
+# valgrind for scripts/memcheck.sh; gcc/g++ for its C host and for the libFuzzer runtime
+# that the libfuzzer-sys crate compiles. Nothing else: scripts/fuzz.sh builds the fuzz
+# targets with plain cargo (no cargo-fuzz install), and the ASan runtime ships with rustc.
+need_rel=()
+for pkg in valgrind gcc g++; do
+  dpkg -s "$pkg" >/dev/null 2>&1 || need_rel+=("$pkg")
+done
+if [ ${#need_rel[@]} -gt 0 ]; then
+  echo "setup: installing ${need_rel[*]} (reliability jobs)"
+  SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${need_rel[@]}" >/dev/null
+fi
