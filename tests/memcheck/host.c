@@ -121,6 +121,11 @@ _Static_assert(sizeof(Api) == N_FUNCS * sizeof(void *), "Api has one pointer per
 
 /* ---- checks ---- */
 static unsigned long long n_calls, n_status[6], n_log;
+/* Values the FMU returned are used (counted and printed), so that valgrind reports any
+ * it left uninitialised. */
+static unsigned long long n_values, n_nonfinite;
+static void use_real(double v) { n_values++; if (!(v - v == 0.0)) n_nonfinite++; }
+static void use_int(int v) { n_values++; if (v == -12345678) n_nonfinite++; }
 static const char *current_op = "start";
 
 static void die(const char *fmt, ...) {
@@ -294,7 +299,7 @@ static void op_get_real(Slot *s) {
     case 1: CHECK(api.GetReal(s->c, vr, n ? n : 1, NULL)); break;
     default:
         if (CHECK(api.GetReal(s->c, vr, n, v)) == OK)
-            for (size_t i = 0; i < n; i++) (void)(v[i] == v[i]); /* read every value */
+            for (size_t i = 0; i < n; i++) use_real(v[i]);
         break;
     }
 }
@@ -309,8 +314,12 @@ static void op_big(Slot *s) {
         vr[i] = outputs ? R_OUTPUT[i % N_R_OUTPUT] : R_INPUT[i % N_R_INPUT];
         v[i] = (double)(i % 1000);
     }
-    if (outputs) CHECK(api.GetReal(s->c, vr, big_n, v));
-    else CHECK(api.SetReal(s->c, vr, big_n, v));
+    if (outputs) {
+        if (CHECK(api.GetReal(s->c, vr, big_n, v)) == OK)
+            for (size_t i = 0; i < big_n; i += 997) use_real(v[i]);
+    } else {
+        CHECK(api.SetReal(s->c, vr, big_n, v));
+    }
     free(vr);
     free(v);
 }
@@ -327,7 +336,8 @@ static void op_int_bool(Slot *s) {
         break;
     case 1:
         for (size_t i = 0; i < n; i++) vr[i] = vr_from(I_ALL, N_I_ALL);
-        CHECK(api.GetInteger(s->c, chance(0.1) ? NULL : vr, n, iv));
+        if (CHECK(api.GetInteger(s->c, chance(0.1) ? NULL : vr, n, iv)) == OK)
+            for (size_t i = 0; i < n; i++) use_int(iv[i]);
         break;
     case 2:
         for (size_t i = 0; i < n; i++) vr[i] = vr_from(B_ALL, N_B_ALL), iv[i] = PICK(IVALS);
@@ -335,7 +345,9 @@ static void op_int_bool(Slot *s) {
         break;
     case 3:
         for (size_t i = 0; i < n; i++) vr[i] = vr_from(B_ALL, N_B_ALL);
-        CHECK(api.GetBoolean(s->c, vr, n, chance(0.1) ? NULL : iv));
+        int *out = chance(0.1) ? NULL : iv;
+        if (CHECK(api.GetBoolean(s->c, vr, n, out)) == OK && out)
+            for (size_t i = 0; i < n; i++) use_int(iv[i]);
         break;
     case 4: {
         fmi2String sv[4] = {"a", "b", "c", "d"};
@@ -423,9 +435,13 @@ static void op_status(Slot *s) {
     int kind = (int)below(5) - (chance(0.1) ? 100 : 0);
     switch (below(5)) {
     case 0: CHECK(api.GetStatus(s->c, kind, chance(0.1) ? NULL : &st)); break;
-    case 1: CHECK(api.GetRealStatus(s->c, kind, chance(0.1) ? NULL : &r)); break;
+    case 1:
+        if (CHECK(api.GetRealStatus(s->c, kind, chance(0.1) ? NULL : &r)) == OK) use_real(r);
+        break;
     case 2: CHECK(api.GetIntegerStatus(s->c, kind, chance(0.1) ? NULL : &i)); break;
-    case 3: CHECK(api.GetBooleanStatus(s->c, kind, chance(0.1) ? NULL : &b)); break;
+    case 3:
+        if (CHECK(api.GetBooleanStatus(s->c, kind, chance(0.1) ? NULL : &b)) == OK) use_int(b);
+        break;
     default: CHECK(api.GetStringStatus(s->c, kind, chance(0.1) ? NULL : &str)); break;
     }
 }
@@ -632,9 +648,10 @@ int main(int argc, char **argv) {
     for (unsigned long long i = 0; i < cycles; i++) current_op = "load/unload cycle", cycle(path);
 
     printf("host: %llu calls (%llu random), statuses: ok %llu, warning %llu, discard %llu, "
-           "error %llu, fatal %llu; %llu log messages; %llu DoSteps OK (%.3f s simulated)\n",
+           "error %llu, fatal %llu; %llu log messages; %llu DoSteps OK (%.3f s simulated); "
+           "%llu values read (%llu not finite)\n",
            n_calls, random_total, n_status[OK], n_status[WARNING], n_status[DISCARD],
-           n_status[ERROR], n_status[FATAL], n_log, n_steps_ok, sim_time);
+           n_status[ERROR], n_status[FATAL], n_log, n_steps_ok, sim_time, n_values, n_nonfinite);
     if (calls >= 500 && (n_status[OK] < calls / 10 || n_status[ERROR] < calls / 20 ||
                          n_steps_ok < calls / 20))
         die("too few OK, Error or DoStep results: the random calls did not exercise the FMU");
