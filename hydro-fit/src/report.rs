@@ -79,13 +79,40 @@ fn nice_ticks(lo: f64, hi: f64) -> Vec<f64> {
         .map(|m| m * mag)
         .find(|s| *s >= raw)
         .unwrap_or(10.0 * mag);
-    let mut t = (lo / step).ceil() * step;
-    let mut out = Vec::new();
-    while t <= hi + 1e-9 * step {
-        out.push(if t.abs() < 1e-12 * step { 0.0 } else { t });
-        t += step;
+    // Ticks by index, a bounded count: near 2^53 steps from zero `t += step` stops
+    // moving `t`, and a loop on it never ends.
+    let k0 = (lo / step).ceil();
+    let k1 = ((hi + 1e-9 * step) / step).floor();
+    if !(k0.is_finite() && k1.is_finite()) || !(0.0..=50.0).contains(&(k1 - k0)) {
+        return vec![lo, hi];
+    }
+    let mut out: Vec<f64> = Vec::new();
+    for i in 0..=(k1 - k0) as usize {
+        let t = (k0 + i as f64) * step;
+        let t = if t.abs() < 1e-12 * step { 0.0 } else { t };
+        if out.last() != Some(&t) {
+            out.push(t);
+        }
+    }
+    if out.is_empty() {
+        out.push(lo);
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::nice_ticks;
+
+    #[test]
+    fn ticks_are_few_and_end_even_far_from_zero() {
+        let t = nice_ticks(0.0, 1.0);
+        assert_eq!(t.len(), 6, "{t:?}");
+        assert!(t[0] == 0.0 && (t[5] - 1.0).abs() < 1e-12, "{t:?}");
+        let far = nice_ticks(1e17, 1e17 + 16.0);
+        assert!(!far.is_empty() && far.len() <= 51, "{far:?}");
+        assert!(nice_ticks(-1e300, 1e300).len() <= 51);
+    }
 }
 
 fn esc(s: &str) -> String {

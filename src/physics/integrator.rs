@@ -111,6 +111,24 @@ pub struct Dense<const N: usize> {
     rows: [[f64; N]; 7],
 }
 
+impl<const N: usize> Dense<N> {
+    /// Start and end of the interval it covers, s.
+    pub fn interval(&self) -> (f64, f64) {
+        (self.t0, self.t0 + self.h)
+    }
+
+    /// Whether every coefficient is finite and at most `bound` in magnitude, and the
+    /// interval is a forward one (a check for data from outside, e.g. a restored state).
+    pub fn is_plausible(&self, bound: f64) -> bool {
+        let ok = |v: &f64| v.is_finite() && v.abs() <= bound;
+        self.t0.is_finite()
+            && self.h > 0.0
+            && self.h.is_finite()
+            && self.y0.iter().all(ok)
+            && self.rows.iter().flatten().all(ok)
+    }
+}
+
 /// Serialized form of [`Dense`]: the arrays flattened.
 #[derive(Serialize, Deserialize)]
 struct DenseRepr {

@@ -47,6 +47,10 @@ pub enum PlantError {
     },
 }
 
+/// Bound on the magnitude of every state value of a plausible plant (m, m/s, rad,
+/// N s): restored states beyond it are refused.
+pub const PLAUSIBLE: f64 = 1e12;
+
 /// Largest integration step, s: bounds how far a look-ahead step may run past the
 /// communication point, and how long an event function is trusted between samples.
 pub const MAX_STEP: f64 = 0.1;
@@ -352,6 +356,69 @@ impl Plant {
         let mut y = dense.eval(t_root);
         self.h.project_onto_surface(kind, &mut y);
         Some((kind, t_root, y))
+    }
+
+    /// Check a plant that comes from outside (a restored FMU state): valid parameters;
+    /// finite time and state bounded by [`PLAUSIBLE`] in magnitude (a bound no physical
+    /// position, velocity or impulse of this plant reaches); a mode that agrees with the
+    /// metrics; sane solver state; a look-ahead step that covers the present with the
+    /// present inputs and mode. The error says what is wrong.
+    pub fn check_restored(&self) -> Result<(), String> {
+        self.h.params.validate().map_err(|e| e.to_string())?;
+        let ok = |v: f64| v.is_finite() && v.abs() <= PLAUSIBLE;
+        if !ok(self.h.t) {
+            return Err(format!("time {} s is not plausible", self.h.t));
+        }
+        if let Some(i) = self.h.y.iter().position(|v| !ok(*v)) {
+            return Err(format!(
+                "state component {i} = {} is not plausible",
+                self.h.y[i]
+            ));
+        }
+        Inputs::FIELDS.iter().try_for_each(|f| {
+            f.check((f.get)(&self.inputs))
+                .map_err(|e| format!("input `{}` {e}", f.name))
+        })?;
+        let m = &self.h.metrics;
+        match self.h.mode.phase {
+            Phase::Stowed if m.t_release.is_finite() => {
+                return Err("a stowed plant cannot have released".into())
+            }
+            Phase::InTube | Phase::Separated if !m.t_release.is_finite() => {
+                return Err("a released plant has no release time".into())
+            }
+            Phase::Separated if !m.t_exit.is_finite() => {
+                return Err("a separated plant has no exit time".into())
+            }
+            _ => {}
+        }
+        if self.h.mode.on_stop && self.h.mode.phase != Phase::InTube {
+            return Err("only a TMV in the tube can rest on the bottom stop".into());
+        }
+        if self.h.mode.tmv_free && self.h.mode.phase != Phase::Separated {
+            return Err("only a separated TMV can be free".into());
+        }
+        let c = &self.ctl;
+        if !(c.rtol > 0.0 && c.rtol < 0.1 && c.atol >= 0.0 && c.atol.is_finite())
+            || !(c.h_next >= 0.0 && c.h_next <= MAX_STEP)
+            || c.h_max != MAX_STEP
+        {
+            return Err("the integrator's controller state is not plausible".into());
+        }
+        if let Some(la) = &self.lookahead {
+            let (a, b) = la.dense.interval();
+            let fine = la.dense.is_plausible(PLAUSIBLE)
+                && a <= self.h.t
+                && self.h.t <= la.t_valid
+                && la.t_valid <= b + 1e-9 * b.abs().max(1.0)
+                && la.y_valid.iter().chain(la.f_valid.iter()).all(|v| ok(*v))
+                && la.inputs == self.inputs
+                && la.mode == self.h.mode;
+            if !fine {
+                return Err("the look-ahead step is not consistent with the state".into());
+            }
+        }
+        Ok(())
     }
 
     /// The TMV CoM coordinate along the tube axis and its rate (see

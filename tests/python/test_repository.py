@@ -9,7 +9,7 @@ import subprocess
 from conftest import ROOT
 
 # Paths that lead out of a clone: the team's notes and seed files, or a machine's tree.
-OUTSIDE = re.compile(r"design\.md|architecture\.md|\bshared/|\bseeds?/0|\.\./\.\./\.\.|/work/|/root/|/home/")
+OUTSIDE = re.compile(r"design\.md|architecture\.md|\bshared/|\bseeds?/0|\.\./\.\./\.\.|(^|[\s\"'(=])/(work|root|home)/")
 
 
 def tracked_text_files():
@@ -39,5 +39,6 @@ def test_no_file_refers_outside_the_repository():
 def test_the_pattern_finds_what_it_must():
     for bad in ["see design.md §3", "../shared/seeds/000_x.txt", "seeds/001 Table 4", "/work/main/x", "../../../x"]:
         assert OUTSIDE.search(bad), bad
-    for good in ["../../resources/parameters.json", "Chen et al., Drones 2024, 8, 533", "fmus/separation"]:
+    for good in ["../../resources/parameters.json", "Chen et al., Drones 2024, 8, 533", "fmus/separation",
+                 "fuzz/work/<target>"]:
         assert not OUTSIDE.search(good), good

@@ -19,7 +19,7 @@ use serde::{Deserialize, Serialize};
 use uuv_tmv::hydro_db::{self, HydroDatabase};
 use uuv_tmv::physics::record::{FieldInfo, FieldKind};
 use uuv_tmv::physics::trim::{full_trim, trim_at};
-use uuv_tmv::physics::{EventKind, Inputs, Params, Phase, Plant, PlantError, Report};
+use uuv_tmv::physics::{EventKind, Inputs, Params, Plant, PlantError, Report};
 
 /// File in `resources/` that holds the default parameters (a JSON object of
 /// [`Params`] fields; absent fields take the built-in defaults).
@@ -784,13 +784,16 @@ impl Model for Separation {
                     .check_fields()
                     .map_err(|(name, v, why)| format!("input `{name}` = {v} {why}"))
             }
-            Stage::Running { plant, .. } => {
-                plant.params().validate().map_err(|e| e.to_string())?;
-                if plant.state().iter().any(|x| !x.is_finite()) || !plant.time().is_finite() {
-                    return Err("the plant state holds a value that is not finite".into());
-                }
-                if plant.phase() == Phase::Stowed && plant.metrics().t_release.is_finite() {
-                    return Err("a stowed plant cannot have released".into());
+            Stage::Running { plant, trim } => {
+                plant.check_restored()?;
+                let want = Calculated::of(plant.params());
+                let same = |a: f64, b: f64| a == b || (a.is_nan() && b.is_nan());
+                if !(same(trim.thrust, want.thrust)
+                    && same(trim.elevator_moment, want.elevator_moment)
+                    && same(trim.vertical_residual, want.vertical_residual)
+                    && same(trim.eta_full, want.eta_full))
+                {
+                    return Err("the trim does not belong to the parameters".into());
                 }
                 Ok(())
             }
