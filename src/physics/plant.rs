@@ -399,10 +399,9 @@ impl Plant {
             return Err("only a separated TMV can be free".into());
         }
         let c = &self.ctl;
-        if !(c.rtol > 0.0 && c.rtol < 0.1 && c.atol >= 0.0 && c.atol.is_finite())
-            || !(c.h_next >= 0.0 && c.h_next <= MAX_STEP)
-            || c.h_max != MAX_STEP
-        {
+        let tolerances = c.rtol > 0.0 && c.rtol < 0.1 && c.atol >= 0.0 && c.atol.is_finite();
+        let steps = c.h_next >= 0.0 && c.h_next <= MAX_STEP && c.h_max == MAX_STEP;
+        if !(tolerances && steps) {
             return Err("the integrator's controller state is not plausible".into());
         }
         if let Some(la) = &self.lookahead {
