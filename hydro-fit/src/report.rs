@@ -83,7 +83,7 @@ fn nice_ticks(lo: f64, hi: f64) -> Vec<f64> {
     // moving `t`, and a loop on it never ends.
     let k0 = (lo / step).ceil();
     let k1 = ((hi + 1e-9 * step) / step).floor();
-    if !(k0.is_finite() && k1.is_finite()) || !(0.0..=50.0).contains(&(k1 - k0)) {
+    if !(k0.is_finite() && k1.is_finite() && (0.0..=50.0).contains(&(k1 - k0))) {
         return vec![lo, hi];
     }
     let mut out: Vec<f64> = Vec::new();
