@@ -100,21 +100,6 @@ fn nice_ticks(lo: f64, hi: f64) -> Vec<f64> {
     out
 }
 
-#[cfg(test)]
-mod tests {
-    use super::nice_ticks;
-
-    #[test]
-    fn ticks_are_few_and_end_even_far_from_zero() {
-        let t = nice_ticks(0.0, 1.0);
-        assert_eq!(t.len(), 6, "{t:?}");
-        assert!(t[0] == 0.0 && (t[5] - 1.0).abs() < 1e-12, "{t:?}");
-        let far = nice_ticks(1e17, 1e17 + 16.0);
-        assert!(!far.is_empty() && far.len() <= 51, "{far:?}");
-        assert!(nice_ticks(-1e300, 1e300).len() <= 51);
-    }
-}
-
 fn esc(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")
@@ -234,4 +219,19 @@ pub fn svg(panels: &[Panel], title: &str) -> String {
     }
     s.push_str("</svg>\n");
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::nice_ticks;
+
+    #[test]
+    fn ticks_are_few_and_end_even_far_from_zero() {
+        let t = nice_ticks(0.0, 1.0);
+        assert_eq!(t.len(), 6, "{t:?}");
+        assert!(t[0] == 0.0 && (t[5] - 1.0).abs() < 1e-12, "{t:?}");
+        let far = nice_ticks(1e17, 1e17 + 16.0);
+        assert!(!far.is_empty() && far.len() <= 51, "{far:?}");
+        assert!(nice_ticks(-1e300, 1e300).len() <= 51);
+    }
 }
