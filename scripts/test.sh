@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Every test: formatting and lints, the Rust unit and integration tests, the FMU
-# packaged and checked, then the FMPy / libcosimpy / fmi-crate suites against it.
+# packaged for every platform and checked, the FMPy / libcosimpy / fmi-crate / Wine / Dask
+# suites against it, then the bounded reliability jobs.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
@@ -11,3 +12,6 @@ cargo run -q --release -p fmu-build -- --osp
 cargo test --workspace --release
 cargo build --release --workspace
 .venv/bin/python -m pytest -q tests/python
+# The short, bounded reliability jobs: memcheck (C host under valgrind, load/unload
+# cycles), every fuzz target for 10 s, a 10^5-step soak (docs/reliability.md).
+FMU=target/fmu/UuvTmvSeparation.fmu RELIABILITY_FUZZ_SECONDS=10 scripts/reliability.sh
