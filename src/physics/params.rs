@@ -344,6 +344,18 @@ impl Params {
                 self.s0
             )));
         }
+        // The stowed TMV's nose, in A at the initial pose: it must start under water.
+        let nose = self.s0 + self.tmv_nose();
+        let (se, ce) = self.eta0.sin_cos();
+        let (ss, cs) = self.sigma.sin_cos();
+        let (bx, by) = (self.x_sp + nose * cs, self.y_sp + nose * ss);
+        let nose_y = -self.depth0 + se * bx + ce * by;
+        if nose_y >= 0.0 {
+            return Err(ParamError::Inconsistent(format!(
+                "`depth0` = {} m puts the stowed TMV's nose {nose_y:.3} m above the free surface at the start: the plant has no free surface for the stowed vehicle",
+                self.depth0
+            )));
+        }
         Ok(())
     }
 }
@@ -440,6 +452,24 @@ mod tests {
         assert_eq!(by_index, by_name);
         let round = Params::from_json(&Params::default().to_json()).unwrap();
         assert_eq!(round, Params::default());
+    }
+
+    #[test]
+    fn the_stowed_tmv_must_start_under_water() {
+        let shallow = Params {
+            depth0: 0.05,
+            ..Params::default()
+        };
+        let e = shallow.validate().unwrap_err().to_string();
+        assert!(
+            e.contains("depth0") && e.contains("above the free surface"),
+            "{e}"
+        );
+        let deep_enough = Params {
+            depth0: 2.0,
+            ..Params::default()
+        };
+        deep_enough.validate().unwrap();
     }
 
     #[test]
