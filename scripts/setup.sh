@@ -5,16 +5,24 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-need_apt=()
-for pkg in libclang1-14 libclang-common-14-dev; do
-  dpkg -s "$pkg" >/dev/null 2>&1 || need_apt+=("$pkg")
-done
-if [ ${#need_apt[@]} -gt 0 ]; then
-  echo "setup: installing ${need_apt[*]}"
-  SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
-  $SUDO apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${need_apt[@]}" >/dev/null
-fi
+# apt_need WHY [APT-OPTION...] -- PACKAGE...: install the Debian packages not yet installed.
+apt_need() {
+  local why=$1; shift
+  local opts=()
+  while [ "$1" != "--" ]; do opts+=("$1"); shift; done
+  shift
+  local missing=()
+  for pkg in "$@"; do
+    dpkg -s "$pkg" >/dev/null 2>&1 || missing+=("$pkg")
+  done
+  [ ${#missing[@]} -eq 0 ] && return 0
+  echo "setup: installing ${missing[*]} ($why)"
+  local sudo=""; [ "$(id -u)" -ne 0 ] && sudo="sudo"
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq "${opts[@]}" "${missing[@]}" >/dev/null
+}
+
+apt_need "bindgen for fmi-sys" -- libclang1-14 libclang-common-14-dev
 
 if [ ! -x .venv/bin/python ] || ! cmp -s requirements.txt .venv/.requirements 2>/dev/null; then
   echo "setup: creating .venv with requirements.txt"
@@ -42,16 +50,7 @@ if command -v rustup >/dev/null 2>&1; then
 else
   echo "setup: rustup not found: fmu-build will report win64/darwin64 as unavailable" >&2
 fi
-cross_apt=()
-for pkg in gcc-mingw-w64-x86-64 wine wine64; do
-  dpkg -s "$pkg" >/dev/null 2>&1 || cross_apt+=("$pkg")
-done
-if [ ${#cross_apt[@]} -gt 0 ]; then
-  echo "setup: installing ${cross_apt[*]}"
-  SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
-  $SUDO apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${cross_apt[@]}" >/dev/null
-fi
+apt_need "cross platforms" --no-install-recommends -- gcc-mingw-w64-x86-64 wine wine64
 if [ ! -x .venv-cross/bin/cargo-zigbuild ] || ! cmp -s requirements-cross.txt .venv-cross/.requirements 2>/dev/null; then
   echo "setup: creating .venv-cross with requirements-cross.txt"
   python3 -m venv .venv-cross
@@ -64,13 +63,4 @@ fi
 # valgrind for scripts/memcheck.sh; gcc/g++ for its C host and for the libFuzzer runtime
 # that the libfuzzer-sys crate compiles. Nothing else: scripts/fuzz.sh builds the fuzz
 # targets with plain cargo (no cargo-fuzz install), and the ASan runtime ships with rustc.
-need_rel=()
-for pkg in valgrind gcc g++; do
-  dpkg -s "$pkg" >/dev/null 2>&1 || need_rel+=("$pkg")
-done
-if [ ${#need_rel[@]} -gt 0 ]; then
-  echo "setup: installing ${need_rel[*]} (reliability jobs)"
-  SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
-  $SUDO apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${need_rel[@]}" >/dev/null
-fi
+apt_need "reliability jobs" -- valgrind gcc g++
