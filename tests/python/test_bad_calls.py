@@ -277,3 +277,11 @@ def test_an_unrepresentable_step_is_an_error_not_a_silent_ok(fmu_path):
     x.p.fmu.enterInitializationMode()
     x.p.fmu.exitInitializationMode()
     x.expect(fmi2Error, "too small to advance the time", x.p.fmu.doStep, 1e15, 1e-3)
+
+
+def test_an_unsolvable_pitch_trim_is_said_not_hidden(fmu_path):
+    """V_u = 0: no pitch balances the vertical force; eta_trim is NaN and a warning says why."""
+    x = Logged(fmu_path, logging_on=True)
+    x.p.initialize(V_u=0.0)
+    assert math.isnan(x.p.get("eta_trim")[0])
+    assert any("no pitch angle balances the vertical force" in m for _, _, m in x.log), x.log

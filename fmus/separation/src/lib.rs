@@ -726,11 +726,25 @@ impl Model for Separation {
     fn exit_initialization_mode(
         &mut self,
         experiment: &Experiment,
-        _log: &Logger<'_>,
+        log: &Logger<'_>,
     ) -> Result<(), ModelError> {
         if let Stage::Configuring { params, inputs, .. } = &self.stage {
             self.report = OnceCell::new();
             self.stage = build(params, inputs, experiment)?;
+        }
+        if let Some(t) = self.trim() {
+            if !(t.thrust.is_finite() && t.elevator_moment.is_finite()) {
+                return Err(ModelError(format!(
+                    "the cruise trim at eta0 = {:.4} deg cannot be computed (cos eta0 = 0: thrust along x_B cannot balance the horizontal force); T_trim and M_elev_trim would be NaN",
+                    self.params().eta0.to_degrees()
+                )));
+            }
+            if !t.eta_full.is_finite() {
+                log.warning(&format!(
+                    "no pitch angle balances the vertical force (trim_residual at eta0 = {:.3} N; check m_u, m_t, V_u, rho): eta_trim is NaN",
+                    t.vertical_residual
+                ));
+            }
         }
         Ok(())
     }
