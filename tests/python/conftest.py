@@ -22,6 +22,12 @@ PROFILES = {
     "FirstOrderLag": dict(path=os.path.join(FMU_DIR, "FirstOrderLag.fmu"), output="y", input="u", param="k",
                           param_value=3.0, bad_param=None, integer=None, calculated=None, enum=None,
                           resources=False),
+    "Launcher": dict(path=os.path.join(FMU_DIR, "Launcher.fmu"), output="f_sep", input="f_ext",
+                     param="pulse_force", param_value=100000.0, bad_param=None, integer="shape", calculated=None,
+                     enum="shape", resources=False),
+    "Autopilot": dict(path=os.path.join(FMU_DIR, "Autopilot.fmu"), output="M_elev", input="M_trim",
+                      param="kp_pitch_pre", param_value=3.0, bad_param=None, integer="phase", calculated=None,
+                      enum="phase", resources=False),
 }
 
 
