@@ -40,6 +40,7 @@ fn benches(c: &mut Criterion) {
         phase: Phase::InTube,
         on_stop: false,
         tmv_free: false,
+        ..Mode::STOWED
     };
     let u = *plant.inputs();
     let y = *plant.state();
@@ -51,6 +52,7 @@ fn benches(c: &mut Criterion) {
         phase: Phase::Stowed,
         on_stop: false,
         tmv_free: false,
+        ..Mode::STOWED
     };
     c.bench_function("rhs_stowed", |b| {
         let mut dy = [0.0; N_STATE];

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="UuvTmvSeparation" guid="{a0236b3d-802e-e3df-a579-d186638315fe}" description="Coupled planar dynamics of a UUV ejecting a trans-medium vehicle through a launch tube (Chen et al., Drones 2024, 8, 533)" generationTool="uuv-tmv-fmu 0.2.0 on fmi2-export" version="0.2.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="UuvTmvSeparation" guid="{a0211a9b-d20f-e86b-3d85-4a202553a0f5}" description="Coupled planar dynamics of a UUV ejecting a trans-medium vehicle through a launch tube (Chen et al., Drones 2024, 8, 533)" generationTool="uuv-tmv-fmu 0.2.0 on fmi2-export" version="0.2.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="UuvTmvSeparation" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -19,6 +19,9 @@
     </Unit>
     <Unit name="kg">
       <BaseUnit kg="1"/>
+    </Unit>
+    <Unit name="kg/s">
+      <BaseUnit kg="1" s="-1"/>
     </Unit>
     <Unit name="kg.m2">
       <BaseUnit kg="1" m="2"/>
@@ -193,6 +196,21 @@
     <ScalarVariable name="max_rhs_per_advance" valueReference="85" description="Work bound of one advance (one FMU DoStep): the most right-hand-side evaluations it may take before it gives up and leaves the plant where it was (the FMU returns fmi2Discard). A bound on work, not on the clock; the whole reference scenario takes about 400." causality="parameter" variability="fixed" initial="exact">
       <Integer min="100" max="1000000000" start="1000000"/>
     </ScalarVariable>
+    <ScalarVariable name="tank_x" valueReference="86" description="Compensating tank: water CoM x_b in the UUV body frame B [assumed: at the tube bottom o_C, so the water taken in replaces the ejected TMV's weight close to where it was carried and the trim moment stays small]." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="-1000.0" max="1000.0" start="-0.38078"/>
+    </ScalarVariable>
+    <ScalarVariable name="tank_y" valueReference="87" description="Compensating tank: water CoM y_b in B [assumed: at the tube bottom o_C]." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="-1000.0" max="1000.0" start="-0.681"/>
+    </ScalarVariable>
+    <ScalarVariable name="tank_capacity" valueReference="88" description="Compensating tank capacity [assumed: more than the k_m = 5 TMV's 1195 kg]." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg" min="0.0" max="100000000.0" start="1500.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="tank_m0" valueReference="89" description="Water in the compensating tank at t = 0 [assumed: empty, so the paper's Table 5 is unchanged]." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg" min="0.0" max="100000000.0" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="q_max" valueReference="90" description="Largest flooding or blowing rate of the compensating tank [assumed]." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg/s" min="0.0" max="1000000.0" start="200.0"/>
+    </ScalarVariable>
     <ScalarVariable name="f_sep" valueReference="41" description="Separation force f on the TMV along the tube axis (reaction on the UUV); the latch releases when it first turns positive." causality="input" variability="continuous">
       <Real unit="N" min="-100000000.0" max="100000000.0" start="0.0"/>
     </ScalarVariable>
@@ -207,6 +225,9 @@
     </ScalarVariable>
     <ScalarVariable name="current_y" valueReference="45" description="Water current velocity y in A." causality="input" variability="continuous">
       <Real unit="m/s" min="-20.0" max="20.0" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="q_ballast" valueReference="91" description="Compensating-tank flow q (+ floods, − blows); the plant clips it to ±q_max and to zero at empty (q &lt; 0) and full (q &gt; 0)." causality="input" variability="continuous">
+      <Real unit="kg/s" min="-1000000.0" max="1000000.0" start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="x_u" valueReference="46" description="UUV CoM x in A" causality="output" variability="continuous">
       <Real unit="m"/>
@@ -325,52 +346,15 @@
     <ScalarVariable name="eta_trim" valueReference="84" description="Pitch angle of the full trim (vertical residual zero)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="rad" displayUnit="deg"/>
     </ScalarVariable>
+    <ScalarVariable name="m_ballast" valueReference="92" description="Water in the compensating tank" causality="output" variability="continuous">
+      <Real unit="kg"/>
+    </ScalarVariable>
+    <ScalarVariable name="q_ballast_eff" valueReference="93" description="Effective compensating-tank flow (q_ballast clipped to q_max, zero at empty or full)" causality="output" variability="continuous">
+      <Real unit="kg/s"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="48"/>
-      <Unknown index="49"/>
-      <Unknown index="50"/>
-      <Unknown index="51"/>
-      <Unknown index="52"/>
-      <Unknown index="53"/>
-      <Unknown index="54"/>
-      <Unknown index="55"/>
-      <Unknown index="56"/>
-      <Unknown index="57"/>
-      <Unknown index="58"/>
-      <Unknown index="59"/>
-      <Unknown index="60"/>
-      <Unknown index="61"/>
-      <Unknown index="62"/>
-      <Unknown index="63"/>
-      <Unknown index="64"/>
-      <Unknown index="65"/>
-      <Unknown index="66"/>
-      <Unknown index="67"/>
-      <Unknown index="68"/>
-      <Unknown index="69"/>
-      <Unknown index="70"/>
-      <Unknown index="71"/>
-      <Unknown index="72"/>
-      <Unknown index="73"/>
-      <Unknown index="74"/>
-      <Unknown index="75"/>
-      <Unknown index="76"/>
-      <Unknown index="77"/>
-      <Unknown index="78"/>
-      <Unknown index="79"/>
-      <Unknown index="80"/>
-      <Unknown index="81"/>
-      <Unknown index="82"/>
-    </Outputs>
-    <InitialUnknowns>
-      <Unknown index="48"/>
-      <Unknown index="49"/>
-      <Unknown index="50"/>
-      <Unknown index="51"/>
-      <Unknown index="52"/>
-      <Unknown index="53"/>
       <Unknown index="54"/>
       <Unknown index="55"/>
       <Unknown index="56"/>
@@ -404,6 +388,53 @@
       <Unknown index="84"/>
       <Unknown index="85"/>
       <Unknown index="86"/>
+      <Unknown index="87"/>
+      <Unknown index="88"/>
+      <Unknown index="93"/>
+      <Unknown index="94"/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="54"/>
+      <Unknown index="55"/>
+      <Unknown index="56"/>
+      <Unknown index="57"/>
+      <Unknown index="58"/>
+      <Unknown index="59"/>
+      <Unknown index="60"/>
+      <Unknown index="61"/>
+      <Unknown index="62"/>
+      <Unknown index="63"/>
+      <Unknown index="64"/>
+      <Unknown index="65"/>
+      <Unknown index="66"/>
+      <Unknown index="67"/>
+      <Unknown index="68"/>
+      <Unknown index="69"/>
+      <Unknown index="70"/>
+      <Unknown index="71"/>
+      <Unknown index="72"/>
+      <Unknown index="73"/>
+      <Unknown index="74"/>
+      <Unknown index="75"/>
+      <Unknown index="76"/>
+      <Unknown index="77"/>
+      <Unknown index="78"/>
+      <Unknown index="79"/>
+      <Unknown index="80"/>
+      <Unknown index="81"/>
+      <Unknown index="82"/>
+      <Unknown index="83"/>
+      <Unknown index="84"/>
+      <Unknown index="85"/>
+      <Unknown index="86"/>
+      <Unknown index="87"/>
+      <Unknown index="88"/>
+      <Unknown index="89"/>
+      <Unknown index="90"/>
+      <Unknown index="91"/>
+      <Unknown index="92"/>
+      <Unknown index="93"/>
+      <Unknown index="94"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -15,6 +15,23 @@
 //! The separation force f is an internal pair: it does virtual work through δs only.
 //! Locked (stowed, or tail on the bottom stop): s̈ = 0 and row 4 gives the reaction λ
 //! that the latch or stop exerts on the TMV along +e.
+//!
+//! Compensating tank: water of mass m_b (a state, ṁ_b = q) carried rigidly at
+//! r_b = R(η)(x_b, y_b) from the UUV CoM, velocity v_b = ṙ_u + η̇ b3 × r_b. Its kinetic
+//! energy T_b = ½ m_b |ṙ_u + η̇ b3 × r_b|² adds to the (x, y, η) block
+//!
+//! ```text
+//! [ m_b         0          −m_b r_b,y ]
+//! [ 0           m_b         m_b r_b,x ]
+//! [−m_b r_b,y   m_b r_b,x   m_b |r_b|² ]
+//! ```
+//!
+//! and its velocity terms m_b η̇² r_b to rows x, y (|r_b| is constant: none in row η).
+//! Water enters (or leaves) at the ambient water's velocity v_c (the current), so the
+//! water's momentum balance d/dt(m_b v_b) = F_b + q v_c gives m_b v̇_b = F_b + q (v_c − v_b):
+//! besides its weight (0, −m_b g) the tank carries the reaction q (v_c − v_b) at r_b.
+//! Hence d/dt(total momentum) = F_ext + q v_c. The same block and loads join the UUV's
+//! 3-DOF equations after separation.
 
 use nalgebra::{Matrix3, Matrix4, Vector3, Vector4};
 
@@ -26,7 +43,7 @@ use super::loads::{
 use super::params::Params;
 
 /// Length of the state vector shared by all phases.
-pub const N_STATE: usize = 15;
+pub const N_STATE: usize = 16;
 
 /// Indices into the state vector. Coupled phases integrate 0..8 and 14; the separated
 /// phase integrates 0..3, 4..7 (UUV) and 8..14 (free TMV); s and ṡ then hold their exit
@@ -63,10 +80,13 @@ pub mod ix {
     pub const QT: usize = 13;
     /// ∫ f dt while the TMV is in the tube (the separation impulse), N s.
     pub const IMPULSE: usize = 14;
+    /// Water in the compensating tank m_b, kg (all phases).
+    pub const MB: usize = 15;
 }
 
 /// The state vector y of the hybrid plant, indexed by [`ix`]: UUV (x, y, η, s, ẋ, ẏ, η̇, ṡ),
-/// free TMV (x_t, y_t, φ_t, ẋ_t, ẏ_t, φ̇_t) and the separation impulse; SI units,
+/// free TMV (x_t, y_t, φ_t, ẋ_t, ẏ_t, φ̇_t), the separation impulse and the tank's
+/// water m_b; SI units,
 /// positions and velocities in A.
 pub type State = [f64; N_STATE];
 
@@ -81,6 +101,72 @@ pub enum Slide {
     },
     /// Free to slide (tube open).
     Free,
+}
+
+/// The compensating tank's water at the state `y`: its mass m_b, its position
+/// r_b = R(η)(x_b, y_b) from the UUV CoM (A components) and its velocity
+/// v_b = ṙ_u + η̇ b3 × r_b in A.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tank {
+    /// Water mass m_b, kg.
+    pub m_b: f64,
+    /// Water CoM from the UUV CoM, A components, m.
+    pub r_b: Vec2,
+    /// Water CoM velocity in A, m/s.
+    pub v_b: Vec2,
+}
+
+impl Tank {
+    /// The tank at the state `y`.
+    pub fn new(p: &Params, y: &State) -> Self {
+        let (se, ce) = y[ix::ETA].sin_cos();
+        let r_b = [ce * p.tank_x - se * p.tank_y, se * p.tank_x + ce * p.tank_y];
+        let w = omega_cross(y[ix::ETAD], r_b);
+        Self {
+            m_b: y[ix::MB],
+            r_b,
+            v_b: [y[ix::VX] + w[0], y[ix::VY] + w[1]],
+        }
+    }
+
+    /// Whether the tank takes part: water in it or a flow `q` (kg/s). With neither, the
+    /// equations are evaluated exactly as without a tank.
+    pub fn active(&self, q: f64) -> bool {
+        self.m_b != 0.0 || q != 0.0
+    }
+
+    /// Add the water's block to the (x, y, η) rows and columns of a mass matrix.
+    pub fn add_mass<const N: usize>(&self, mm: &mut nalgebra::SMatrix<f64, N, N>) {
+        let (mb, r) = (self.m_b, self.r_b);
+        mm[(0, 0)] += mb;
+        mm[(1, 1)] += mb;
+        mm[(0, 2)] -= mb * r[1];
+        mm[(2, 0)] -= mb * r[1];
+        mm[(1, 2)] += mb * r[0];
+        mm[(2, 1)] += mb * r[0];
+        mm[(2, 2)] += mb * dot(r, r);
+    }
+
+    /// The water's load, A, about the UUV CoM: weight (0, −m_b g) (with the hydrostatics)
+    /// and the intake reaction q (v_c − v_b), both at r_b; `q` the effective flow, kg/s.
+    pub fn load(&self, p: &Params, q: f64, current: Vec2) -> Wrench {
+        let weight = if p.hydrostatics_enabled {
+            -self.m_b * p.g
+        } else {
+            0.0
+        };
+        let f = [
+            q * (current[0] - self.v_b[0]),
+            weight + q * (current[1] - self.v_b[1]),
+        ];
+        Wrench::at(self.r_b, f)
+    }
+
+    /// The water's velocity terms m_b η̇² r_b of rows x and y.
+    pub fn velocity_terms(&self, etad: f64) -> Vec2 {
+        let k = self.m_b * etad * etad;
+        [k * self.r_b[0], k * self.r_b[1]]
+    }
 }
 
 /// Kinematic quantities of the coupled configuration at (q, q̇).
@@ -100,6 +186,8 @@ pub struct Coupled {
     pub c: f64,
     /// TMV CoM velocity in A, m/s.
     pub v_t: Vec2,
+    /// The compensating tank's water.
+    pub tank: Tank,
 }
 
 impl Coupled {
@@ -122,6 +210,7 @@ impl Coupled {
             k: p.x_sp * ss - p.y_sp * cs,
             c: s + p.x_sp * cs + p.y_sp * ss,
             v_t: [y[ix::VX] + w[0] + sd * e[0], y[ix::VY] + w[1] + sd * e[1]],
+            tank: Tank::new(p, y),
         }
     }
 
@@ -137,7 +226,7 @@ impl Coupled {
         -(y[ix::Y] + o_c_y + p.tube_length * self.e[1])
     }
 
-    /// The generalised mass matrix M(q).
+    /// The generalised mass matrix M(q), with the tank's water (m_b ≠ 0).
     pub fn mass_matrix(&self, p: &Params) -> Matrix4<f64> {
         let m = p.m_u + p.m_t;
         let mt = p.m_t;
@@ -170,6 +259,9 @@ impl Coupled {
                 }
             }
         }
+        if self.tank.m_b != 0.0 {
+            self.tank.add_mass(&mut mm);
+        }
         mm
     }
 }
@@ -184,12 +276,17 @@ pub struct CoupledLoads {
     pub uuv: Wrench,
     /// TMV water load (pressure + exited-part hydrodynamics), A, about the TMV CoM.
     pub tmv_water: Wrench,
+    /// Tank water load (weight and intake reaction), A, about the UUV CoM.
+    pub tank: Wrench,
+    /// Effective tank flow q the loads were evaluated with, kg/s.
+    pub q: f64,
 }
 
 /// The external loads of a coupled phase at the state `y`: the UUV's hydrodynamics
 /// (velocity relative to the current), hydrostatics, thrust and elevator, plus the
 /// added-mass velocity wrench, and, once the tube is open, the water load on the TMV's
-/// exited part ([`tmv_in_tube_water_load`]); zero TMV water load while stowed.
+/// exited part ([`tmv_in_tube_water_load`]); zero TMV water load while stowed. The tank's
+/// load ([`Tank::load`]) uses `u.q_ballast` as the effective (already clipped) flow.
 pub fn coupled_loads(
     p: &Params,
     y: &State,
@@ -217,10 +314,18 @@ pub fn coupled_loads(
     } else {
         Wrench::default()
     };
+    let q = u.q_ballast;
+    let tank = if kin.tank.active(q) {
+        kin.tank.load(p, q, cur)
+    } else {
+        Wrench::default()
+    };
     CoupledLoads {
         hydro,
         uuv,
         tmv_water,
+        tank,
+        q,
     }
 }
 
@@ -245,12 +350,19 @@ pub fn coupled_generalised_forces(
     let f = [loads.uuv.force[0] + f_t[0], loads.uuv.force[1] + f_t[1]];
     let (w, sd) = (y[ix::ETAD], y[ix::SD]);
     let (r, e) = (kin.rho, kin.e);
-    Vector4::new(
+    let mut qf = Vector4::new(
         f[0] + mt * w * w * r[0] + 2.0 * mt * w * sd * e[1],
         f[1] + mt * w * w * r[1] - 2.0 * mt * w * sd * e[0],
         cross(r, f_t) + loads.uuv.moment + loads.tmv_water.moment - 2.0 * mt * w * sd * kin.c,
         dot(f_t, e) + mt * w * w * kin.c + f_sep,
-    )
+    );
+    if kin.tank.active(loads.q) {
+        let vt = kin.tank.velocity_terms(w);
+        qf[0] += loads.tank.force[0] + vt[0];
+        qf[1] += loads.tank.force[1] + vt[1];
+        qf[2] += loads.tank.moment;
+    }
+    qf
 }
 
 /// Generalised accelerations of the coupled plant and, when locked, the reaction λ
@@ -320,6 +432,7 @@ pub fn coupled_rhs(p: &Params, y: &State, slide: Slide, u: &Inputs, dy: &mut Sta
     if !matches!(slide, Slide::Locked { tube_open: false }) {
         dy[ix::IMPULSE] = u.f_sep;
     }
+    dy[ix::MB] = u.q_ballast;
     acc.reaction
 }
 
@@ -354,22 +467,32 @@ pub fn separated_loads(p: &Params, y: &State, u: &Inputs) -> SeparatedLoads {
     }
 }
 
-/// dy/dt after separation: (diag(m_u, m_u, J_u) + added mass) q̈_u = (F_u, M_u); the free TMV
-/// m_t r̈_t = F_t + m_t g, J_t θ̈_t = M_t, integrated while `tmv_free`.
+/// dy/dt after separation: (diag(m_u, m_u, J_u) + added mass + tank block) q̈_u =
+/// (F_u + F_b + m_b η̇² r_b, M_u + r_b × F_b); the free TMV m_t r̈_t = F_t + m_t g,
+/// J_t θ̈_t = M_t, integrated while `tmv_free`. `u.q_ballast` is the effective flow.
 pub fn separated_rhs(p: &Params, y: &State, u: &Inputs, tmv_free: bool, dy: &mut State) {
-    let l = separated_loads(p, y, u);
+    let mut l = separated_loads(p, y, u);
     *dy = [0.0; N_STATE];
     dy[ix::X] = y[ix::VX];
     dy[ix::Y] = y[ix::VY];
     dy[ix::ETA] = y[ix::ETAD];
+    dy[ix::MB] = u.q_ballast;
     let added = AddedMass::of(p);
-    if added.is_zero() {
+    let tank = Tank::new(p, y);
+    let with_tank = tank.active(u.q_ballast);
+    if with_tank {
+        let vt = tank.velocity_terms(y[ix::ETAD]);
+        l.uuv = l.uuv + tank.load(p, u.q_ballast, u.current());
+        l.uuv.force[0] += vt[0];
+        l.uuv.force[1] += vt[1];
+    }
+    if added.is_zero() && !with_tank {
         dy[ix::VX] = l.uuv.force[0] / p.m_u;
         dy[ix::VY] = l.uuv.force[1] / p.m_u;
         dy[ix::ETAD] = l.uuv.moment / p.J_u;
     } else {
         let a = added.matrix_a(y[ix::ETA].sin_cos());
-        let mm = Matrix3::from_fn(|i, j| {
+        let mut mm = Matrix3::from_fn(|i, j| {
             a[i][j]
                 + if i == j {
                     [p.m_u, p.m_u, p.J_u][i]
@@ -377,6 +500,7 @@ pub fn separated_rhs(p: &Params, y: &State, u: &Inputs, tmv_free: bool, dy: &mut
                     0.0
                 }
         });
+        tank.add_mass(&mut mm);
         let f = Vector3::new(l.uuv.force[0], l.uuv.force[1], l.uuv.moment);
         let qdd = mm
             .try_inverse()
@@ -397,12 +521,13 @@ pub fn separated_rhs(p: &Params, y: &State, u: &Inputs, tmv_free: bool, dy: &mut
     }
 }
 
-/// Total kinetic energy of the two bodies in the coupled configuration, J:
-/// T = ½ m_u |ṙ_u|² + ½ m_t |ṙ_t|² + ½ (J_u + J_t) η̇².
+/// Total kinetic energy of the two bodies and the tank's water in the coupled
+/// configuration, J: T = ½ m_u |ṙ_u|² + ½ m_t |ṙ_t|² + ½ (J_u + J_t) η̇² + ½ m_b |v_b|².
 pub fn coupled_kinetic_energy(p: &Params, y: &State) -> f64 {
     let kin = Coupled::new(p, y);
     let vu = [y[ix::VX], y[ix::VY]];
     0.5 * p.m_u * dot(vu, vu)
         + 0.5 * p.m_t * dot(kin.v_t, kin.v_t)
         + 0.5 * (p.J_u + p.J_t) * y[ix::ETAD].powi(2)
+        + 0.5 * kin.tank.m_b * dot(kin.tank.v_b, kin.tank.v_b)
 }

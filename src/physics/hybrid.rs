@@ -6,8 +6,10 @@
 //! (the TMV tail passes the mouth, s = tube_length + tmv_cg; the UUV alone, the TMV a
 //! free body until its CoM reaches the free surface). In phase 1 a bottom stop keeps
 //! s ≥ tmv_cg: the TMV lands on it with a plastic impact and leaves it when the
-//! reaction λ turns negative. The driver that integrates between events and locates
-//! them is [`super::plant`].
+//! reaction λ turns negative. In every phase the compensating tank's flow stops at
+//! empty (m_b falls to 0) and full (m_b rises to tank_capacity): the mode's tank flags
+//! clip the flow, so the right-hand side is smooth between events. The driver that
+//! integrates between events and locates them is [`super::plant`].
 
 use serde::{Deserialize, Serialize};
 
@@ -42,6 +44,10 @@ pub enum EventKind {
     Exit,
     /// The free TMV's CoM reached the free surface.
     Broach,
+    /// The compensating tank ran empty while blowing (m_b = 0).
+    TankEmpty,
+    /// The compensating tank filled up while flooding (m_b = tank_capacity).
+    TankFull,
 }
 
 /// An event and its time.
@@ -104,6 +110,10 @@ pub struct Mode {
     pub on_stop: bool,
     /// Phase 2 only: the TMV is still below the surface and integrated.
     pub tmv_free: bool,
+    /// The compensating tank is empty: a blowing flow (q < 0) is stopped.
+    pub tank_empty: bool,
+    /// The compensating tank is full: a flooding flow (q > 0) is stopped.
+    pub tank_full: bool,
 }
 
 impl Mode {
@@ -112,7 +122,27 @@ impl Mode {
         phase: Phase::Stowed,
         on_stop: false,
         tmv_free: false,
+        tank_empty: false,
+        tank_full: false,
     };
+
+    /// The effective tank flow, kg/s: `u.q_ballast` clipped to ±q_max, and to zero when
+    /// blowing an empty or flooding a full tank.
+    pub fn ballast_flow(&self, p: &Params, u: &Inputs) -> f64 {
+        let q = u.q_ballast.clamp(-p.q_max, p.q_max);
+        if (q < 0.0 && self.tank_empty) || (q > 0.0 && self.tank_full) {
+            0.0
+        } else {
+            q
+        }
+    }
+
+    /// Set the tank flags from the water mass `m_b` (kg): empty at ≤ 0, full at ≥ the
+    /// capacity.
+    pub fn set_tank(&mut self, p: &Params, m_b: f64) {
+        self.tank_empty = m_b <= 0.0;
+        self.tank_full = m_b >= p.tank_capacity;
+    }
 
     fn slide(&self) -> Slide {
         match (self.phase, self.on_stop) {
@@ -123,8 +153,14 @@ impl Mode {
     }
 }
 
-/// Time derivative of the state in the given mode; returns the locked reaction λ.
+/// Time derivative of the state in the given mode; returns the locked reaction λ. The
+/// equations receive the effective tank flow ([`Mode::ballast_flow`]) as `q_ballast`.
 pub fn rhs(p: &Params, mode: &Mode, u: &Inputs, y: &State, dy: &mut State) -> f64 {
+    let eff = Inputs {
+        q_ballast: mode.ballast_flow(p, u),
+        ..*u
+    };
+    let u = &eff;
     match mode.phase {
         Phase::Separated => {
             separated_rhs(p, y, u, mode.tmv_free, dy);
@@ -144,7 +180,7 @@ pub struct Watch {
 }
 
 /// Most event functions active at once.
-pub const MAX_WATCH: usize = 4;
+pub const MAX_WATCH: usize = 6;
 
 /// The hybrid system's state: time, continuous state, mode and latched metrics.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -173,11 +209,14 @@ impl Hybrid {
         y[ix::VX] = params.vx0;
         y[ix::VY] = params.vy0;
         y[ix::ETAD] = params.etad0;
+        y[ix::MB] = params.tank_m0;
+        let mut mode = Mode::STOWED;
+        mode.set_tank(&params, params.tank_m0);
         let mut h = Self {
             params,
             t: 0.0,
             y,
-            mode: Mode::STOWED,
+            mode,
             metrics: Metrics::default(),
         };
         h.sync_tmv_body();
@@ -221,6 +260,12 @@ impl Hybrid {
             Phase::Separated if self.mode.tmv_free => push(EventKind::Broach, 1),
             Phase::Separated => {}
         }
+        if !self.mode.tank_empty {
+            push(EventKind::TankEmpty, -1);
+        }
+        if !self.mode.tank_full {
+            push(EventKind::TankFull, 1);
+        }
         (w, n)
     }
 
@@ -236,6 +281,8 @@ impl Hybrid {
                 rhs(p, &self.mode, u, y, &mut dy)
             }
             EventKind::Broach => y[ix::YT],
+            EventKind::TankEmpty => y[ix::MB],
+            EventKind::TankFull => y[ix::MB] - p.tank_capacity,
             EventKind::Release => 0.0,
         }
     }
@@ -248,6 +295,8 @@ impl Hybrid {
             EventKind::BottomStop => y[ix::S] = p.s_stop(),
             EventKind::NoseAtMouth => y[ix::S] = p.tube_length - p.tmv_nose(),
             EventKind::Broach => y[ix::YT] = 0.0,
+            EventKind::TankEmpty => y[ix::MB] = 0.0,
+            EventKind::TankFull => y[ix::MB] = p.tank_capacity,
             _ => {}
         }
     }
@@ -281,6 +330,7 @@ impl Hybrid {
                     phase: Phase::Separated,
                     on_stop: false,
                     tmv_free: self.y[ix::YT] < 0.0,
+                    ..self.mode
                 };
                 if !self.mode.tmv_free {
                     self.latch_broach();
@@ -303,6 +353,8 @@ impl Hybrid {
             }
             EventKind::LeaveStop => self.mode.on_stop = false,
             EventKind::Broach => self.latch_broach(),
+            EventKind::TankEmpty => self.mode.tank_empty = true,
+            EventKind::TankFull => self.mode.tank_full = true,
             EventKind::NoseAtMouth | EventKind::Release => {}
         }
     }

@@ -22,6 +22,9 @@ crate::record! {
         current_x: f64 = 0.0, unit "m/s", range Range::closed(-20.0, 20.0);
         /// Water current velocity y in A.
         current_y: f64 = 0.0, unit "m/s", range Range::closed(-20.0, 20.0);
+        /// Compensating-tank flow q (+ floods, − blows); the plant clips it to ±q_max
+        /// and to zero at empty (q < 0) and full (q > 0).
+        q_ballast: f64 = 0.0, unit "kg/s", range Range::closed(-1e6, 1e6);
     }
 }
 

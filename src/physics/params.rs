@@ -176,6 +176,19 @@ crate::record! {
         eta0: f64 = 10f64.to_radians(), unit "rad", display "deg", range Range::open(-std::f64::consts::FRAC_PI_2, std::f64::consts::FRAC_PI_2);
         /// Initial UUV pitch rate.
         etad0: f64 = 0.0, unit "rad/s", display "deg/s", range Range::closed(-1e2, 1e2);
+        /// Compensating tank: water CoM x_b in the UUV body frame B [assumed: at the
+        /// tube bottom o_C, so the water taken in replaces the ejected TMV's weight close
+        /// to where it was carried and the trim moment stays small].
+        tank_x: f64 = -0.38078, unit "m", range Range::closed(-1e3, 1e3);
+        /// Compensating tank: water CoM y_b in B [assumed: at the tube bottom o_C].
+        tank_y: f64 = -0.681, unit "m", range Range::closed(-1e3, 1e3);
+        /// Compensating tank capacity [assumed: more than the k_m = 5 TMV's 1195 kg].
+        tank_capacity: f64 = 1500.0, unit "kg", range Range::closed(0.0, 1e8);
+        /// Water in the compensating tank at t = 0 [assumed: empty, so the paper's
+        /// Table 5 is unchanged].
+        tank_m0: f64 = 0.0, unit "kg", range Range::closed(0.0, 1e8);
+        /// Largest flooding or blowing rate of the compensating tank [assumed].
+        q_max: f64 = 200.0, unit "kg/s", range Range::closed(0.0, 1e6);
         /// Hydrodynamic loads on (UUV polynomials, TMV drag).
         hydrodynamics_enabled: bool = true;
         /// Hydrostatic loads on (gravity, buoyancy, water pressure).
@@ -329,6 +342,12 @@ impl Params {
             return Err(ParamError::Inconsistent(format!(
                 "`tmv_cg` = {} m must lie inside the TMV (< `tmv_length` = {} m)",
                 self.tmv_cg, self.tmv_length
+            )));
+        }
+        if self.tank_m0 > self.tank_capacity {
+            return Err(ParamError::Inconsistent(format!(
+                "`tank_m0` = {} kg exceeds `tank_capacity` = {} kg",
+                self.tank_m0, self.tank_capacity
             )));
         }
         if self.tube_length < self.tmv_length {

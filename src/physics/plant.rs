@@ -8,7 +8,7 @@
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-use super::equations::{ix, State, N_STATE};
+use super::equations::{ix, State, Tank, N_STATE};
 use super::hybrid::{rhs, Event, EventKind, Hybrid, Metrics, Mode, Phase, MAX_WATCH};
 use super::integrator::{step, Controller, Dense, IntegrationError, Step};
 use super::loads::Inputs;
@@ -159,8 +159,11 @@ impl Plant {
         }
         // Fast path: the look-ahead step covers t_end and nothing has changed since.
         let releasing = self.h.mode.phase == Phase::Stowed && self.inputs.f_sep > 0.0;
+        let mut tank_mode = self.h.mode;
+        tank_mode.set_tank(&self.h.params, self.h.y[ix::MB]);
         if let Some(la) = &self.lookahead {
             if !releasing
+                && tank_mode == self.h.mode
                 && t_end < la.t_valid
                 && la.inputs == self.inputs
                 && la.mode == self.h.mode
@@ -181,6 +184,10 @@ impl Plant {
                 t: work.h.t,
             });
         }
+        // The tank flags follow the water at the start of every advance (the flow may have
+        // reversed); a change drops the look-ahead below.
+        let m_b = work.h.y[ix::MB];
+        work.h.mode.set_tank(&work.h.params, m_b);
         if work.h.mode.on_stop
             && work
                 .h
@@ -398,6 +405,12 @@ impl Plant {
         if self.h.mode.tmv_free && self.h.mode.phase != Phase::Separated {
             return Err("only a separated TMV can be free".into());
         }
+        let m_b = self.h.y[ix::MB];
+        if !(0.0..=self.h.params.tank_capacity).contains(&m_b) {
+            return Err(format!(
+                "tank water {m_b} kg is outside 0 ..= tank_capacity"
+            ));
+        }
         let c = &self.ctl;
         let tolerances = c.rtol > 0.0 && c.rtol < 0.1 && c.atol >= 0.0 && c.atol.is_finite();
         let steps = c.h_next >= 0.0 && c.h_next <= MAX_STEP && c.h_max == MAX_STEP;
@@ -426,33 +439,52 @@ impl Plant {
         self.h.slide_coordinate()
     }
 
-    /// Total linear momentum in A, kg m/s.
+    /// Water in the compensating tank m_b, kg.
+    pub fn ballast_mass(&self) -> f64 {
+        self.h.y[ix::MB]
+    }
+
+    /// The effective tank flow with the present inputs and mode, kg/s (as the next
+    /// advance starts it: the tank flags follow the water).
+    pub fn ballast_flow(&self) -> f64 {
+        let mut mode = self.h.mode;
+        mode.set_tank(&self.h.params, self.h.y[ix::MB]);
+        mode.ballast_flow(&self.h.params, &self.inputs)
+    }
+
+    /// Total linear momentum in A, kg m/s (the tank's water included).
     pub fn linear_momentum(&self) -> [f64; 2] {
         let (p, y) = (&self.h.params, &self.h.y);
+        let tank = Tank::new(p, y);
         [
-            p.m_u * y[ix::VX] + p.m_t * y[ix::VXT],
-            p.m_u * y[ix::VY] + p.m_t * y[ix::VYT],
+            p.m_u * y[ix::VX] + p.m_t * y[ix::VXT] + tank.m_b * tank.v_b[0],
+            p.m_u * y[ix::VY] + p.m_t * y[ix::VYT] + tank.m_b * tank.v_b[1],
         ]
     }
 
     /// Total angular momentum about the inertial origin, kg m²/s:
-    /// H = m_u r_u × ṙ_u + J_u η̇ + m_t r_t × ṙ_t + J_t ω_t.
+    /// H = m_u r_u × ṙ_u + J_u η̇ + m_t r_t × ṙ_t + J_t ω_t + m_b (r_u + r_b) × v_b.
     pub fn angular_momentum(&self) -> f64 {
         let (p, y) = (&self.h.params, &self.h.y);
+        let tank = Tank::new(p, y);
         let cr = |a: [f64; 2], b: [f64; 2]| a[0] * b[1] - a[1] * b[0];
+        let r_b = [y[ix::X] + tank.r_b[0], y[ix::Y] + tank.r_b[1]];
         p.m_u * cr([y[ix::X], y[ix::Y]], [y[ix::VX], y[ix::VY]])
             + p.J_u * y[ix::ETAD]
             + p.m_t * cr([y[ix::XT], y[ix::YT]], [y[ix::VXT], y[ix::VYT]])
             + p.J_t * y[ix::QT]
+            + tank.m_b * cr(r_b, tank.v_b)
     }
 
-    /// Total kinetic energy, J.
+    /// Total kinetic energy, J (the tank's water included).
     pub fn kinetic_energy(&self) -> f64 {
         let (p, y) = (&self.h.params, &self.h.y);
+        let tank = Tank::new(p, y);
         0.5 * p.m_u * (y[ix::VX].powi(2) + y[ix::VY].powi(2))
             + 0.5 * p.J_u * y[ix::ETAD].powi(2)
             + 0.5 * p.m_t * (y[ix::VXT].powi(2) + y[ix::VYT].powi(2))
             + 0.5 * p.J_t * y[ix::QT].powi(2)
+            + 0.5 * tank.m_b * (tank.v_b[0].powi(2) + tank.v_b[1].powi(2))
     }
 }
 

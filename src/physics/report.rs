@@ -52,6 +52,10 @@ pub struct Report {
     pub tmv_moment: f64,
     /// ∫ f dt since release while the TMV is in the tube, N s.
     pub impulse: f64,
+    /// Water in the compensating tank, kg.
+    pub ballast_mass: f64,
+    /// Effective compensating-tank flow (clipped), kg/s.
+    pub ballast_flow: f64,
     /// The inputs in effect.
     pub inputs: Inputs,
     /// Metrics latched so far.
@@ -110,6 +114,8 @@ impl Plant {
             tmv_force_c: unrotate(c_angle, tmv_water.force),
             tmv_moment: tmv_water.moment,
             impulse: y[ix::IMPULSE],
+            ballast_mass: y[ix::MB],
+            ballast_flow: self.ballast_flow(),
             inputs: *u,
             metrics: *self.metrics(),
         }

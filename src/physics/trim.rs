@@ -64,6 +64,7 @@ fn stowed_balance(p: &Params, eta: f64) -> ([f64; 2], f64) {
     y[ix::S] = p.s0;
     y[ix::VX] = p.vx0;
     y[ix::VY] = p.vy0;
+    y[ix::MB] = p.tank_m0;
     let kin = super::equations::Coupled::new(p, &y);
     let u = Inputs::default();
     let loads =
@@ -122,6 +123,7 @@ pub fn stowed_acceleration(p: &Params, trim: &Trim) -> [f64; 3] {
     y[ix::S] = p.s0;
     y[ix::VX] = p.vx0;
     y[ix::VY] = p.vy0;
+    y[ix::MB] = p.tank_m0;
     let u = trim.inputs();
     let mut dy = [0.0; N_STATE];
     coupled_rhs(p, &y, Slide::Locked { tube_open: false }, &u, &mut dy);

@@ -57,6 +57,7 @@ NATIVE = {
     "Fu_xB": ("uuv_force_b", 0), "Fu_yB": ("uuv_force_b", 1), "Mu": ("uuv_moment",),
     "Ft_xB": ("tmv_force_b", 0), "Ft_yB": ("tmv_force_b", 1), "Ft_xC": ("tmv_force_c", 0),
     "Ft_yC": ("tmv_force_c", 1), "Mt": ("tmv_moment",),
+    "m_ballast": ("ballast_mass",), "q_ballast_eff": ("ballast_flow",),
 }
 NATIVE_METRICS = {"t_release": "t_release", "t_exit": "t_exit", "t_L": "t_L", "d_eta": "d_eta", "v_s": "v_s",
                   "v_t_exit": "tmv_speed_exit", "impulse_sep": "impulse"}

@@ -72,6 +72,11 @@ pub const PARAMETER_VRS: &[(u32, &str)] = &[
     (39, "rtol"),
     (40, "atol"),
     (85, "max_rhs_per_advance"),
+    (86, "tank_x"),
+    (87, "tank_y"),
+    (88, "tank_capacity"),
+    (89, "tank_m0"),
+    (90, "q_max"),
 ];
 
 /// Value references of the inputs, by field name.
@@ -81,6 +86,7 @@ pub const INPUT_VRS: &[(u32, &str)] = &[
     (43, "T_thrust"),
     (44, "current_x"),
     (45, "current_y"),
+    (91, "q_ballast"),
 ];
 
 /// The trim of the stowed plant at the initial pitch and speed (calculated parameters).
@@ -630,6 +636,22 @@ pub fn variables() -> Vec<Variable<Separation>> {
             "Pitch angle of the full trim (vertical residual zero)",
             |c| c.eta_full,
         ),
+        output(
+            92,
+            "m_ballast",
+            "kg",
+            "",
+            "Water in the compensating tank",
+            |r| r.ballast_mass,
+        ),
+        output(
+            93,
+            "q_ballast_eff",
+            "kg/s",
+            "",
+            "Effective compensating-tank flow (q_ballast clipped to q_max, zero at empty or full)",
+            |r| r.ballast_flow,
+        ),
     ]);
     v
 }
@@ -651,12 +673,14 @@ fn event_message(kind: EventKind, t: f64, plant: &Plant) -> String {
             m.v_s
         ),
         EventKind::Broach => format!("t = {t:.9} s: TMV reached the free surface"),
+        EventKind::TankEmpty => format!("t = {t:.9} s: compensating tank empty"),
+        EventKind::TankFull => format!("t = {t:.9} s: compensating tank full"),
     }
 }
 
 impl Model for Separation {
     type State = Stage;
-    const STATE_VERSION: u32 = 2;
+    const STATE_VERSION: u32 = 3;
 
     fn info() -> ModelInfo {
         ModelInfo {
