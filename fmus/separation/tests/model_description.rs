@@ -50,6 +50,30 @@ fn pinned_value_references_hold() {
     assert_eq!(n, 85, "the pinned list has every variable of 0.1.0");
 }
 
+/// The compensating tank's variables (issue #8) keep their value references.
+#[test]
+fn tank_value_references_hold() {
+    let vars = variables();
+    let expect = [
+        (86, "tank_x", Causality::Parameter),
+        (87, "tank_y", Causality::Parameter),
+        (88, "tank_capacity", Causality::Parameter),
+        (89, "tank_m0", Causality::Parameter),
+        (90, "q_max", Causality::Parameter),
+        (91, "q_ballast", Causality::Input),
+        (92, "m_ballast", Causality::Output),
+        (93, "q_ballast_eff", Causality::Output),
+    ];
+    for (vr, name, causality) in expect {
+        let v = vars
+            .iter()
+            .find(|v| v.value_reference == vr)
+            .unwrap_or_else(|| panic!("value reference {vr} ({name}) is gone"));
+        assert_eq!(v.name, name, "value reference {vr}");
+        assert!(v.causality == causality, "{name}");
+    }
+}
+
 /// The serde keys of the parameters are exactly the FMU's parameter names.
 #[test]
 fn serde_keys_equal_the_fmu_parameter_names_both_ways() {
