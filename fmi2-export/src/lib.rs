@@ -20,7 +20,8 @@
 //! * `modelDescription.xml` and its content-derived GUID ([`model_description`]);
 //! * panics caught at the boundary, silently: the master's logger is the only channel.
 //!
-//! See `examples/` of the repository for a first-order lag exported with it.
+//! The crate `fmi2-export-lag` (`fmi2-export/lag/`) is a complete first-order lag
+//! exported with it, and the layer's test model.
 #![deny(missing_docs)]
 
 pub mod ffi;
