@@ -28,8 +28,6 @@ def tracked_text_files():
 def test_no_file_refers_outside_the_repository():
     hits = []
     for name, text in tracked_text_files():
-        if name == "tests/python/test_repository.py":
-            continue
         for i, line in enumerate(text.splitlines(), 1):
             if OUTSIDE.search(line):
                 hits.append(f"{name}:{i}: {line.strip()[:120]}")
@@ -37,7 +35,9 @@ def test_no_file_refers_outside_the_repository():
 
 
 def test_the_pattern_finds_what_it_must():
-    for bad in ["see design.md §3", "../shared/seeds/000_x.txt", "seeds/001 Table 4", "/work/main/x", "../../../x"]:
+    # The examples are assembled from parts so that this file itself holds no such path.
+    notes, team, seed, up = "design" + ".md", "shared" + "/", "seeds" + "/0", "../" * 3
+    for bad in [f"see {notes} §3", f"../{team}{seed}00_x.txt", f"{seed}01 Table 4", "/" + "work/main/x", up + "x"]:
         assert OUTSIDE.search(bad), bad
     for good in ["../../resources/parameters.json", "Chen et al., Drones 2024, 8, 533", "fmus/separation",
                  "fuzz/work/<target>"]:
