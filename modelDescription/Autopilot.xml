@@ -1,7 +1,19 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Autopilot" guid="{fafb4033-6941-6109-cb78-c3df1f315be3}" description="Sampled pitch/depth autopilot (PID with anti-windup) with a rate- and position-limited elevator" generationTool="fmu-autopilot 0.1.0" version="0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Autopilot" guid="{8e6bd76d-51b8-0467-9504-0f5160321805}" description="Sampled pitch/depth autopilot (PID with anti-windup) with a rate- and position-limited elevator" generationTool="fmu-autopilot 0.1.0" version="0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="Autopilot" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
+    <Unit name="s.rad/m">
+      <BaseUnit s="1" rad="1" m="-1"/>
+    </Unit>
+    <Unit name="kg/(s.m)">
+      <BaseUnit kg="1" s="-1" m="-1"/>
+    </Unit>
+    <Unit name="kg/(s2.m)">
+      <BaseUnit kg="1" s="-2" m="-1"/>
+    </Unit>
+    <Unit name="kg/m">
+      <BaseUnit kg="1" m="-1"/>
+    </Unit>
     <Unit name="1">
       <BaseUnit />
     </Unit>
@@ -17,11 +29,20 @@
     <Unit name="m2">
       <BaseUnit m="2"/>
     </Unit>
+    <Unit name="kg">
+      <BaseUnit kg="1"/>
+    </Unit>
+    <Unit name="kg/s">
+      <BaseUnit kg="1" s="-1"/>
+    </Unit>
     <Unit name="kg/m3">
       <BaseUnit kg="1" m="-3"/>
     </Unit>
     <Unit name="m/s">
       <BaseUnit m="1" s="-1"/>
+    </Unit>
+    <Unit name="N">
+      <BaseUnit kg="1" m="1" s="-2"/>
     </Unit>
     <Unit name="N.m">
       <BaseUnit kg="1" m="2" s="-2"/>
@@ -79,7 +100,7 @@
     <ScalarVariable name="pitch_cmd_max" valueReference="9" description="Limit of the depth loop's pitch command (&gt;= 0)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad" min="-1000000000.0" max="1000000000.0" start="0.3490658503988659"/>
     </ScalarVariable>
-    <ScalarVariable name="depth_loop_enabled" valueReference="10" description="Depth loop sets the pitch command (false: the input eta_cmd does)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="depth_loop_enabled" valueReference="10" description="Depth loop adds its correction to eta_cmd (false: eta_cmd alone)" causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
     <ScalarVariable name="delta_max" valueReference="11" description="Deflection limit (&gt; 0; assumed 25 deg)" causality="parameter" variability="fixed" initial="exact">
@@ -103,7 +124,7 @@
     <ScalarVariable name="depth_cmd" valueReference="17" description="Depth command" causality="input" variability="continuous">
       <Real unit="m" min="-100000.0" max="100000.0" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="eta_cmd" valueReference="18" description="Pitch command (when depth_loop_enabled is false)" causality="input" variability="continuous">
+    <ScalarVariable name="eta_cmd" valueReference="18" description="Pitch command; with the depth loop on, the pitch (e.g. the trim) its correction is added to" causality="input" variability="continuous">
       <Real unit="rad" min="-10.0" max="10.0" start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="eta" valueReference="19" description="Pitch" causality="input" variability="continuous">
@@ -139,6 +160,39 @@
     <ScalarVariable name="eta_cmd_out" valueReference="29" description="Pitch command in effect at the last sample" causality="output" variability="continuous">
       <Real unit="rad"/>
     </ScalarVariable>
+    <ScalarVariable name="f_sep" valueReference="30" description="Separation force from the launcher (ejection and tank feedforwards)" causality="input" variability="continuous">
+      <Real unit="N" min="-1000000000.0" max="1000000000.0" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="ff_moment_arm" valueReference="31" description="Ejection feedforward: moment on the UUV per N of f_sep, nose-up + (0: off)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="-1000000000.0" max="1000000000.0" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="kd_depth" valueReference="32" description="Pitch command per m/s of depth-error rate" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s.rad/m" min="-1000000000.0" max="1000000000.0" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="tank_loop_enabled" valueReference="33" description="The tank loop commands q_ballast (false: q_ballast = 0)" causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="false"/>
+    </ScalarVariable>
+    <ScalarVariable name="kp_tank" valueReference="34" description="Tank flow per m of depth error (+ floods when too shallow)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg/(s.m)" min="-1000000000.0" max="1000000000.0" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="ki_tank" valueReference="35" description="Tank flow per m s of integrated depth error" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg/(s2.m)" min="-1000000000.0" max="1000000000.0" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="kd_tank" valueReference="36" description="Tank flow per m/s of depth-error rate" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg/m" min="-1000000000.0" max="1000000000.0" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="q_max" valueReference="37" description="Largest tank flow commanded (&gt;= 0; set it to the plant's q_max)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg/s" min="-1000000000.0" max="1000000000.0" start="200.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="tank_ff_mass" valueReference="38" description="Tank feedforward: water flooded at q_max once f_sep &gt; 0 (&gt;= 0; 0: off)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg" min="-1000000000.0" max="1000000000.0" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="q_ballast" valueReference="39" description="Commanded tank flow, + floods (the plant's q_ballast input)" causality="output" variability="continuous">
+      <Real unit="kg/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="tank_saturated" valueReference="40" description="Tank command at +-q_max at the last sample" causality="output" variability="discrete">
+      <Boolean/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -146,12 +200,16 @@
       <Unknown index="28"/>
       <Unknown index="29"/>
       <Unknown index="30"/>
+      <Unknown index="40"/>
+      <Unknown index="41"/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="27"/>
       <Unknown index="28"/>
       <Unknown index="29"/>
       <Unknown index="30"/>
+      <Unknown index="40"/>
+      <Unknown index="41"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

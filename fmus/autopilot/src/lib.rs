@@ -4,22 +4,27 @@
 //! At each sample t_k = t0 + k T (inputs held since the last communication point):
 //!
 //! ```text
-//! depth loop   θ_c = clamp(−kp_depth (depth_cmd − depth), ±pitch_cmd_max),  depth = −y_u
+//! depth error  e_d = depth_cmd − depth,   depth = −y_u,   ė_d = vy_u
+//! depth loop   θ_c = eta_cmd + clamp(−kp_depth e_d − kd_depth ė_d, ±pitch_cmd_max)
 //!              (θ_c = eta_cmd when depth_loop_enabled is false)
 //! pitch PID    e = θ_c − η
 //!              q_f ← q_f + T/(td_filter + T) (η̇ − q_f)        (derivative on measurement)
-//!              δ_c = kp e + ki I − kd q_f
+//!              δ_c = kp e + ki I − kd q_f + δ_ff
+//! feedforward  δ_ff = −ff_moment_arm f_sep / k_δ,   k_δ = ½ ρ U² S_ref l_ref C_Ldelta
 //! actuator     δ = clamp(clamp(δ_c, δ_prev ± delta_rate_max T), ±delta_max)
 //! anti-windup  I ← I + e T unless saturated and e pushes further into the limit
-//! moment       M_elev = M_trim + ½ ρ U² S_ref l_ref C_Ldelta δ,   U² = vx_u² + vy_u²
+//! moment       M_elev = M_trim + k_δ δ,   U² = vx_u² + vy_u²
+//! tank loop    q = clamp(q_ff + kp_tank e_d + ki_tank I_d + kd_tank ė_d, ±q_max)
+//!              q_ff = q_max from the first sample with f_sep > 0 until tank_ff_mass is in
 //! ```
 //!
 //! The gains kp, ki, kd are `*_pre` while `phase` is 0 or 1 and `*_post` when it is 2.
+//! The tank loop runs only with `tank_loop_enabled` (else q = 0).
 //! The controller is the plain [`Controller`]; [`Autopilot`] adapts it to the layer.
 
 use fmi2_export::{
     Causality, DefaultExperiment, Experiment, InstantiateContext, Logger, Model, ModelError,
-    ModelInfo, StepError, VarType, Variable,
+    ModelInfo, StepError, UnitDef, VarType, Variable,
 };
 use serde::{Deserialize, Serialize};
 
@@ -65,6 +70,24 @@ pub struct Params {
     pub l_ref: f64,
     /// Elevator moment coefficient per rad of deflection.
     pub c_ldelta: f64,
+    /// Ejection feedforward: the moment the separation force exerts on the UUV per N of
+    /// `f_sep`, m (nose-up positive; 0 turns the feedforward off).
+    pub ff_moment_arm: f64,
+    /// Depth loop derivative gain, rad of pitch command per m/s of depth rate.
+    pub kd_depth: f64,
+    /// Whether the tank loop commands `q_ballast` (else it stays 0).
+    pub tank_loop_enabled: bool,
+    /// Tank loop proportional gain, kg/s per m of depth error.
+    pub kp_tank: f64,
+    /// Tank loop integral gain, kg/s per (m s).
+    pub ki_tank: f64,
+    /// Tank loop derivative gain, kg/s per m/s.
+    pub kd_tank: f64,
+    /// Largest tank flow the loop commands, kg/s.
+    pub q_max: f64,
+    /// Tank feedforward: water mass flooded at `q_max` once the launcher fires
+    /// (`f_sep` > 0 at a sample), kg; 0 turns it off.
+    pub tank_ff_mass: f64,
 }
 
 impl Default for Params {
@@ -88,6 +111,14 @@ impl Default for Params {
             s_ref: 1.7671,
             l_ref: 5.0,
             c_ldelta: 0.5,
+            ff_moment_arm: 0.0,
+            kd_depth: 0.0,
+            tank_loop_enabled: false,
+            kp_tank: 0.0,
+            ki_tank: 0.0,
+            kd_tank: 0.0,
+            q_max: 200.0,
+            tank_ff_mass: 0.0,
         }
     }
 }
@@ -111,10 +142,26 @@ impl Params {
             ("rho", self.rho),
             ("S_ref", self.s_ref),
             ("l_ref", self.l_ref),
+            ("q_max", self.q_max),
+            ("tank_ff_mass", self.tank_ff_mass),
         ];
         for (n, v) in nonneg {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(format!("{n} = {v} must be finite and >= 0"));
+            }
+        }
+        let finite = [
+            ("ff_moment_arm", self.ff_moment_arm),
+            ("kd_depth", self.kd_depth),
+            ("kp_tank", self.kp_tank),
+            ("ki_tank", self.ki_tank),
+            ("kd_tank", self.kd_tank),
+            ("C_Ldelta", self.c_ldelta),
+            ("kp_depth", self.kp_depth),
+        ];
+        for (n, v) in finite {
+            if !v.is_finite() {
+                return Err(format!("{n} = {v} must be finite"));
             }
         }
         Ok(())
@@ -131,16 +178,34 @@ impl Params {
 pub struct Inputs {
     /// Depth command, m.
     pub depth_cmd: f64,
-    /// Pitch command when the depth loop is off, rad.
+    /// Pitch command, rad; with the depth loop on, the pitch its correction is added to.
     pub eta_cmd: f64,
     /// Pitch, rad.
     pub eta: f64,
     /// Pitch rate, rad/s.
     pub etad: f64,
-    /// Vertical position (depth = −y_u), m.
+    /// Vertical position in A (depth = −y_u), m.
     pub y_u: f64,
+    /// Horizontal velocity in A, m/s.
+    pub vx_u: f64,
+    /// Vertical velocity in A (up positive; the depth rate is −vy_u), m/s.
+    pub vy_u: f64,
+    /// Separation force from the launcher, N (feedforwards only).
+    pub f_sep: f64,
     /// Phase: 0, 1 before separation, 2 after.
     pub phase: i64,
+}
+
+impl Inputs {
+    /// Depth error e_d = depth_cmd − depth, m (positive: too shallow, flood or nose down).
+    pub fn depth_error(&self) -> f64 {
+        self.depth_cmd + self.y_u
+    }
+
+    /// Speed squared U² = vx_u² + vy_u², m²/s².
+    pub fn speed2(&self) -> f64 {
+        self.vx_u * self.vx_u + self.vy_u * self.vy_u
+    }
 }
 
 /// What the controller gives at a sample.
@@ -152,6 +217,10 @@ pub struct Outputs {
     pub saturated: bool,
     /// Pitch command in effect, rad.
     pub eta_cmd: f64,
+    /// Commanded tank flow, kg/s (+ floods).
+    pub q_ballast: f64,
+    /// Whether the tank command is at ±q_max with the loop asking for more.
+    pub tank_saturated: bool,
 }
 
 /// The sampled controller and actuator, free of FFI.
@@ -163,53 +232,108 @@ pub struct Controller {
     pub integral: f64,
     /// Filtered pitch rate, rad/s.
     pub rate_filtered: f64,
+    /// Integral of the depth error (tank loop), m s.
+    pub depth_integral: f64,
+    /// Whether the launcher has fired (`f_sep` > 0 seen at a sample).
+    pub fired: bool,
+    /// Water commanded by the tank feedforward so far, kg.
+    pub ff_delivered: f64,
     /// Outputs of the last sample.
     pub out: Outputs,
 }
 
+/// Clamp `cmd` to ±`limit` and say whether a conditional-integration anti-windup should
+/// hold the integral: saturated with the error `e` (through the integral gain `ki`)
+/// pushing the command further out.
+fn saturate(cmd: f64, lo: f64, hi: f64, ki: f64, e: f64) -> (f64, bool, bool) {
+    let v = cmd.clamp(lo, hi);
+    let saturated = v != cmd;
+    let hold = saturated && (cmd - v) * ki * e > 0.0;
+    (v, saturated, hold)
+}
+
 impl Controller {
-    /// A controller at rest (δ = 0).
+    /// A controller at rest (δ = 0, no flow).
     pub fn new(params: Params) -> Self {
         Self {
             params,
             integral: 0.0,
             rate_filtered: 0.0,
+            depth_integral: 0.0,
+            fired: false,
+            ff_delivered: 0.0,
             out: Outputs::default(),
         }
     }
 
-    /// One sample.
+    /// One sample: depth loop → pitch PID (+ ejection feedforward) → actuator; tank loop.
     pub fn sample(&mut self, i: &Inputs) -> Outputs {
-        let p = &self.params;
+        let p = self.params;
         let t = p.sample_period;
         let g = if i.phase == 2 { p.post } else { p.pre };
+        let e_d = i.depth_error();
+        // The depth loop adds its correction to the pitch command (e.g. the trim pitch);
+        // ė_d = −d(depth)/dt = vy_u for a constant depth command.
         let eta_cmd = if p.depth_loop_enabled {
-            let depth = -i.y_u;
-            (-p.kp_depth * (i.depth_cmd - depth)).clamp(-p.pitch_cmd_max, p.pitch_cmd_max)
+            i.eta_cmd
+                + (-p.kp_depth * e_d - p.kd_depth * i.vy_u).clamp(-p.pitch_cmd_max, p.pitch_cmd_max)
         } else {
             i.eta_cmd
         };
         let e = eta_cmd - i.eta;
         self.rate_filtered += t / (p.td_filter + t) * (i.etad - self.rate_filtered);
-        let cmd = g.kp * e + g.ki * self.integral - g.kd * self.rate_filtered;
+        // Ejection feedforward: the deflection whose moment cancels ff_moment_arm · f_sep.
+        let k_delta = p.moment_per_rad(i.speed2());
+        let delta_ff = if p.ff_moment_arm != 0.0 && k_delta > 0.0 {
+            -p.ff_moment_arm * i.f_sep / k_delta
+        } else {
+            0.0
+        };
+        let cmd = g.kp * e + g.ki * self.integral - g.kd * self.rate_filtered + delta_ff;
         let prev = self.out.delta;
         let step = p.delta_rate_max * t;
-        let delta = cmd
-            .clamp(prev - step, prev + step)
-            .clamp(-p.delta_max, p.delta_max);
-        let saturated = delta != cmd;
+        // The position clamp after the rate clamp keeps both: prev is inside ±delta_max.
+        let rate_limited = cmd.clamp(prev - step, prev + step);
+        let (delta, pos_sat, _) = saturate(rate_limited, -p.delta_max, p.delta_max, 0.0, 0.0);
+        let saturated = pos_sat || rate_limited != cmd;
         // Conditional integration: hold the integral while saturated unless the error
         // drives the command back towards the achievable deflection.
-        let pushes_out = (cmd - delta) * g.ki * e > 0.0;
-        if !(saturated && pushes_out) {
+        if !(saturated && (cmd - delta) * g.ki * e > 0.0) {
             self.integral += e * t;
         }
+        let (q_ballast, tank_saturated) = self.tank(i, e_d);
         self.out = Outputs {
             delta,
             saturated,
             eta_cmd,
+            q_ballast,
+            tank_saturated,
         };
         self.out
+    }
+
+    /// The tank loop: q = clamp(q_ff + kp_tank e_d + ki_tank ∫e_d + kd_tank vy_u, ±q_max),
+    /// with q_ff = q_max from the first sample that sees `f_sep` > 0 until `tank_ff_mass`
+    /// has been commanded (the last sample takes the remainder).
+    fn tank(&mut self, i: &Inputs, e_d: f64) -> (f64, bool) {
+        let p = self.params;
+        if !p.tank_loop_enabled {
+            return (0.0, false);
+        }
+        let t = p.sample_period;
+        self.fired |= i.f_sep > 0.0;
+        let q_ff = if self.fired && self.ff_delivered < p.tank_ff_mass {
+            p.q_max.min((p.tank_ff_mass - self.ff_delivered) / t)
+        } else {
+            0.0
+        };
+        self.ff_delivered += q_ff * t;
+        let cmd = q_ff + p.kp_tank * e_d + p.ki_tank * self.depth_integral + p.kd_tank * i.vy_u;
+        let (q, saturated, hold) = saturate(cmd, -p.q_max, p.q_max, p.ki_tank, e_d);
+        if !hold {
+            self.depth_integral += e_d * t;
+        }
+        (q, saturated)
     }
 }
 
@@ -220,10 +344,6 @@ pub struct Autopilot {
     pub ctl: Controller,
     /// Controller inputs.
     pub inputs: Inputs,
-    /// Horizontal speed, m/s.
-    pub vx_u: f64,
-    /// Vertical speed, m/s.
-    pub vy_u: f64,
     /// Trim moment, N m.
     pub m_trim: f64,
     /// Start time, s.
@@ -237,8 +357,6 @@ impl Default for Autopilot {
         Self {
             ctl: Controller::new(Params::default()),
             inputs: Inputs::default(),
-            vx_u: 0.0,
-            vy_u: 0.0,
             m_trim: 0.0,
             start_time: 0.0,
             next_sample: 0,
@@ -253,8 +371,7 @@ pub const MAX_SAMPLES_PER_STEP: u64 = 1_000_000;
 impl Autopilot {
     /// Output `M_elev`, N m.
     pub fn m_elev(&self) -> f64 {
-        let u2 = self.vx_u * self.vx_u + self.vy_u * self.vy_u;
-        self.m_trim + self.ctl.params.moment_per_rad(u2) * self.ctl.out.delta
+        self.m_trim + self.ctl.params.moment_per_rad(self.inputs.speed2()) * self.ctl.out.delta
     }
 
     fn sample_time(&self, k: u64) -> f64 {
@@ -285,6 +402,30 @@ impl Autopilot {
         Ok(())
     }
 }
+
+/// Units of the depth and tank gains, beyond the layer's SI table.
+const TANK_AND_DEPTH_UNITS: &[UnitDef] = &[
+    UnitDef {
+        name: "s.rad/m",
+        base: r#"s="1" rad="1" m="-1""#,
+        display: &[],
+    },
+    UnitDef {
+        name: "kg/(s.m)",
+        base: r#"kg="1" s="-1" m="-1""#,
+        display: &[],
+    },
+    UnitDef {
+        name: "kg/(s2.m)",
+        base: r#"kg="1" s="-2" m="-1""#,
+        display: &[],
+    },
+    UnitDef {
+        name: "kg/m",
+        base: r#"kg="1" m="-1""#,
+        display: &[],
+    },
+];
 
 type Get = fn(&Autopilot) -> f64;
 type Set = fn(&mut Autopilot, f64);
@@ -325,12 +466,13 @@ fn real_input(
 
 impl Model for Autopilot {
     type State = Autopilot;
-    const STATE_VERSION: u32 = 1;
+    const STATE_VERSION: u32 = 2;
 
     fn info() -> ModelInfo {
         ModelInfo {
             version: env!("CARGO_PKG_VERSION"),
             license: "MIT OR Apache-2.0",
+            units: TANK_AND_DEPTH_UNITS,
             default_experiment: Some(DefaultExperiment {
                 start_time: 0.0,
                 stop_time: 10.0,
@@ -444,7 +586,7 @@ impl Model for Autopilot {
                 Causality::Parameter,
                 |m: &Autopilot| f64::from(u8::from(m.ctl.params.depth_loop_enabled)),
             )
-            .describe("Depth loop sets the pitch command (false: the input eta_cmd does)")
+            .describe("Depth loop adds its correction to eta_cmd (false: eta_cmd alone)")
             .start(0.0)
             .setter(|m, v| m.ctl.params.depth_loop_enabled = v != 0.0),
             real_param(
@@ -514,7 +656,7 @@ impl Model for Autopilot {
                 18,
                 "eta_cmd",
                 "rad",
-                "Pitch command (when depth_loop_enabled is false)",
+                "Pitch command; with the depth loop on, the pitch (e.g. the trim) its correction is added to",
                 10.0,
                 |m| m.inputs.eta_cmd,
                 |m, v| m.inputs.eta_cmd = v,
@@ -552,8 +694,8 @@ impl Model for Autopilot {
                 "m/s",
                 "Horizontal speed",
                 1e3,
-                |m| m.vx_u,
-                |m, v| m.vx_u = v,
+                |m| m.inputs.vx_u,
+                |m, v| m.inputs.vx_u = v,
             ),
             real_input(
                 23,
@@ -561,8 +703,8 @@ impl Model for Autopilot {
                 "m/s",
                 "Vertical speed",
                 1e3,
-                |m| m.vy_u,
-                |m, v| m.vy_u = v,
+                |m| m.inputs.vy_u,
+                |m, v| m.inputs.vy_u = v,
             ),
             real_input(
                 24,
@@ -619,6 +761,105 @@ impl Model for Autopilot {
             )
             .unit("rad", "")
             .describe("Pitch command in effect at the last sample"),
+            real_input(
+                30,
+                "f_sep",
+                "N",
+                "Separation force from the launcher (ejection and tank feedforwards)",
+                1e9,
+                |m| m.inputs.f_sep,
+                |m, v| m.inputs.f_sep = v,
+            ),
+            real_param(
+                31,
+                "ff_moment_arm",
+                "m",
+                "Ejection feedforward: moment on the UUV per N of f_sep, nose-up + (0: off)",
+                d.ff_moment_arm,
+                |m| m.ctl.params.ff_moment_arm,
+                |m, v| m.ctl.params.ff_moment_arm = v,
+            ),
+            real_param(
+                32,
+                "kd_depth",
+                "s.rad/m",
+                "Pitch command per m/s of depth-error rate",
+                d.kd_depth,
+                |m| m.ctl.params.kd_depth,
+                |m, v| m.ctl.params.kd_depth = v,
+            ),
+            Variable::new(
+                33,
+                "tank_loop_enabled",
+                VarType::Boolean,
+                Causality::Parameter,
+                |m: &Autopilot| f64::from(u8::from(m.ctl.params.tank_loop_enabled)),
+            )
+            .describe("The tank loop commands q_ballast (false: q_ballast = 0)")
+            .start(0.0)
+            .setter(|m, v| m.ctl.params.tank_loop_enabled = v != 0.0),
+            real_param(
+                34,
+                "kp_tank",
+                "kg/(s.m)",
+                "Tank flow per m of depth error (+ floods when too shallow)",
+                d.kp_tank,
+                |m| m.ctl.params.kp_tank,
+                |m, v| m.ctl.params.kp_tank = v,
+            ),
+            real_param(
+                35,
+                "ki_tank",
+                "kg/(s2.m)",
+                "Tank flow per m s of integrated depth error",
+                d.ki_tank,
+                |m| m.ctl.params.ki_tank,
+                |m, v| m.ctl.params.ki_tank = v,
+            ),
+            real_param(
+                36,
+                "kd_tank",
+                "kg/m",
+                "Tank flow per m/s of depth-error rate",
+                d.kd_tank,
+                |m| m.ctl.params.kd_tank,
+                |m, v| m.ctl.params.kd_tank = v,
+            ),
+            real_param(
+                37,
+                "q_max",
+                "kg/s",
+                "Largest tank flow commanded (>= 0; set it to the plant's q_max)",
+                d.q_max,
+                |m| m.ctl.params.q_max,
+                |m, v| m.ctl.params.q_max = v,
+            ),
+            real_param(
+                38,
+                "tank_ff_mass",
+                "kg",
+                "Tank feedforward: water flooded at q_max once f_sep > 0 (>= 0; 0: off)",
+                d.tank_ff_mass,
+                |m| m.ctl.params.tank_ff_mass,
+                |m, v| m.ctl.params.tank_ff_mass = v,
+            ),
+            Variable::new(
+                39,
+                "q_ballast",
+                VarType::Real,
+                Causality::Output,
+                |m: &Autopilot| m.ctl.out.q_ballast,
+            )
+            .unit("kg/s", "")
+            .describe("Commanded tank flow, + floods (the plant's q_ballast input)"),
+            Variable::new(
+                40,
+                "tank_saturated",
+                VarType::Boolean,
+                Causality::Output,
+                |m: &Autopilot| f64::from(u8::from(m.ctl.out.tank_saturated)),
+            )
+            .describe("Tank command at +-q_max at the last sample"),
         ]
     }
 
@@ -668,8 +909,12 @@ impl Model for Autopilot {
             c.rate_filtered,
             c.out.delta,
             c.out.eta_cmd,
-            s.vx_u,
-            s.vy_u,
+            c.depth_integral,
+            c.ff_delivered,
+            c.out.q_ballast,
+            s.inputs.vx_u,
+            s.inputs.vy_u,
+            s.inputs.f_sep,
             s.m_trim,
         ]
         .iter()
@@ -772,6 +1017,78 @@ mod tests {
         assert_eq!(a.next_sample, 3);
         a.step(0.03, 0.01).unwrap();
         assert_eq!(a.next_sample, 4);
+    }
+
+    #[test]
+    fn ejection_feedforward_opposes_the_reaction_moment() {
+        let p = Params {
+            ff_moment_arm: 0.01,
+            delta_rate_max: 1e3,
+            ..Params::default()
+        };
+        let mut c = Controller::new(p);
+        let i = Inputs {
+            vx_u: 0.8,
+            f_sep: 1e4,
+            ..Inputs::default()
+        };
+        let o = c.sample(&i);
+        // k_δ δ = −arm f: the elevator cancels the reaction moment while within its limit.
+        let k = p.moment_per_rad(i.speed2());
+        assert!((k * o.delta + 0.01 * 1e4).abs() < 1e-9, "{}", k * o.delta);
+        assert!(!o.saturated);
+    }
+
+    #[test]
+    fn tank_feedforward_floods_its_mass_once_fired_and_flow_stays_within_q_max() {
+        let p = Params {
+            tank_loop_enabled: true,
+            tank_ff_mass: 1195.0,
+            q_max: 1000.0,
+            kp_tank: 500.0,
+            ki_tank: 50.0,
+            ..Params::default()
+        };
+        let mut c = Controller::new(p);
+        let mut i = Inputs::default();
+        let mut flooded = 0.0;
+        for k in 0..300 {
+            i.f_sep = if (10..16).contains(&k) { 1e5 } else { 0.0 };
+            let o = c.sample(&i);
+            assert!(o.q_ballast.abs() <= p.q_max);
+            flooded += o.q_ballast * p.sample_period;
+        }
+        // On depth (e_d = 0) only the feedforward flows: exactly its mass, from k = 10.
+        assert!((flooded - 1195.0).abs() < 1e-9, "{flooded}");
+        assert!((c.ff_delivered - 1195.0).abs() < 1e-9);
+        // Far too shallow: the loop saturates at +q_max and its integral is held.
+        i.y_u = 0.0;
+        i.depth_cmd = 100.0;
+        let before = c.depth_integral;
+        let o = c.sample(&i);
+        assert_eq!(o.q_ballast, p.q_max);
+        assert!(o.tank_saturated);
+        assert_eq!(c.depth_integral, before);
+    }
+
+    #[test]
+    fn depth_loop_adds_to_the_pitch_command() {
+        let p = Params {
+            depth_loop_enabled: true,
+            kp_depth: 0.1,
+            kd_depth: 0.2,
+            ..Params::default()
+        };
+        let mut c = Controller::new(p);
+        let o = c.sample(&Inputs {
+            eta_cmd: 0.1,
+            depth_cmd: 10.0,
+            y_u: -9.9,
+            vy_u: 0.05,
+            ..Inputs::default()
+        });
+        // e_d = 0.1 m, ė_d = 0.05 m/s: θ_c = 0.1 − 0.01 − 0.01.
+        assert!((o.eta_cmd - 0.08).abs() < 1e-12, "{}", o.eta_cmd);
     }
 
     #[test]
