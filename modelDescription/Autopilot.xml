@@ -1,18 +1,18 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Autopilot" guid="{8e6bd76d-51b8-0467-9504-0f5160321805}" description="Sampled pitch/depth autopilot (PID with anti-windup) with a rate- and position-limited elevator" generationTool="fmu-autopilot 0.1.0" version="0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Autopilot" guid="{d25d44be-0bc0-f24f-06b8-4fe16b73ede6}" description="Sampled pitch/depth autopilot (PID with anti-windup) with a rate- and position-limited elevator" generationTool="fmu-autopilot 0.1.0" version="0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="Autopilot" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="s.rad/m">
       <BaseUnit s="1" rad="1" m="-1"/>
     </Unit>
-    <Unit name="kg/(s.m)">
-      <BaseUnit kg="1" s="-1" m="-1"/>
-    </Unit>
-    <Unit name="kg/(s2.m)">
-      <BaseUnit kg="1" s="-2" m="-1"/>
-    </Unit>
     <Unit name="kg/m">
       <BaseUnit kg="1" m="-1"/>
+    </Unit>
+    <Unit name="kg/(m.s)">
+      <BaseUnit kg="1" m="-1" s="-1"/>
+    </Unit>
+    <Unit name="kg.s/m">
+      <BaseUnit kg="1" m="-1" s="1"/>
     </Unit>
     <Unit name="1">
       <BaseUnit />
@@ -57,6 +57,9 @@
     </Unit>
     <Unit name="1/rad">
       <BaseUnit rad="-1"/>
+    </Unit>
+    <Unit name="N.m/rad">
+      <BaseUnit kg="1" m="2" s="-2" rad="-1"/>
     </Unit>
     <Unit name="rad/m">
       <BaseUnit rad="1" m="-1"/>
@@ -172,19 +175,19 @@
     <ScalarVariable name="tank_loop_enabled" valueReference="33" description="The tank loop commands q_ballast (false: q_ballast = 0)" causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <ScalarVariable name="kp_tank" valueReference="34" description="Tank flow per m of depth error (+ floods when too shallow)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg/(s.m)" min="-1000000000.0" max="1000000000.0" start="0.0"/>
-    </ScalarVariable>
-    <ScalarVariable name="ki_tank" valueReference="35" description="Tank flow per m s of integrated depth error" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg/(s2.m)" min="-1000000000.0" max="1000000000.0" start="0.0"/>
-    </ScalarVariable>
-    <ScalarVariable name="kd_tank" valueReference="36" description="Tank flow per m/s of depth-error rate" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="kp_tank" valueReference="34" description="Water wanted per m of depth error (+ floods when too shallow)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg/m" min="-1000000000.0" max="1000000000.0" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="ki_tank" valueReference="35" description="Water wanted per m s of integrated depth error" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg/(m.s)" min="-1000000000.0" max="1000000000.0" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="kd_tank" valueReference="36" description="Water wanted per m/s of depth-error rate" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg.s/m" min="-1000000000.0" max="1000000000.0" start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="q_max" valueReference="37" description="Largest tank flow commanded (&gt;= 0; set it to the plant's q_max)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg/s" min="-1000000000.0" max="1000000000.0" start="200.0"/>
     </ScalarVariable>
-    <ScalarVariable name="tank_ff_mass" valueReference="38" description="Tank feedforward: water flooded at q_max once f_sep &gt; 0 (&gt;= 0; 0: off)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="tank_ff_mass" valueReference="38" description="Tank feedforward: water wanted once f_sep &gt; 0, e.g. the TMV's mass (&gt;= 0; 0: off)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg" min="-1000000000.0" max="1000000000.0" start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="q_ballast" valueReference="39" description="Commanded tank flow, + floods (the plant's q_ballast input)" causality="output" variability="continuous">
@@ -192,6 +195,15 @@
     </ScalarVariable>
     <ScalarVariable name="tank_saturated" valueReference="40" description="Tank command at +-q_max at the last sample" causality="output" variability="discrete">
       <Boolean/>
+    </ScalarVariable>
+    <ScalarVariable name="m_ballast" valueReference="41" description="Water in the plant's compensating tank (the plant's m_ballast)" causality="input" variability="continuous">
+      <Real unit="kg" min="-1000000000.0" max="1000000000.0" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="tank_time_constant" valueReference="42" description="Time constant from the water wanted to the flow (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" min="-1000000000.0" max="1000000000.0" start="0.5"/>
+    </ScalarVariable>
+    <ScalarVariable name="k_delta" valueReference="43" description="Elevator authority: moment per rad of deflection at the current inputs' speed" causality="output" variability="continuous">
+      <Real unit="N.m/rad"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
@@ -202,6 +214,7 @@
       <Unknown index="30"/>
       <Unknown index="40"/>
       <Unknown index="41"/>
+      <Unknown index="44"/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="27"/>
@@ -210,6 +223,7 @@
       <Unknown index="30"/>
       <Unknown index="40"/>
       <Unknown index="41"/>
+      <Unknown index="44"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -14,8 +14,9 @@
 //! actuator     δ = clamp(clamp(δ_c, δ_prev ± delta_rate_max T), ±delta_max)
 //! anti-windup  I ← I + e T unless saturated and e pushes further into the limit
 //! moment       M_elev = M_trim + k_δ δ,   U² = vx_u² + vy_u²
-//! tank loop    q = clamp(q_ff + kp_tank e_d + ki_tank I_d + kd_tank ė_d, ±q_max)
-//!              q_ff = q_max from the first sample with f_sep > 0 until tank_ff_mass is in
+//! tank loop    m_c = m_ff + kp_tank e_d + ki_tank I_d + kd_tank ė_d   (water wanted, kg)
+//!              m_ff = tank_ff_mass from the first sample with f_sep > 0 (0 before)
+//!              q = clamp((m_c − m_ballast) / tank_time_constant, ±q_max)
 //! ```
 //!
 //! The gains kp, ki, kd are `*_pre` while `phase` is 0 or 1 and `*_post` when it is 2.
@@ -77,15 +78,17 @@ pub struct Params {
     pub kd_depth: f64,
     /// Whether the tank loop commands `q_ballast` (else it stays 0).
     pub tank_loop_enabled: bool,
-    /// Tank loop proportional gain, kg/s per m of depth error.
+    /// Tank loop proportional gain, kg of water per m of depth error.
     pub kp_tank: f64,
-    /// Tank loop integral gain, kg/s per (m s).
+    /// Tank loop integral gain, kg per (m s).
     pub ki_tank: f64,
-    /// Tank loop derivative gain, kg/s per m/s.
+    /// Tank loop derivative gain, kg per m/s.
     pub kd_tank: f64,
+    /// Time constant of the inner loop from the water wanted to the flow, s.
+    pub tank_time_constant: f64,
     /// Largest tank flow the loop commands, kg/s.
     pub q_max: f64,
-    /// Tank feedforward: water mass flooded at `q_max` once the launcher fires
+    /// Tank feedforward: water added to the wanted mass once the launcher fires
     /// (`f_sep` > 0 at a sample), kg; 0 turns it off.
     pub tank_ff_mass: f64,
 }
@@ -117,6 +120,7 @@ impl Default for Params {
             kp_tank: 0.0,
             ki_tank: 0.0,
             kd_tank: 0.0,
+            tank_time_constant: 0.5,
             q_max: 200.0,
             tank_ff_mass: 0.0,
         }
@@ -130,6 +134,7 @@ impl Params {
             ("sample_period", self.sample_period),
             ("delta_max", self.delta_max),
             ("delta_rate_max", self.delta_rate_max),
+            ("tank_time_constant", self.tank_time_constant),
         ];
         for (n, v) in pos {
             if !(v.is_finite() && v > 0.0) {
@@ -192,6 +197,8 @@ pub struct Inputs {
     pub vy_u: f64,
     /// Separation force from the launcher, N (feedforwards only).
     pub f_sep: f64,
+    /// Water in the plant's compensating tank, kg (tank loop).
+    pub m_ballast: f64,
     /// Phase: 0, 1 before separation, 2 after.
     pub phase: i64,
 }
@@ -236,8 +243,6 @@ pub struct Controller {
     pub depth_integral: f64,
     /// Whether the launcher has fired (`f_sep` > 0 seen at a sample).
     pub fired: bool,
-    /// Water commanded by the tank feedforward so far, kg.
-    pub ff_delivered: f64,
     /// Outputs of the last sample.
     pub out: Outputs,
 }
@@ -261,7 +266,6 @@ impl Controller {
             rate_filtered: 0.0,
             depth_integral: 0.0,
             fired: false,
-            ff_delivered: 0.0,
             out: Outputs::default(),
         }
     }
@@ -312,9 +316,11 @@ impl Controller {
         self.out
     }
 
-    /// The tank loop: q = clamp(q_ff + kp_tank e_d + ki_tank ∫e_d + kd_tank vy_u, ±q_max),
-    /// with q_ff = q_max from the first sample that sees `f_sep` > 0 until `tank_ff_mass`
-    /// has been commanded (the last sample takes the remainder).
+    /// The tank loop, a cascade: the water wanted m_c = m_ff + kp_tank e_d + ki_tank ∫e_d
+    /// + kd_tank ė_d (m_ff = `tank_ff_mass` once fired), then the flow that brings the
+    /// tank there, q = clamp((m_c − m_ballast)/τ, ±q_max). Commanding the water mass, the
+    /// vertical force, rather than the flow keeps depth a double integrator of the command
+    /// (a flow command would make it a triple one, which PD cannot stabilise).
     fn tank(&mut self, i: &Inputs, e_d: f64) -> (f64, bool) {
         let p = self.params;
         if !p.tank_loop_enabled {
@@ -322,13 +328,9 @@ impl Controller {
         }
         let t = p.sample_period;
         self.fired |= i.f_sep > 0.0;
-        let q_ff = if self.fired && self.ff_delivered < p.tank_ff_mass {
-            p.q_max.min((p.tank_ff_mass - self.ff_delivered) / t)
-        } else {
-            0.0
-        };
-        self.ff_delivered += q_ff * t;
-        let cmd = q_ff + p.kp_tank * e_d + p.ki_tank * self.depth_integral + p.kd_tank * i.vy_u;
+        let m_ff = if self.fired { p.tank_ff_mass } else { 0.0 };
+        let m_c = m_ff + p.kp_tank * e_d + p.ki_tank * self.depth_integral + p.kd_tank * i.vy_u;
+        let cmd = (m_c - i.m_ballast) / p.tank_time_constant;
         let (q, saturated, hold) = saturate(cmd, -p.q_max, p.q_max, p.ki_tank, e_d);
         if !hold {
             self.depth_integral += e_d * t;
@@ -411,18 +413,18 @@ const TANK_AND_DEPTH_UNITS: &[UnitDef] = &[
         display: &[],
     },
     UnitDef {
-        name: "kg/(s.m)",
-        base: r#"kg="1" s="-1" m="-1""#,
-        display: &[],
-    },
-    UnitDef {
-        name: "kg/(s2.m)",
-        base: r#"kg="1" s="-2" m="-1""#,
-        display: &[],
-    },
-    UnitDef {
         name: "kg/m",
         base: r#"kg="1" m="-1""#,
+        display: &[],
+    },
+    UnitDef {
+        name: "kg/(m.s)",
+        base: r#"kg="1" m="-1" s="-1""#,
+        display: &[],
+    },
+    UnitDef {
+        name: "kg.s/m",
+        base: r#"kg="1" m="-1" s="1""#,
         display: &[],
     },
 ];
@@ -801,8 +803,8 @@ impl Model for Autopilot {
             real_param(
                 34,
                 "kp_tank",
-                "kg/(s.m)",
-                "Tank flow per m of depth error (+ floods when too shallow)",
+                "kg/m",
+                "Water wanted per m of depth error (+ floods when too shallow)",
                 d.kp_tank,
                 |m| m.ctl.params.kp_tank,
                 |m, v| m.ctl.params.kp_tank = v,
@@ -810,8 +812,8 @@ impl Model for Autopilot {
             real_param(
                 35,
                 "ki_tank",
-                "kg/(s2.m)",
-                "Tank flow per m s of integrated depth error",
+                "kg/(m.s)",
+                "Water wanted per m s of integrated depth error",
                 d.ki_tank,
                 |m| m.ctl.params.ki_tank,
                 |m, v| m.ctl.params.ki_tank = v,
@@ -819,8 +821,8 @@ impl Model for Autopilot {
             real_param(
                 36,
                 "kd_tank",
-                "kg/m",
-                "Tank flow per m/s of depth-error rate",
+                "kg.s/m",
+                "Water wanted per m/s of depth-error rate",
                 d.kd_tank,
                 |m| m.ctl.params.kd_tank,
                 |m, v| m.ctl.params.kd_tank = v,
@@ -838,7 +840,7 @@ impl Model for Autopilot {
                 38,
                 "tank_ff_mass",
                 "kg",
-                "Tank feedforward: water flooded at q_max once f_sep > 0 (>= 0; 0: off)",
+                "Tank feedforward: water wanted once f_sep > 0, e.g. the TMV's mass (>= 0; 0: off)",
                 d.tank_ff_mass,
                 |m| m.ctl.params.tank_ff_mass,
                 |m, v| m.ctl.params.tank_ff_mass = v,
@@ -860,6 +862,33 @@ impl Model for Autopilot {
                 |m: &Autopilot| f64::from(u8::from(m.ctl.out.tank_saturated)),
             )
             .describe("Tank command at +-q_max at the last sample"),
+            real_input(
+                41,
+                "m_ballast",
+                "kg",
+                "Water in the plant's compensating tank (the plant's m_ballast)",
+                1e9,
+                |m| m.inputs.m_ballast,
+                |m, v| m.inputs.m_ballast = v,
+            ),
+            real_param(
+                42,
+                "tank_time_constant",
+                "s",
+                "Time constant from the water wanted to the flow (> 0)",
+                d.tank_time_constant,
+                |m| m.ctl.params.tank_time_constant,
+                |m, v| m.ctl.params.tank_time_constant = v,
+            ),
+            Variable::new(
+                43,
+                "k_delta",
+                VarType::Real,
+                Causality::Output,
+                |m: &Autopilot| m.ctl.params.moment_per_rad(m.inputs.speed2()),
+            )
+            .unit("N.m/rad", "")
+            .describe("Elevator authority: moment per rad of deflection at the current inputs' speed"),
         ]
     }
 
@@ -910,11 +939,11 @@ impl Model for Autopilot {
             c.out.delta,
             c.out.eta_cmd,
             c.depth_integral,
-            c.ff_delivered,
             c.out.q_ballast,
             s.inputs.vx_u,
             s.inputs.vy_u,
             s.inputs.f_sep,
+            s.inputs.m_ballast,
             s.m_trim,
         ]
         .iter()
@@ -1051,16 +1080,19 @@ mod tests {
         };
         let mut c = Controller::new(p);
         let mut i = Inputs::default();
-        let mut flooded = 0.0;
-        for k in 0..300 {
+        for k in 0..1000 {
             i.f_sep = if (10..16).contains(&k) { 1e5 } else { 0.0 };
             let o = c.sample(&i);
             assert!(o.q_ballast.abs() <= p.q_max);
-            flooded += o.q_ballast * p.sample_period;
+            if k <= 10 {
+                // Nothing before the fire; at q_max from the first sample that sees it.
+                assert_eq!(o.q_ballast, if k == 10 { p.q_max } else { 0.0 });
+            }
+            i.m_ballast += o.q_ballast * p.sample_period; // the tank, ṁ = q
         }
-        // On depth (e_d = 0) only the feedforward flows: exactly its mass, from k = 10.
-        assert!((flooded - 1195.0).abs() < 1e-9, "{flooded}");
-        assert!((c.ff_delivered - 1195.0).abs() < 1e-9);
+        // On depth (e_d = 0) the tank settles on the feedforward's mass: 8.7 s after
+        // the end of the flood at q_max, e^(−8.7/0.5) of the way.
+        assert!((i.m_ballast - 1195.0).abs() < 1e-3, "{}", i.m_ballast);
         // Far too shallow: the loop saturates at +q_max and its integral is held.
         i.y_u = 0.0;
         i.depth_cmd = 100.0;
