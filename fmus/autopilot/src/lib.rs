@@ -316,9 +316,9 @@ impl Controller {
         self.out
     }
 
-    /// The tank loop, a cascade: the water wanted m_c = m_ff + kp_tank e_d + ki_tank ∫e_d
-    /// + kd_tank ė_d (m_ff = `tank_ff_mass` once fired), then the flow that brings the
-    /// tank there, q = clamp((m_c − m_ballast)/τ, ±q_max). Commanding the water mass, the
+    /// The tank loop, a cascade: the water wanted
+    /// m_c = m_ff + kp_tank e_d + ki_tank ∫e_d + kd_tank ė_d (m_ff = `tank_ff_mass` once
+    /// fired), then the flow that brings the tank there, q = clamp((m_c − m_ballast)/τ, ±q_max). Commanding the water mass, the
     /// vertical force, rather than the flow keeps depth a double integrator of the command
     /// (a flow command would make it a triple one, which PD cannot stabilise).
     fn tank(&mut self, i: &Inputs, e_d: f64) -> (f64, bool) {
