@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Autopilot" guid="{d25d44be-0bc0-f24f-06b8-4fe16b73ede6}" description="Sampled pitch/depth autopilot (PID with anti-windup) with a rate- and position-limited elevator" generationTool="fmu-autopilot 0.1.0" version="0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Autopilot" guid="{d8099038-f0a5-d1e1-5a46-5fe440d74b3b}" description="Sampled pitch/depth autopilot (PID with anti-windup) with a rate- and position-limited elevator" generationTool="fmu-autopilot 0.1.0" version="0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="Autopilot" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="s.rad/m">
@@ -205,6 +205,9 @@
     <ScalarVariable name="k_delta" valueReference="43" description="Elevator authority: moment per rad of deflection at the current inputs' speed" causality="output" variability="continuous">
       <Real unit="N.m/rad"/>
     </ScalarVariable>
+    <ScalarVariable name="delta_cmd" valueReference="44" description="Deflection the control law asked for at the last sample, before the limits" causality="output" variability="continuous">
+      <Real unit="rad"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -215,6 +218,7 @@
       <Unknown index="40"/>
       <Unknown index="41"/>
       <Unknown index="44"/>
+      <Unknown index="45"/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="27"/>
@@ -224,6 +228,7 @@
       <Unknown index="40"/>
       <Unknown index="41"/>
       <Unknown index="44"/>
+      <Unknown index="45"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

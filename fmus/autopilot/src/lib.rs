@@ -220,6 +220,8 @@ impl Inputs {
 pub struct Outputs {
     /// Deflection, rad.
     pub delta: f64,
+    /// The deflection the control law asked for, before the rate and position limits, rad.
+    pub delta_cmd: f64,
     /// Whether the deflection or rate limit is active.
     pub saturated: bool,
     /// Pitch command in effect, rad.
@@ -308,6 +310,7 @@ impl Controller {
         let (q_ballast, tank_saturated) = self.tank(i, e_d);
         self.out = Outputs {
             delta,
+            delta_cmd: cmd,
             saturated,
             eta_cmd,
             q_ballast,
@@ -889,6 +892,15 @@ impl Model for Autopilot {
             )
             .unit("N.m/rad", "")
             .describe("Elevator authority: moment per rad of deflection at the current inputs' speed"),
+            Variable::new(
+                44,
+                "delta_cmd",
+                VarType::Real,
+                Causality::Output,
+                |m: &Autopilot| m.ctl.out.delta_cmd,
+            )
+            .unit("rad", "")
+            .describe("Deflection the control law asked for at the last sample, before the limits"),
         ]
     }
 
@@ -940,6 +952,7 @@ impl Model for Autopilot {
             c.out.eta_cmd,
             c.depth_integral,
             c.out.q_ballast,
+            c.out.delta_cmd,
             s.inputs.vx_u,
             s.inputs.vy_u,
             s.inputs.f_sep,
