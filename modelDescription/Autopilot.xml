@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Autopilot" guid="{d8099038-f0a5-d1e1-5a46-5fe440d74b3b}" description="Sampled pitch/depth autopilot (PID with anti-windup) with a rate- and position-limited elevator" generationTool="fmu-autopilot 0.1.0" version="0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Autopilot" guid="{2932d46e-a5af-27b8-0192-1787e92f68b4}" description="Sampled pitch/depth autopilot (PID with anti-windup) with a rate- and position-limited elevator" generationTool="fmu-autopilot 0.1.0" version="0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="Autopilot" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="s.rad/m">
@@ -128,7 +128,7 @@
       <Real unit="m" min="-100000.0" max="100000.0" start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="eta_cmd" valueReference="18" description="Pitch command; with the depth loop on, the pitch (e.g. the trim) its correction is added to" causality="input" variability="continuous">
-      <Real unit="rad" min="-10.0" max="10.0" start="0.0"/>
+      <Real unit="rad" min="-1000.0" max="1000.0" start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="eta" valueReference="19" description="Pitch" causality="input" variability="continuous">
       <Real unit="rad" min="-1000.0" max="1000.0" start="0.0"/>

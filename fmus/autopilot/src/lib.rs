@@ -662,7 +662,7 @@ impl Model for Autopilot {
                 "eta_cmd",
                 "rad",
                 "Pitch command; with the depth loop on, the pitch (e.g. the trim) its correction is added to",
-                10.0,
+                1e3,
                 |m| m.inputs.eta_cmd,
                 |m, v| m.inputs.eta_cmd = v,
             ),
