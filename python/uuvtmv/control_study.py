@@ -186,7 +186,7 @@ class CoSim:
             f.close()
 
 
-SERIES = ["eta", "etad", "y_u", "vx_u", "vy_u", "alpha", "m_ballast"]
+SERIES = ["eta", "etad", "y_u", "vx_u", "vy_u", "alpha", "m_ballast", "q_ballast_eff"]
 AUTOPILOT_SERIES = ["delta", "delta_cmd", "q_ballast", "k_delta"]
 
 
@@ -210,7 +210,7 @@ def simulate(case: Case, lqr=None, **kw) -> Result:
         names = ["t", *SERIES, "phase", *AUTOPILOT_SERIES, "saturated"]
         series = {nm: arr[:, i] for i, nm in enumerate(names)}
         res = Result(case, series)
-        res.metrics = metrics(series, cs.eta0, cs.y0, cs.ap.get("delta_max")[0], validity)
+        res.metrics = metrics(series, cs.eta0, cs.y0, *cs.ap.get("delta_max", "delta_rate_max"), validity)
         res.metrics["t_exit"] = cs.plant.get("t_exit")[0]
         return res
     finally:
@@ -228,7 +228,7 @@ def settling_time(t, err, band, t0):
     return float(t[out[-1] + 1] - t0)
 
 
-def metrics(s, eta0, y0, delta_max, validity=None) -> dict:
+def metrics(s, eta0, y0, delta_max, delta_rate_max, validity=None) -> dict:
     """The figures of one run (see the module's doc); angles in degrees."""
     t = s["t"]
     d_eta = s["eta"] - eta0
@@ -243,6 +243,7 @@ def metrics(s, eta0, y0, delta_max, validity=None) -> dict:
         peak_delta_deg=float(np.max(np.abs(s["delta"])) / DEG),
         peak_delta_cmd_deg=float(np.max(np.abs(s["delta_cmd"])) / DEG),
         delta_max_deg=delta_max / DEG,
+        delta_rate_max_deg_s=delta_rate_max / DEG,
         time_saturated_s=float(np.sum(s["saturated"][1:]) * STEP),
         rms_delta_rate_deg_s=float(np.sqrt(np.mean(rate ** 2)) / DEG),
         peak_q_kg_s=float(np.max(np.abs(s["q_ballast"]))),
@@ -380,22 +381,27 @@ class Lqr:
         return min(max(delta, -math.pi / 2), math.pi / 2)
 
 
-def _dlqr(model: LinearModel, k_delta: float, delta_max: float, rate_max: float) -> np.ndarray:
-    """Bryson's weights: 1/x_max² on the states and the integral, 1/(k_δ δ_max)² on the
-    moment and 1/(k_δ δ̇_max T)² on its increment per step."""
-    import control
+def _augmented(model: LinearModel) -> tuple[np.ndarray, np.ndarray]:
+    """The LQR's design model (`Lqr`): z = [x over LQR_STATES; I; M_{k−1}], u = ΔM."""
     idx = [LIN_STATES.index(n) for n in LQR_STATES]
     n = len(idx)
-    i_eta = LQR_STATES.index("eta")
     phi = np.zeros((n + 2, n + 2))
     phi[:n, :n] = model.phi[np.ix_(idx, idx)]
-    phi[n, i_eta] = STEP
+    phi[n, LQR_STATES.index("eta")] = STEP
     phi[n, n] = 1.0
     phi[:n, n + 1] = model.gamma[idx, 0]
     phi[n + 1, n + 1] = 1.0
     gamma = np.zeros((n + 2, 1))
     gamma[:n, 0] = model.gamma[idx, 0]
     gamma[n + 1, 0] = 1.0
+    return phi, gamma
+
+
+def _dlqr(model: LinearModel, k_delta: float, delta_max: float, rate_max: float) -> np.ndarray:
+    """Bryson's weights: 1/x_max² on the states and the integral, 1/(k_δ δ_max)² on the
+    moment and 1/(k_δ δ̇_max T)² on its increment per step."""
+    import control
+    phi, gamma = _augmented(model)
     weights = [LQR_MAX_EXCURSION[nm] for nm in LQR_STATES] + [LQR_MAX_EXCURSION["integral"], k_delta * delta_max]
     q = np.diag([1.0 / w ** 2 for w in weights])
     r = np.array([[1.0 / (k_delta * rate_max * STEP) ** 2]])
