@@ -147,8 +147,11 @@ class CoSim:
                       kp_pitch_post=1.0, ki_pitch_post=0.0, kd_pitch_post=0.0)
         if c.feedforward:
             ap.update(ff_moment_arm=self.arm)
-        if case.tank and c.kind != "open":
-            ap.update(TANK_GAINS, tank_loop_enabled=True, tank_ff_mass=MASS_CASES[case.k_m]["m_t"])
+        if case.tank:
+            # The open loop keeps the feedforward alone: it floods the TMV's mass at the
+            # fire and does not look at the depth.
+            gains = TANK_GAINS if c.kind != "open" else dict(TANK_GAINS, kp_tank=0.0, ki_tank=0.0, kd_tank=0.0)
+            ap.update(gains, tank_loop_enabled=True, tank_ff_mass=MASS_CASES[case.k_m]["m_t"])
         self.ap.initialize(**ap)
         vx, vy = self.plant.get("vx_u", "vy_u")
         self.ap.set(M_trim=self.M_trim, depth_cmd=case.depth, eta_cmd=self.eta0, vx_u=vx, vy_u=vy)
@@ -171,10 +174,9 @@ class CoSim:
             ap.set(eta_cmd=eta + self.lqr.deflection(self, phase))
         h = STEP
         ap.fmu.doStep(currentCommunicationPoint=self.t, communicationStepSize=h)
+        m, q = ap.get("M_elev", "q_ballast")
         if c.kind == "open":
-            m, q = self.M_trim, 0.0
-        else:
-            m, q = ap.get("M_elev", "q_ballast")
+            m = self.M_trim
         p.set(f_sep=f_sep, M_elev=m, q_ballast=q)
         p.fmu.doStep(currentCommunicationPoint=self.t, communicationStepSize=h)
         self.launcher.fmu.doStep(currentCommunicationPoint=self.t, communicationStepSize=h)
@@ -192,18 +194,20 @@ AUTOPILOT_SERIES = ["delta", "delta_cmd", "q_ballast", "k_delta"]
 
 def simulate(case: Case, lqr=None, **kw) -> Result:
     """Run one case from t = 0 to the fire time + `case.recovery`; the series hold the
-    plant's and the Autopilot's outputs at every communication point (the Autopilot's
-    zero for the open loop, which does not use it)."""
+    plant's and the Autopilot's outputs at every communication point (the deflection is
+    zero for the open loop, which does not use the elevator)."""
     cs = CoSim(case, lqr=lqr, **kw)
     n = int(round((FIRE + case.recovery) / STEP))
     rows = []
-    used = case.controller.kind != "open"
     try:
         for k in range(n + 1):
             if k:
                 cs.step()
-            ap = cs.ap.get(*AUTOPILOT_SERIES) if used else [0.0] * len(AUTOPILOT_SERIES)
-            sat = bool(cs.ap.fmu.getBoolean([cs.ap.vr["saturated"]])[0]) if used else False
+            ap = cs.ap.get(*AUTOPILOT_SERIES)
+            sat = bool(cs.ap.fmu.getBoolean([cs.ap.vr["saturated"]])[0])
+            if case.controller.kind == "open":  # the elevator is not used
+                ap[AUTOPILOT_SERIES.index("delta")] = ap[AUTOPILOT_SERIES.index("delta_cmd")] = 0.0
+                sat = False
             rows.append([cs.t, *cs.plant.get(*SERIES), cs.plant.phase(), *ap, float(sat)])
         validity = cs.plant.fmu.getInteger([cs.plant.vr["validity_ever"]])[0] if cs.has_validity else None
         arr = np.array(rows)
