@@ -3,8 +3,10 @@ trivial FMU (benches/trivial_fmu, built here with gcc), in one run on this machi
 
     .venv/bin/python scripts/bench_dostep.py [--repeat 20]
 
-Prints µs per call for doStep alone and for the master's per-step triple
-setReal(f_sep) + doStep + getReal(outputs), and the plant/trivial ratio (target ≤ 1.2).
+Prints µs per call for doStep alone, for the master's per-step triple
+setReal(f_sep) + doStep + getReal(outputs) (target ≤ 1.2 × the trivial FMU), and for the
+closed-loop case where an input changes at every communication step, as when a pitch
+controller sets M_elev each step (target ≤ 1.3 ×; the trivial FMU's input changes too).
 """
 
 import argparse
@@ -51,12 +53,20 @@ def slave(path, name):
     return s, {v.name: v.valueReference for v in md.modelVariables}
 
 
-def time_run(s, vr, n_steps, triple, f_vr=None, out_vrs=None, pulse=None):
+def time_run(s, vr, n_steps, triple, f_vr=None, out_vrs=None, pulse=None, closed_loop=None):
+    """µs per step; `closed_loop` = (vr, base): that input gets base + a new small value
+    at every step (a controller's output), besides the pulse."""
     h = 1e-3
     t0 = time.perf_counter_ns()
     for k in range(n_steps):
         if triple:
-            if f_vr is not None:
+            if closed_loop is not None:
+                c_vr, base = closed_loop
+                if f_vr is not None:
+                    s.setReal([f_vr, c_vr], [pulse(k), base + 1e-3 * (k % 7)])
+                else:
+                    s.setReal([c_vr], [base + 1e-3 * (k % 7)])
+            elif f_vr is not None:
                 s.setReal([f_vr], [pulse(k)])
             else:
                 s.setReal([0], [0.0])
@@ -83,7 +93,9 @@ def main():
             return 145600.0 if k0 <= k < k1 else 0.0
 
         results = {}
-        for triple in (False, True):
+        for mode in ("doStep", "triple", "closed"):
+            triple = mode != "doStep"
+            closed = mode == "closed"
             tp, tt = [], []
             for _ in range(args.repeat):
                 plant.reset()
@@ -95,16 +107,20 @@ def main():
                     # doStep alone still needs the pulse to separate: set it at its two edges.
                     tp.append(time_run_edges(plant, pvr, n, k0, k1))
                 else:
-                    tp.append(time_run(plant, pvr, n, True, pvr["f_sep"], outs, pulse))
+                    tp.append(time_run(plant, pvr, n, True, pvr["f_sep"], outs, pulse,
+                                       closed_loop=(pvr["M_elev"], M) if closed else None))
                 trivial.reset()
                 trivial.setupExperiment(startTime=0.0)
                 trivial.enterInitializationMode()
                 trivial.exitInitializationMode()
-                tt.append(time_run(trivial, None, n, triple, None, [0] * len(outs)))
-            results[triple] = (min(tp), min(tt))
+                tt.append(time_run(trivial, None, n, triple, None, [0] * len(outs),
+                                   closed_loop=(0, 0.0) if closed else None))
+            results[mode] = (min(tp), min(tt))
         print("per 1-ms communication step through FMPy 0.3.32 (best of %d runs of %d steps)" % (args.repeat, n))
-        for triple, label in ((False, "doStep"), (True, "setReal + doStep + getReal(%d)" % len(OUTPUTS))):
-            p, t = results[triple]
+        labels = dict(doStep="doStep", triple="setReal + doStep + getReal(%d)" % len(OUTPUTS),
+                      closed="closed loop: M_elev new every step")
+        for mode, label in labels.items():
+            p, t = results[mode]
             print(f"  {label:<34} plant {p:7.2f} µs   trivial {t:7.2f} µs   ratio {p / t:5.2f}")
 
 

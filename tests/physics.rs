@@ -301,6 +301,83 @@ fn results_do_not_depend_on_the_communication_step() {
     }
 }
 
+/// A controller in the loop sets new inputs at every communication step: the plant then
+/// stops its steps at the communication points (13 RHS evaluations per step, no dense
+/// output), and the result equals that of the same inputs held by natural steps. The
+/// inputs alternate between two values of M_elev whose mean is the trim, so both runs
+/// see the same piecewise-constant input.
+#[test]
+fn inputs_new_at_every_step_stop_the_steps_at_the_communication_points() {
+    let p = Params::default();
+    let base = trim_at(&p, p.eta0).unwrap().inputs();
+    let h = 1e-3;
+    let input = |k: u32| Inputs {
+        f_sep: if (300..360).contains(&k) {
+            145_600.0
+        } else {
+            0.0
+        },
+        M_elev: base.M_elev + if k % 2 == 0 { 5.0 } else { -5.0 },
+        ..base
+    };
+    let mut closed = Plant::new(p.clone()).unwrap();
+    for k in 0..830 {
+        closed.set_inputs(input(k)).unwrap();
+        closed.advance(f64::from(k + 1) * h).unwrap();
+    }
+    // The same piecewise-constant input, but through advances that each see a change
+    // only every second step: every advance starts with new inputs there too, so compare
+    // with a reference integrated at a tolerance 100 times tighter instead.
+    let tight = Params {
+        rtol: 1e-11,
+        ..p.clone()
+    };
+    let mut reference = Plant::new(tight).unwrap();
+    for k in 0..830 {
+        reference.set_inputs(input(k)).unwrap();
+        reference.advance(f64::from(k + 1) * h).unwrap();
+    }
+    assert_eq!(closed.phase(), Phase::Separated);
+    for i in 0..N_STATE {
+        let (a, b) = (closed.state()[i], reference.state()[i]);
+        assert!(
+            (a - b).abs() < 1e-7 * (1.0 + b.abs()),
+            "state {i}: {a} vs {b}"
+        );
+    }
+    // 12 stages and one fresh evaluation per step, once the streak has begun (the
+    // separation's events add a few).
+    let per_step = closed.controller().n_rhs as f64 / 830.0;
+    assert!(per_step < 13.5, "{per_step} RHS evaluations per step");
+}
+
+/// A single change of the inputs (a pulse edge) keeps the natural steps: advances that
+/// land between two changes are answered from the look-ahead step, with no RHS work.
+#[test]
+fn a_single_input_change_keeps_the_natural_steps() {
+    let p = Params::default();
+    let base = trim_at(&p, p.eta0).unwrap().inputs();
+    let mut plant = Plant::new(p).unwrap();
+    plant.set_inputs(base).unwrap();
+    plant.advance(0.1).unwrap();
+    plant
+        .set_inputs(Inputs {
+            M_elev: base.M_elev + 5.0,
+            ..base
+        })
+        .unwrap();
+    plant.advance(0.101).unwrap();
+    let n = plant.controller().n_rhs;
+    for k in 2..=5 {
+        plant.advance(0.1 + f64::from(k) * 1e-3).unwrap();
+    }
+    assert_eq!(
+        plant.controller().n_rhs,
+        n,
+        "the next advances come from the look-ahead"
+    );
+}
+
 /// The paper's Table 5 (k_m = 5, 10 m) within 2 %.
 #[test]
 fn paper_reference_case_reproduces_table_5() {

@@ -78,7 +78,19 @@ pub struct Plant {
     inputs: Inputs,
     ctl: Controller,
     lookahead: Option<Lookahead>,
+    /// The inputs of the last advance (None before the first).
+    #[serde(default)]
+    last_inputs: Option<Inputs>,
+    /// How many advances in a row began with inputs that differ from the last advance's.
+    #[serde(default)]
+    input_change_streak: u32,
 }
+
+/// From this many advances in a row with new inputs on (a controller in the loop), steps
+/// stop at the communication point instead of running past it: the look-ahead step and
+/// its dense output would be thrown away at the next change. A single change (a pulse
+/// edge) keeps the natural steps.
+pub const CLOSED_LOOP_STREAK: u32 = 2;
 
 impl Plant {
     /// A plant at rest in its initial condition (see [`Hybrid::initial`]).
@@ -91,6 +103,8 @@ impl Plant {
             inputs: Inputs::default(),
             ctl,
             lookahead: None,
+            last_inputs: None,
+            input_change_streak: 0,
         })
     }
 
@@ -157,6 +171,7 @@ impl Plant {
                 target: t_end,
             });
         }
+        let changed = self.last_inputs.is_some_and(|u| u != self.inputs);
         // Fast path: the look-ahead step covers t_end and nothing has changed since.
         let releasing = self.h.mode.phase == Phase::Stowed && self.inputs.f_sep > 0.0;
         let mut tank_mode = self.h.mode;
@@ -171,11 +186,26 @@ impl Plant {
                 self.h.y = la.dense.eval(t_end);
                 self.h.t = t_end;
                 self.h.sync_tmv_body();
+                self.last_inputs = Some(self.inputs);
+                self.input_change_streak = 0;
                 return Ok(Vec::new());
             }
         }
-        // Work on a copy so that a failed advance leaves the plant as it was.
-        let mut work = self.clone();
+        // Work on a copy so that a failed advance leaves the plant as it was; a look-ahead
+        // made with other inputs or in another mode is of no use to the copy.
+        let stale = |la: &Lookahead| la.inputs != self.inputs || la.mode != self.h.mode;
+        let mut work = Plant {
+            h: self.h.clone(),
+            inputs: self.inputs,
+            ctl: self.ctl,
+            lookahead: self.lookahead.as_ref().filter(|la| !stale(la)).cloned(),
+            last_inputs: Some(self.inputs),
+            input_change_streak: if changed {
+                self.input_change_streak.saturating_add(1)
+            } else {
+                0
+            },
+        };
         let mut events = Vec::new();
         if releasing {
             work.h.release();
@@ -270,15 +300,14 @@ impl Plant {
             let mut f = |_t: f64, y: &State, dy: &mut State| {
                 rhs(&p, &mode, &u, y, dy);
             };
-            // Natural steps, not cut at t_end: a step that runs past it is kept.
-            let st = step(
-                &mut self.ctl,
-                &mut f,
-                self.h.t,
-                &self.h.y,
-                &f0,
-                f64::INFINITY,
-            )?;
+            // Natural steps, not cut at t_end: a step that runs past it is kept; but in a
+            // closed loop (inputs new at every advance) the steps stop at t_end.
+            let limit = if self.input_change_streak >= CLOSED_LOOP_STREAK {
+                t_end
+            } else {
+                f64::INFINITY
+            };
+            let st = step(&mut self.ctl, &mut f, self.h.t, &self.h.y, &f0, limit)?;
             let mut dense = None;
             let (t_valid, y_valid, event) = match self.locate_event(&st, &mut dense, &mut f) {
                 Some((kind, t_ev, y_ev)) => (t_ev, y_ev, Some(kind)),

@@ -680,7 +680,7 @@ fn event_message(kind: EventKind, t: f64, plant: &Plant) -> String {
 
 impl Model for Separation {
     type State = Stage;
-    const STATE_VERSION: u32 = 3;
+    const STATE_VERSION: u32 = 4;
 
     fn info() -> ModelInfo {
         ModelInfo {
