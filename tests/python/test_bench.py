@@ -145,3 +145,43 @@ def test_bench_csv(fmus, tmp_path):
     assert data.dtype.names[0] == "time" and len(data) == 50
     assert np.array_equal(data["time"], t)
     assert np.array_equal(data["plantphase"], cols["plant.phase"])
+
+
+def test_bench_osp_sidecars_are_read(fmus, tmp_path):
+    """fmu-build --osp writes Launcher_OspModelDescription.xml and the plant's next to
+    the FMUs; libcosim reads them: a VariableGroupConnection of the launcher's
+    separation_force to the plant's runs like the scalar connection, and one from the
+    launcher's external_force (an input) is refused."""
+    from libcosimpy.CosimExecution import CosimExecution
+    for side in ("Launcher", "UuvTmvSeparation"):
+        assert os.path.exists(os.path.join(fmus, f"{side}_OspModelDescription.xml")), side
+    import xml.etree.ElementTree as ET
+    ns = make_bench.OSP_NS
+    base = run_bench.osp_file_for(0.01, str(tmp_path), fmu_dir=fmus)
+
+    def variant(group):
+        """The bench with launcher.f_sep -> plant.f_sep as a group connection."""
+        ET.register_namespace("", ns)
+        tree = ET.parse(base)
+        conns = tree.getroot().find(f"{{{ns}}}Connections")
+        scalar = [c for c in conns if [(v.get("simulator"), v.get("name")) for v in c]
+                  == [("launcher", "f_sep"), ("plant", "f_sep")]]
+        assert len(scalar) == 1
+        conns.remove(scalar[0])
+        g = ET.SubElement(conns, f"{{{ns}}}VariableGroupConnection")
+        ET.SubElement(g, f"{{{ns}}}VariableGroup", simulator="launcher", name=group)
+        ET.SubElement(g, f"{{{ns}}}VariableGroup", simulator="plant", name="separation_force")
+        path = str(tmp_path / f"osp-{group}.xml")
+        tree.write(path, xml_declaration=True, encoding="UTF-8")
+        return path
+
+    ex = CosimExecution.from_osp_config_file(variant("separation_force"))
+    from libcosimpy.CosimObserver import CosimObserver
+    obs = CosimObserver.create_last_value()
+    ex.add_observer(obs)
+    index = {i.name.decode(): i.index for i in ex.slave_infos()}
+    vr = {v.name.decode(): v.reference for v in ex.slave_variables(index["plant"])}
+    assert ex.step(40)  # to t = 0.4 s: the pulse (0.3 s ... 0.36 s) has reached the plant
+    assert obs.last_integer_values(index["plant"], [vr["phase"]])[0] >= 1
+    with pytest.raises(AssertionError, match="causality"):
+        CosimExecution.from_osp_config_file(variant("external_force"))
