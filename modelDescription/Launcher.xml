@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Launcher" guid="{5c3f101d-4a81-8445-5658-81d69064fce2}" description="Separation force f_sep(t) of the launch tube: one rectangular, half-sine or trapezoid pulse" generationTool="fmu-launcher 0.1.0" version="0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Launcher" guid="{94bc9d9a-a8c5-faf4-3f0b-918738c09c04}" description="Separation force f_sep(t) of the launch tube: one rectangular, half-sine, trapezoid or tabulated pulse" generationTool="fmu-launcher 0.1.0" version="0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="Launcher" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="s">
@@ -19,13 +19,13 @@
   </LogCategories>
   <DefaultExperiment startTime="0.0" stopTime="1.0" stepSize="0.001"/>
   <ModelVariables>
-    <ScalarVariable name="shape" valueReference="0" description="Pulse shape: 0 rectangular (the paper's), 1 half-sine, 2 trapezoid" causality="parameter" variability="fixed" initial="exact">
-      <Integer min="0" max="2" start="0"/>
+    <ScalarVariable name="shape" valueReference="0" description="Pulse shape: 0 rectangular (the paper's), 1 half-sine, 2 trapezoid, 3 table (resources/pulse_table.csv: time [s] since the start, force [N]; piecewise-linear)" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="0" max="3" start="0"/>
     </ScalarVariable>
     <ScalarVariable name="pulse_force" valueReference="1" description="Peak force F (&gt;= 0; 145600 N is the paper's k_m = 5 pulse)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N" min="0.0" max="1000000000.0" start="145600.0"/>
     </ScalarVariable>
-    <ScalarVariable name="pulse_duration" valueReference="2" description="Pulse duration T (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="pulse_duration" valueReference="2" description="Pulse duration T (&gt; 0; shape 3: the table's last time instead)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="0.0" max="1000.0" start="0.06"/>
     </ScalarVariable>
     <ScalarVariable name="rise_time" valueReference="3" description="Ramp time r of the trapezoid (2 r &lt;= T)" causality="parameter" variability="fixed" initial="exact">
@@ -52,7 +52,7 @@
     <ScalarVariable name="pulse_start_time" valueReference="10" description="Start of the pulse (fire_time until it fires); land a communication point here" causality="output" variability="discrete">
       <Real unit="s"/>
     </ScalarVariable>
-    <ScalarVariable name="pulse_end_time" valueReference="11" description="End of the pulse (pulse_start_time + pulse_duration); land a communication point here" causality="output" variability="discrete">
+    <ScalarVariable name="pulse_end_time" valueReference="11" description="End of the pulse (pulse_start_time + its duration); land a communication point here" causality="output" variability="discrete">
       <Real unit="s"/>
     </ScalarVariable>
   </ModelVariables>

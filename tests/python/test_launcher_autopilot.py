@@ -121,3 +121,67 @@ def test_autopilot_limits_hold_at_every_sample_under_a_large_pitch_error():
         prev = d
     assert seen_max and prev == -d_max
     p.close()
+
+
+def test_launcher_table_shape_from_the_shipped_resources():
+    """shape 3 reads resources/pulse_table.csv (shipped: the default trapezoid): the same
+    impulse and forces as shape 2, pulse_end_time from the table's last time."""
+    imp_table, forces_table, fired = launcher_run(3)
+    imp_trap, forces_trap, _ = launcher_run(2)
+    assert fired
+    assert abs(imp_table - 145600.0 * 0.055) <= 1e-12 * 145600.0 * 0.055
+    assert all(abs(a - b) <= 1e-9 for (_, a), (_, b) in zip(forces_table, forces_trap))
+
+
+def _launcher_with_table(tmp_path, text, log=None):
+    from fmpy import extract
+    need(LAUNCHER)
+    unzipdir = extract(LAUNCHER, unzipdir=str(tmp_path / "fmu"))
+    table = os.path.join(unzipdir, "resources", "pulse_table.csv")
+    if text is None:
+        os.remove(table)
+    else:
+        with open(table, "w") as f:
+            f.write(text)
+    log = [] if log is None else log
+    p = Plant(LAUNCHER, instance_name="launcher", unzipdir=unzipdir, logger=lambda s, c, m: log.append(m))
+    return p, log
+
+
+def test_launcher_table_with_a_jump_lands_its_exact_impulse(tmp_path):
+    # 0 -> 100 kN ramp over 10 ms, a jump to 200 kN, a ramp down to 0 at 40 ms.
+    p, _ = _launcher_with_table(tmp_path, "time,force\n0,0\n0.01,100000\n0.01,200000\n0.04,0\n")
+    p.initialize(shape=3, fire_time=0.1)
+    start, end = p.get("pulse_start_time", "pulse_end_time")
+    assert (start, end) == (0.1, 0.1 + 0.04)
+    h = 1e-3
+    seen = {}
+    for k in range(200):
+        p.fmu.doStep(k * h, h)
+        seen[k + 1] = p.get("f_sep")[0]
+    total = 0.01 * 100000 / 2 + 0.03 * 200000 / 2
+    assert abs(p.get("impulse")[0] - total) <= 1e-9 * total
+    assert abs(seen[105] - 50000.0) <= 1e-6 and abs(seen[110] - 200000.0) <= 1e-6  # right-continuous at the jump
+    assert seen[140] == 0.0 and seen[99] == 0.0
+    p.close()
+
+
+@pytest.mark.parametrize("text, fragment", [
+    ("time,force\n0,0\n0.1,abc\n", "line 3"),
+    ("0,0\n", "at least 2 points"),
+])
+def test_launcher_bad_table_fails_instantiate_naming_the_file(tmp_path, text, fragment):
+    log = []
+    with pytest.raises(Exception):
+        _launcher_with_table(tmp_path, text, log)
+    assert any("pulse_table.csv" in m and fragment in m for m in log), log
+
+
+def test_launcher_table_shape_without_the_file_is_refused_at_initialization(tmp_path):
+    p, log = _launcher_with_table(tmp_path, None)
+    p.fmu.setupExperiment(startTime=0.0)
+    p.set(shape=3)
+    with pytest.raises(Exception):
+        p.fmu.enterInitializationMode()
+    assert any("pulse_table.csv" in m for m in log), log
+    p.fmu.freeInstance()
