@@ -282,7 +282,10 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     stale = []
     for path, text in generated(args.fmu_dir).items():
-        old = open(path).read() if os.path.exists(path) else None
+        old = None
+        if os.path.exists(path):
+            with open(path) as f:
+                old = f.read()
         if old == text:
             continue
         if args.check:
