@@ -7,19 +7,31 @@
   <Simulators>
     <Simulator name="plant" source="../target/fmu/UuvTmvSeparation.fmu">
       <InitialValues>
-        <InitialValue variable="tank_x"><Real value="0.0625"/></InitialValue>
-        <InitialValue variable="tank_y"><Real value="0.0868"/></InitialValue>
+        <InitialValue variable="tank_x"><Real value="0.06252000000000013"/></InitialValue>
+        <InitialValue variable="tank_y"><Real value="0.08681812299528324"/></InitialValue>
         <InitialValue variable="q_max"><Real value="1000.0"/></InitialValue>
         <InitialValue variable="T_thrust"><Real value="47.64955632963114"/></InitialValue>
       </InitialValues>
     </Simulator>
     <Simulator name="autopilot" source="../target/fmu/Autopilot.fmu">
       <InitialValues>
+        <InitialValue variable="sample_period"><Real value="0.01"/></InitialValue>
+        <InitialValue variable="kp_pitch_pre"><Real value="3.0"/></InitialValue>
+        <InitialValue variable="ki_pitch_pre"><Real value="0.3"/></InitialValue>
+        <InitialValue variable="kd_pitch_pre"><Real value="6.0"/></InitialValue>
+        <InitialValue variable="kp_pitch_post"><Real value="9.0"/></InitialValue>
+        <InitialValue variable="ki_pitch_post"><Real value="0.9"/></InitialValue>
+        <InitialValue variable="kd_pitch_post"><Real value="23.0"/></InitialValue>
+        <InitialValue variable="td_filter"><Real value="0.05"/></InitialValue>
+        <InitialValue variable="kp_depth"><Real value="0.02"/></InitialValue>
+        <InitialValue variable="kd_depth"><Real value="0.1"/></InitialValue>
+        <InitialValue variable="pitch_cmd_max"><Real value="0.08726646259971647"/></InitialValue>
+        <InitialValue variable="kp_tank"><Real value="183.0"/></InitialValue>
+        <InitialValue variable="ki_tank"><Real value="15.0"/></InitialValue>
+        <InitialValue variable="kd_tank"><Real value="585.0"/></InitialValue>
+        <InitialValue variable="tank_time_constant"><Real value="0.5"/></InitialValue>
         <InitialValue variable="depth_loop_enabled"><Boolean value="true"/></InitialValue>
         <InitialValue variable="tank_loop_enabled"><Boolean value="true"/></InitialValue>
-        <InitialValue variable="kp_tank"><Real value="300.0"/></InitialValue>
-        <InitialValue variable="ki_tank"><Real value="10.0"/></InitialValue>
-        <InitialValue variable="kd_tank"><Real value="2000.0"/></InitialValue>
         <InitialValue variable="q_max"><Real value="1000.0"/></InitialValue>
         <InitialValue variable="tank_ff_mass"><Real value="1195.0"/></InitialValue>
         <InitialValue variable="depth_cmd"><Real value="10.0"/></InitialValue>
@@ -76,6 +88,10 @@
     <VariableConnection>
       <Variable simulator="plant" name="phase"/>
       <Variable simulator="autopilot" name="phase"/>
+    </VariableConnection>
+    <VariableConnection>
+      <Variable simulator="plant" name="m_ballast"/>
+      <Variable simulator="autopilot" name="m_ballast"/>
     </VariableConnection>
   </Connections>
 </OspSystemStructure>

@@ -39,34 +39,56 @@ STEP = 1e-3  # the base step written into both files; the runner can override it
 # files (and of the FMPy master's calls).
 COMPONENTS = {"plant": "UuvTmvSeparation", "autopilot": "Autopilot", "launcher": "Launcher"}
 
+# The bench is the control study's cascade with the tank for k_m = 5 at 10 m
+# (docs/control-study.md): its gains, tank placement and flow limit come from there.
+sys.path.insert(0, os.path.join(ROOT, "python"))
+from uuvtmv.control_study import (DEPTH_GAINS, PID_GAINS, STEP as SAMPLE_PERIOD,  # noqa: E402
+                                  TANK_GAINS, TANK_Q_MAX)
+from uuvtmv.driver import MASS_CASES, MODEL_DESCRIPTION, SCENARIO  # noqa: E402
+
+
+def _tank_position():
+    """The stowed TMV's CoM in B (uuvtmv.control_study.tank_position), from the plant's
+    default parameters."""
+    from fmpy import read_model_description
+    start = {v.name: float(v.start) for v in read_model_description(MODEL_DESCRIPTION).modelVariables
+             if v.start is not None and v.type == "Real"}
+    x_sp, y_sp, s0, sigma = (start[n] for n in ("x_sp", "y_sp", "s0", "sigma"))
+    return x_sp + s0 * math.cos(sigma), y_sp + s0 * math.sin(sigma), start["eta0"], start["depth0"]
+
+
+TANK_X, TANK_Y, ETA0, DEPTH0 = _tank_position()
+K5 = MASS_CASES[5]
+
 # Parameters and constant inputs per component, by variable name. A value None is
 # filled in from the plant's trim at generation time (see trim_values).
 VALUES = {
     "plant": {
         # The compensating tank at the stowed TMV's CoM in the UUV body frame, so the
         # water taken in replaces the TMV where it was; flow limit as the autopilot's.
-        "tank_x": 0.0625,
-        "tank_y": 0.0868,
-        "q_max": 1000.0,
+        "tank_x": TANK_X,
+        "tank_y": TANK_Y,
+        "q_max": TANK_Q_MAX,
         "T_thrust": None,  # constant input: the plant's T_trim
     },
     "autopilot": {
+        "sample_period": SAMPLE_PERIOD,
+        **PID_GAINS,
+        **DEPTH_GAINS,
+        **TANK_GAINS,
         "depth_loop_enabled": True,
         "tank_loop_enabled": True,
-        "kp_tank": 300.0,
-        "ki_tank": 10.0,
-        "kd_tank": 2000.0,
-        "q_max": 1000.0,
-        "tank_ff_mass": 1195.0,  # the k_m = 5 TMV's mass
-        "depth_cmd": 10.0,  # constant input [m]: the initial depth
-        "eta_cmd": math.radians(10.0),  # constant input [rad]: the trim pitch eta0
+        "q_max": TANK_Q_MAX,
+        "tank_ff_mass": K5["m_t"],  # the k_m = 5 TMV's mass
+        "depth_cmd": DEPTH0,  # constant input [m]: the initial depth
+        "eta_cmd": ETA0,  # constant input [rad]: the trim pitch eta0
         "M_trim": None,  # constant input: the plant's M_elev_trim
     },
     "launcher": {
         "shape": 0,  # the paper's rectangular pulse
-        "pulse_force": 145600.0,
-        "pulse_duration": 0.06,
-        "fire_time": 0.3,
+        "pulse_force": K5["f"],
+        "pulse_duration": SCENARIO["pulse_duration_s"],
+        "fire_time": SCENARIO["cruise_s"],
     },
 }
 
@@ -82,6 +104,7 @@ CONNECTIONS = [
     ("plant", "vx_u", "autopilot", "vx_u"),
     ("plant", "vy_u", "autopilot", "vy_u"),
     ("plant", "phase", "autopilot", "phase"),
+    ("plant", "m_ballast", "autopilot", "m_ballast"),
 ]
 
 # Which trim output fills which constant input.
