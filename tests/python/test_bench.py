@@ -148,12 +148,12 @@ def test_bench_csv(fmus, tmp_path):
 
 
 def test_bench_osp_sidecars_are_read(fmus, tmp_path):
-    """fmu-build --osp writes Launcher_OspModelDescription.xml and the plant's next to
+    """fmu-build --osp writes the Autopilot's, the Launcher's and the plant's sidecars next to
     the FMUs; libcosim reads them: a VariableGroupConnection of the launcher's
     separation_force to the plant's runs like the scalar connection, and one from the
     launcher's external_force (an input) is refused."""
     from libcosimpy.CosimExecution import CosimExecution
-    for side in ("Launcher", "UuvTmvSeparation"):
+    for side in ("Autopilot", "Launcher", "UuvTmvSeparation"):
         assert os.path.exists(os.path.join(fmus, f"{side}_OspModelDescription.xml")), side
     import xml.etree.ElementTree as ET
     ns = make_bench.OSP_NS
