@@ -29,30 +29,10 @@ sys.path.insert(0, os.path.join(ROOT, "python"))
 
 from uuvtmv.driver import DEFAULT_FMU, Plant  # noqa: E402
 from uuvtmv.runner import FmuSource, communication_points, run_batch  # noqa: E402
-from uuvtmv.study import FmuInfo, load_study  # noqa: E402
+from uuvtmv.study import FmuInfo, load_study, with_settings  # noqa: E402
 from uuvtmv.sweep import make_plan, sweep  # noqa: E402
 
-STUDY = """
-[design]
-kind = "mc"
-cases = {cases}
-seed = 7
-[run]
-step = 0.01
-end = 0.9
-[factors.depth0]
-dist = "uniform"
-low = 8.0
-high = 30.0
-[factors.pulse_force]
-dist = "normal"
-mean = 145600.0
-sd = 5000.0
-[factors.pulse_duration]
-dist = "uniform"
-low = 0.05
-high = 0.07
-"""
+EXAMPLE = os.path.join(ROOT, "studies", "mc_depth_pulse.toml")  # the worked example study
 
 
 def rss():
@@ -160,7 +140,8 @@ def main():
     ap.add_argument("--cases", type=int, default=20000)
     ap.add_argument("--fmu", default=DEFAULT_FMU)
     a = ap.parse_args()
-    text = STUDY.format(cases=a.cases)
+    with open(EXAMPLE) as f:
+        text = with_settings(f.read(), cases=a.cases)
     study = load_study(text, FmuInfo.from_fmu(a.fmu), text=True)
     plan = make_plan(study)
     src = FmuSource.of(a.fmu)

@@ -499,6 +499,20 @@ def _column(vals):
     return np.array([str(v) for v in vals], dtype=object)
 
 
+def with_settings(text: str, **settings) -> str:
+    """A study's text with top-level keys of its [design] and [run] tables replaced,
+    e.g. with_settings(text, cases=40, seed=3, step=0.001): the worked example at
+    another size, for tests and benchmarks. Each key must appear once, at the start of a
+    line (comments after it are kept out)."""
+    import re
+    for key, value in settings.items():
+        pattern = re.compile(rf"^{re.escape(key)}\s*=.*$", re.MULTILINE)
+        if len(pattern.findall(text)) != 1:
+            raise StudyError(key, "must appear exactly once to be replaced")
+        text = pattern.sub(f"{key} = {value!r}", text)
+    return text
+
+
 def load_study(path_or_text: str, info: FmuInfo, extra_components=(), text: bool = False) -> Study:
     """Read and check a study file (or its text) against the FMU; raises StudyError."""
     if text:

@@ -16,34 +16,16 @@ import pytest
 from conftest import ROOT
 from uuvtmv.driver import Plant
 from uuvtmv.runner import FmuSource, communication_points
-from uuvtmv.study import FmuInfo, StudyError, load_study
+from uuvtmv.study import FmuInfo, StudyError, load_study, with_settings
 from uuvtmv.sweep import SweepError, make_plan, serial_results, sweep
 
-MC = """
-[design]
-kind = "mc"
-cases = {cases}
-seed = {seed}
-[run]
-step = {step}
-end = 0.9
-[factors.depth0]
-dist = "uniform"
-low = 8.0
-high = 30.0
-[factors.pulse_force]
-dist = "normal"
-mean = 145600.0
-sd = 5000.0
-[factors.pulse_duration]
-dist = "uniform"
-low = 0.05
-high = 0.07
-"""
+# The worked example study, at the sizes each test needs.
+EXAMPLE = os.path.join(ROOT, "studies", "mc_depth_pulse.toml")
 
 
 def mc(cases=40, seed=7, step=0.01):
-    return MC.format(cases=cases, seed=seed, step=step)
+    with open(EXAMPLE) as f:
+        return with_settings(f.read(), cases=cases, seed=seed, step=step)
 
 
 @pytest.fixture(scope="module")
