@@ -280,8 +280,10 @@ def test_an_unrepresentable_step_is_an_error_not_a_silent_ok(fmu_path):
 
 
 def test_an_unsolvable_pitch_trim_is_said_not_hidden(fmu_path):
-    """V_u = 0: no pitch balances the vertical force; eta_trim is NaN and a warning says why."""
+    """V_u = 4 m3 (buoyancy 56 % of the weight, inside the plausible 0.5 ..= 2; V_u = 0 is
+    refused at initialization, test_issue11.py): no pitch balances the vertical force;
+    eta_trim is NaN and a warning says why."""
     x = Logged(fmu_path, logging_on=True)
-    x.p.initialize(V_u=0.0)
+    x.p.initialize(V_u=4.0)
     assert math.isnan(x.p.get("eta_trim")[0])
     assert any("no pitch angle balances the vertical force" in m for _, _, m in x.log), x.log

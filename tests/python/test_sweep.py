@@ -395,13 +395,22 @@ sd = 6000.0
 def test_cases_the_fmu_rejects_are_recorded_and_the_rest_complete(info, src, fmu_path, unzipdir, tmp_path, cluster):
     plan = make_plan(study(WIDE, info))
     d = plan.design
-    bad = (d["depth0"] <= 0) | (d["m_u"] <= 0)
-    assert 5 <= bad.sum() <= 35  # the draw has both kinds of case
+    out_of_range = (d["depth0"] <= 0) | (d["m_u"] <= 0)
+    # Params::validate's cross-checks (issue #11): the TMV (1195 kg) lighter than the UUV,
+    # the buoyancy rho V_u = 7169 kg within 0.5 ..= 2 of the weight m_u + m_t.
+    ratio = 7169.0 / (d["m_u"] + 1195.0)
+    implausible = ~out_of_range & ((d["m_u"] <= 1195.0) | (ratio < 0.5) | (ratio > 2.0))
+    bad = out_of_range | implausible
+    assert 5 <= out_of_range.sum() and 1 <= implausible.sum() and bad.sum() <= 35  # every kind of case
     r = run(WIDE, info, tmp_path, scheduler=cluster, fmu=fmu_path, batch=6)
     t = r.table.to_pylist()
     assert [row["status"] == "error" for row in t] == bad.tolist()
     for row in t:
-        if row["status"] == "error":
+        if row["status"] == "error" and implausible[row["case"]]:
+            msg = row["message"]
+            assert "inconsistent parameters" in msg and ("`m_t`" in msg or "`V_u`" in msg), msg
+            assert row["d_eta"] is None and row["t_exit"] is None
+        elif row["status"] == "error":
             msg = row["message"]
             # The FMU refuses the value where it is set (below the parameter's declared
             # minimum 0) or at initialization (0 itself: must be > 0), naming the field.
