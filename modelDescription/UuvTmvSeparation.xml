@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="UuvTmvSeparation" guid="{a0211a9b-d20f-e86b-3d85-4a202553a0f5}" description="Coupled planar dynamics of a UUV ejecting a trans-medium vehicle through a launch tube (Chen et al., Drones 2024, 8, 533)" generationTool="uuv-tmv-fmu 0.2.0 on fmi2-export" version="0.2.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="UuvTmvSeparation" guid="{259c38a7-635e-8b55-42ca-1a3dd50bca2f}" description="Coupled planar dynamics of a UUV ejecting a trans-medium vehicle through a launch tube (Chen et al., Drones 2024, 8, 533)" generationTool="uuv-tmv-fmu 0.2.0 on fmi2-export" version="0.2.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="UuvTmvSeparation" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -211,6 +211,12 @@
     <ScalarVariable name="q_max" valueReference="90" description="Largest flooding or blowing rate of the compensating tank [assumed]." causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg/s" min="0.0" max="1000000.0" start="200.0"/>
     </ScalarVariable>
+    <ScalarVariable name="validity_action" valueReference="94" description="What the plant does when a validity flag is first raised: warn (record it, log one warning, go on) or stop (the step ends with an error naming the flag). (0 warn, 1 stop)" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="0" max="1" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="alpha_fit_max" valueReference="95" description="Largest |α| of the UUV's hydrodynamic polynomials: beyond it the CFD fit is extrapolated and the flag `alpha_out_of_range` is raised [paper: the CFD α-sweep that C_Q, C_Y, C_M were fitted to spans ±15°; docs/physics.md]." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad" displayUnit="deg" min="0.0" max="3.141592653589793" start="0.2617993877991494"/>
+    </ScalarVariable>
     <ScalarVariable name="f_sep" valueReference="41" description="Separation force f on the TMV along the tube axis (reaction on the UUV); the latch releases when it first turns positive." causality="input" variability="continuous">
       <Real unit="N" min="-100000000.0" max="100000000.0" start="0.0"/>
     </ScalarVariable>
@@ -352,11 +358,27 @@
     <ScalarVariable name="q_ballast_eff" valueReference="93" description="Effective compensating-tank flow (q_ballast clipped to q_max, zero at empty or full)" causality="output" variability="continuous">
       <Real unit="kg/s"/>
     </ScalarVariable>
+    <ScalarVariable name="surface_proximity" valueReference="96" description="Validity: the UUV hull top (|x_B| &lt;= l_ref/2, |y_B| &lt;= D/2, D = 2 sqrt(S_ref/pi)) is less than one hull diameter D below the free surface (validity bit 0)" causality="output" variability="discrete">
+      <Boolean/>
+    </ScalarVariable>
+    <ScalarVariable name="surface_breach" valueReference="97" description="Validity: the UUV CoM is above the free surface, y_u &gt; 0; the model has no free surface for the UUV (validity bit 1)" causality="output" variability="discrete">
+      <Boolean/>
+    </ScalarVariable>
+    <ScalarVariable name="alpha_out_of_range" valueReference="98" description="Validity: |alpha| of the UUV exceeds alpha_fit_max, the fitted range of the hydrodynamic polynomials (hydrodynamics on; validity bit 2)" causality="output" variability="discrete">
+      <Boolean/>
+    </ScalarVariable>
+    <ScalarVariable name="tmv_broached" valueReference="99" description="Validity: the TMV has broached; its outputs stay frozen at the broach (validity bit 3)" causality="output" variability="discrete">
+      <Boolean/>
+    </ScalarVariable>
+    <ScalarVariable name="validity" valueReference="100" description="Validity flags of the present state, a bitmask: 1 surface_proximity, 2 surface_breach, 4 alpha_out_of_range, 8 tmv_broached (0: inside the envelope)" causality="output" variability="discrete">
+      <Integer/>
+    </ScalarVariable>
+    <ScalarVariable name="validity_ever" valueReference="101" description="Validity flags raised at any state sampled so far (sticky OR of validity, same bits): read it at the end of a run" causality="output" variability="discrete">
+      <Integer/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="54"/>
-      <Unknown index="55"/>
       <Unknown index="56"/>
       <Unknown index="57"/>
       <Unknown index="58"/>
@@ -390,12 +412,18 @@
       <Unknown index="86"/>
       <Unknown index="87"/>
       <Unknown index="88"/>
-      <Unknown index="93"/>
-      <Unknown index="94"/>
+      <Unknown index="89"/>
+      <Unknown index="90"/>
+      <Unknown index="95"/>
+      <Unknown index="96"/>
+      <Unknown index="97"/>
+      <Unknown index="98"/>
+      <Unknown index="99"/>
+      <Unknown index="100"/>
+      <Unknown index="101"/>
+      <Unknown index="102"/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="54"/>
-      <Unknown index="55"/>
       <Unknown index="56"/>
       <Unknown index="57"/>
       <Unknown index="58"/>
@@ -435,6 +463,14 @@
       <Unknown index="92"/>
       <Unknown index="93"/>
       <Unknown index="94"/>
+      <Unknown index="95"/>
+      <Unknown index="96"/>
+      <Unknown index="97"/>
+      <Unknown index="98"/>
+      <Unknown index="99"/>
+      <Unknown index="100"/>
+      <Unknown index="101"/>
+      <Unknown index="102"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -17,6 +17,7 @@ use super::equations::{coupled_rhs, ix, separated_rhs, Coupled, Slide, State, N_
 use super::frames::{dot, omega_cross, rotate};
 use super::loads::Inputs;
 use super::params::Params;
+use super::validity::ValidityLog;
 
 /// The plant's phase.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -195,6 +196,8 @@ pub struct Hybrid {
     pub mode: Mode,
     /// Metrics latched at the events.
     pub metrics: Metrics,
+    /// The validity flags raised so far (sticky), and when.
+    pub validity: ValidityLog,
 }
 
 impl Hybrid {
@@ -218,6 +221,7 @@ impl Hybrid {
             y,
             mode,
             metrics: Metrics::default(),
+            validity: ValidityLog::default(),
         };
         h.sync_tmv_body();
         h

@@ -10,7 +10,8 @@
 //! * [`hybrid`]: phases, event functions, reset maps and metrics;
 //! * [`plant`]: the stepping driver (look-ahead, event location);
 //! * [`report`]: what the plant reports at an instant;
-//! * [`trim`]: the constant-velocity cruise trim; [`scenario`]: the paper's study.
+//! * [`trim`]: the constant-velocity cruise trim; [`scenario`]: the paper's study;
+//! * [`validity`]: the validity envelope (flags where the model stops describing the vehicle).
 
 pub mod equations;
 pub mod frames;
@@ -24,9 +25,11 @@ pub mod record;
 pub mod report;
 pub mod scenario;
 pub mod trim;
+pub mod validity;
 
 pub use hybrid::{Event, EventKind, Metrics, Mode, Phase};
 pub use loads::Inputs;
-pub use params::{MassRatioCase, ParamError, Params, WaterPressureModel};
+pub use params::{MassRatioCase, ParamError, Params, ValidityAction, WaterPressureModel};
 pub use plant::{Plant, PlantError};
 pub use report::{BodyState, Report};
+pub use validity::ValidityLog;

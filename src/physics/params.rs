@@ -93,6 +93,94 @@ impl<'de> Deserialize<'de> for WaterPressureModel {
     }
 }
 
+/// What the plant does when its state leaves the validity envelope
+/// ([`super::validity`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ValidityAction {
+    /// Record the flag (and the FMU logs one warning per flag) and go on.
+    #[default]
+    Warn,
+    /// End the advance that raises a flag with an error naming the flag and the time.
+    Stop,
+}
+
+impl ValidityAction {
+    /// Names, in option order.
+    pub const NAMES: [&'static str; 2] = ["warn", "stop"];
+
+    /// The action's name.
+    pub fn name(self) -> &'static str {
+        Self::NAMES[self as usize]
+    }
+
+    /// The action of a name.
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "warn" => Some(Self::Warn),
+            "stop" => Some(Self::Stop),
+            _ => None,
+        }
+    }
+}
+
+impl FieldValue for ValidityAction {
+    const KIND: FieldKind = FieldKind::Choice(&Self::NAMES);
+    fn to_f64(self) -> f64 {
+        self as usize as f64
+    }
+    fn from_f64(v: f64) -> Option<Self> {
+        if v == 0.0 {
+            Some(Self::Warn)
+        } else if v == 1.0 {
+            Some(Self::Stop)
+        } else {
+            None
+        }
+    }
+}
+
+/// By name in human-readable formats (JSON), by position in binary ones.
+impl Serialize for ValidityAction {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        if s.is_human_readable() {
+            s.serialize_str(self.name())
+        } else {
+            s.serialize_u8(*self as u8)
+        }
+    }
+}
+
+/// Accepts the name or the option's position (the FMU's integer) in JSON.
+impl<'de> Deserialize<'de> for ValidityAction {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        use serde::de::Error;
+        if d.is_human_readable() {
+            #[derive(Deserialize)]
+            #[serde(untagged)]
+            enum Repr {
+                Name(String),
+                Index(f64),
+            }
+            match Repr::deserialize(d)? {
+                Repr::Name(n) => Self::from_name(&n).ok_or_else(|| {
+                    D::Error::custom(format!(
+                        "unknown validity_action `{n}`: expected \"warn\" or \"stop\" (or 0 or 1)"
+                    ))
+                }),
+                Repr::Index(i) => Self::from_f64(i).ok_or_else(|| {
+                    D::Error::custom(format!(
+                        "validity_action = {i}: expected 0 (warn) or 1 (stop)"
+                    ))
+                }),
+            }
+        } else {
+            let i = u8::deserialize(d)?;
+            Self::from_f64(i as f64)
+                .ok_or_else(|| D::Error::custom(format!("validity_action code {i}")))
+        }
+    }
+}
+
 crate::record! {
     /// All parameters of the coupled plant, SI (angles in rad). Field names are the
     /// serde keys of `resources/parameters.json` and the FMU's parameter names; each
@@ -203,6 +291,13 @@ crate::record! {
         /// (the FMU returns fmi2Discard). A bound on work, not on the clock; the whole
         /// reference scenario takes about 400.
         max_rhs_per_advance: u32 = 1_000_000, range Range::closed(100.0, 1e9);
+        /// Largest |α| of the UUV's hydrodynamic polynomials: beyond it the CFD fit is
+        /// extrapolated and the flag `alpha_out_of_range` is raised [paper: the CFD
+        /// α-sweep that C_Q, C_Y, C_M were fitted to spans ±15°; docs/physics.md].
+        alpha_fit_max: f64 = 15f64.to_radians(), unit "rad", display "deg", range Range::open_closed(0.0, std::f64::consts::PI);
+        /// What the plant does when a validity flag is first raised: warn (record it,
+        /// log one warning, go on) or stop (the step ends with an error naming the flag).
+        validity_action: ValidityAction = ValidityAction::Warn;
     }
 }
 
@@ -778,5 +873,19 @@ mod tests {
             .validate()
             .unwrap();
         }
+    }
+
+    #[test]
+    fn validity_action_is_a_choice_by_name_or_index() {
+        let by_index = Params::from_json(r#"{"validity_action": 1}"#).unwrap();
+        let by_name = Params::from_json(r#"{"validity_action": "stop"}"#).unwrap();
+        assert_eq!(by_index.validity_action, ValidityAction::Stop);
+        assert_eq!(by_index, by_name);
+        let e = Params::from_json(r#"{"validity_action": 2}"#)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("validity_action"), "{e}");
+        let b = bincode::serialize(&by_name).unwrap();
+        assert_eq!(bincode::deserialize::<Params>(&b).unwrap(), by_name);
     }
 }

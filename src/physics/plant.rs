@@ -12,7 +12,8 @@ use super::equations::{ix, State, Tank, N_STATE};
 use super::hybrid::{rhs, Event, EventKind, Hybrid, Metrics, Mode, Phase, MAX_WATCH};
 use super::integrator::{step, Controller, Dense, IntegrationError, Step};
 use super::loads::Inputs;
-use super::params::{ParamError, Params};
+use super::params::{ParamError, Params, ValidityAction};
+use super::validity::{self, ValidityLog};
 
 /// Why the plant cannot be built or advanced.
 #[derive(Debug, Clone, PartialEq, Error)]
@@ -23,6 +24,17 @@ pub enum PlantError {
     /// The integrator failed.
     #[error(transparent)]
     Integration(#[from] IntegrationError),
+    /// `validity_action` = stop and the state left the validity envelope: the advance
+    /// is abandoned and the plant left where it was.
+    #[error("validity envelope left at t = {t} s: `{flag}` raised ({detail}); validity_action = 1 (stop) ends the simulation here")]
+    Validity {
+        /// The flag's name (the lowest bit raised).
+        flag: &'static str,
+        /// Time of the first sampled state with the flag, s.
+        t: f64,
+        /// Its measured value.
+        detail: String,
+    },
     /// An input is NaN or infinite.
     #[error("input `{0}` is not a finite number")]
     BadInput(&'static str),
@@ -86,18 +98,60 @@ impl Plant {
         params.validate()?;
         let mut ctl = Controller::new(params.rtol, params.atol);
         ctl.h_max = MAX_STEP;
-        Ok(Self {
+        let mut plant = Self {
             h: Hybrid::initial(params),
             inputs: Inputs::default(),
             ctl,
             lookahead: None,
-        })
+        };
+        plant.observe_start();
+        Ok(plant)
     }
 
     /// Start the plant at time `t0` (the FMU's startTime) instead of 0.
     pub fn set_time(&mut self, t0: f64) {
         self.h.t = t0;
         self.lookahead = None;
+        self.observe_start();
+    }
+
+    /// The validity flags of the initial state, recorded whatever `validity_action`
+    /// (with stop, the first advance then fails).
+    fn observe_start(&mut self) {
+        self.h.validity = ValidityLog::default();
+        let f = validity::flags(&self.h.params, &self.h.metrics, &self.h.y, &self.inputs);
+        self.h.validity.raise(f, self.h.t);
+    }
+
+    /// Sample the validity flags of the present state: record the new ones, or with
+    /// `validity_action` = stop refuse them (the state is not recorded).
+    fn observe(&mut self) -> Result<(), PlantError> {
+        let (p, y, u) = (&self.h.params, &self.h.y, &self.inputs);
+        let f = validity::flags(p, &self.h.metrics, y, u);
+        let new = f & !self.h.validity.ever;
+        if new == 0 {
+            return Ok(());
+        }
+        if p.validity_action == ValidityAction::Stop {
+            let bit: u32 = 1 << new.trailing_zeros();
+            return Err(PlantError::Validity {
+                flag: validity::first_name(new),
+                t: self.h.t,
+                detail: validity::measure(bit, p, &self.h.metrics, y, u),
+            });
+        }
+        self.h.validity.raise(new, self.h.t);
+        Ok(())
+    }
+
+    /// The validity flags of the present state (bits of [`validity`]).
+    pub fn validity_now(&self) -> u32 {
+        validity::flags(&self.h.params, &self.h.metrics, &self.h.y, &self.inputs)
+    }
+
+    /// The validity flags raised so far (sticky) and when each was first raised.
+    pub fn validity_log(&self) -> &ValidityLog {
+        &self.h.validity
     }
 
     /// The parameters.
@@ -157,6 +211,21 @@ impl Plant {
                 target: t_end,
             });
         }
+        if self.h.params.validity_action == ValidityAction::Stop && self.h.validity.ever != 0 {
+            let ever = self.h.validity.ever;
+            let bit: u32 = 1 << ever.trailing_zeros();
+            return Err(PlantError::Validity {
+                flag: validity::first_name(ever),
+                t: self.h.validity.first[bit.trailing_zeros() as usize],
+                detail: validity::measure(
+                    bit,
+                    &self.h.params,
+                    &self.h.metrics,
+                    &self.h.y,
+                    &self.inputs,
+                ),
+            });
+        }
         // Fast path: the look-ahead step covers t_end and nothing has changed since.
         let releasing = self.h.mode.phase == Phase::Stowed && self.inputs.f_sep > 0.0;
         let mut tank_mode = self.h.mode;
@@ -168,9 +237,14 @@ impl Plant {
                 && la.inputs == self.inputs
                 && la.mode == self.h.mode
             {
+                let (t0, y0) = (self.h.t, self.h.y);
                 self.h.y = la.dense.eval(t_end);
                 self.h.t = t_end;
                 self.h.sync_tmv_body();
+                if let Err(e) = self.observe() {
+                    (self.h.t, self.h.y) = (t0, y0);
+                    return Err(e);
+                }
                 return Ok(Vec::new());
             }
         }
@@ -246,6 +320,7 @@ impl Plant {
                     }
                 }
                 self.h.sync_tmv_body();
+                self.observe()?;
                 continue;
             }
             if self.ctl.n_rhs > budget {
@@ -296,6 +371,7 @@ impl Plant {
                     None => f0 = st.f1,
                 }
                 self.h.sync_tmv_body();
+                self.observe()?;
             } else {
                 let dense = match dense {
                     Some(d) => d,
@@ -404,6 +480,9 @@ impl Plant {
         }
         if self.h.mode.tmv_free && self.h.mode.phase != Phase::Separated {
             return Err("only a separated TMV can be free".into());
+        }
+        if !self.h.validity.is_consistent(self.h.t) {
+            return Err("the validity record is not consistent (unknown bits, or times missing or after the present)".into());
         }
         let m_b = self.h.y[ix::MB];
         if !(0.0..=self.h.params.tank_capacity).contains(&m_b) {
@@ -522,4 +601,33 @@ fn illinois<G: Fn(f64) -> f64>(g: G, mut a: f64, mut b: f64, mut ga: f64) -> f64
         }
     }
     b
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A restored plant with a validity record that cannot be (an unknown bit, a raised
+    /// flag without its time, a time after the present, a time without its flag) is refused.
+    #[test]
+    fn an_inconsistent_validity_record_is_refused_on_restore() {
+        let plant = Plant::new(Params::default()).unwrap();
+        plant.check_restored().unwrap();
+        let mangle = |f: &dyn Fn(&mut ValidityLog)| {
+            let mut p = plant.clone();
+            f(&mut p.h.validity);
+            p.check_restored().unwrap_err()
+        };
+        let e = mangle(&|v| v.ever = 16);
+        assert!(e.contains("validity record"), "{e}");
+        mangle(&|v| v.ever = 1);
+        mangle(&|v| {
+            v.ever = 1;
+            v.first[0] = 1.0;
+        });
+        mangle(&|v| v.first[2] = 0.0);
+        let mut fine = plant.clone();
+        fine.h.validity.raise(validity::SURFACE_BREACH, 0.0);
+        fine.check_restored().unwrap();
+    }
 }

@@ -1,6 +1,6 @@
 //! What the plant reports at an instant, in the paper's frames: both bodies' states,
 //! the UUV's flow angles, the slide coordinate, the hydraulic loads (B UUV body, C
-//! tube), the phase and the separation metrics.
+//! tube), the phase, the separation metrics and the validity flags.
 
 use serde::Serialize;
 
@@ -9,6 +9,7 @@ use super::frames::{unrotate, Vec2};
 use super::hybrid::{Metrics, Phase};
 use super::loads::{uuv_hydraulic_b, Inputs};
 use super::plant::Plant;
+use super::validity::ValidityLog;
 
 /// Planar rigid-body state in A.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -60,6 +61,11 @@ pub struct Report {
     pub inputs: Inputs,
     /// Metrics latched so far.
     pub metrics: Metrics,
+    /// Validity flags of this state, bits of [`super::validity`] (1 surface_proximity,
+    /// 2 surface_breach, 4 alpha_out_of_range, 8 tmv_broached).
+    pub validity: u32,
+    /// The flags raised at any sampled state so far (sticky OR), and when first.
+    pub validity_log: ValidityLog,
 }
 
 impl Plant {
@@ -118,6 +124,8 @@ impl Plant {
             ballast_flow: self.ballast_flow(),
             inputs: *u,
             metrics: *self.metrics(),
+            validity: self.validity_now(),
+            validity_log: *self.validity_log(),
         }
     }
 }

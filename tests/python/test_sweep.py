@@ -311,7 +311,12 @@ def plain_loop(plan, unzipdir, fmu_path):
         vals = {}
         for m in plan.study.info.metrics:
             vr = [p.vr[m.name]]
-            vals[m.name] = p.fmu.getInteger(vr)[0] if m.type == "Integer" else p.fmu.getReal(vr)[0]
+            if m.type == "Integer":
+                vals[m.name] = p.fmu.getInteger(vr)[0]
+            elif m.type == "Boolean":  # the validity flags
+                vals[m.name] = bool(p.fmu.getBoolean(vr)[0])
+            else:
+                vals[m.name] = p.fmu.getReal(vr)[0]
         rows[i] = dict(T_trim=T, M_elev_trim=M, traj_etad_min=emin, traj_d_depth_max=dmax, **vals)
         p.close()
     return rows

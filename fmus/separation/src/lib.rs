@@ -19,6 +19,7 @@ use serde::{Deserialize, Serialize};
 use uuv_tmv::hydro_db::{self, HydroDatabase};
 use uuv_tmv::physics::record::{FieldInfo, FieldKind};
 use uuv_tmv::physics::trim::{full_trim, trim_at};
+use uuv_tmv::physics::validity;
 use uuv_tmv::physics::{EventKind, Inputs, Params, Plant, PlantError, Report};
 
 /// File in `resources/` that holds the default parameters (a JSON object of
@@ -77,6 +78,8 @@ pub const PARAMETER_VRS: &[(u32, &str)] = &[
     (88, "tank_capacity"),
     (89, "tank_m0"),
     (90, "q_max"),
+    (94, "validity_action"),
+    (95, "alpha_fit_max"),
 ];
 
 /// Value references of the inputs, by field name.
@@ -353,6 +356,23 @@ fn metric(
     get: fn(&Report) -> f64,
 ) -> Variable<Separation> {
     output(vr, name, unit, display, description, get).variability(Variability::Discrete)
+}
+
+/// A validity flag of the report: a Boolean output (false before the plant exists).
+fn flag(vr: u32, bit: u32, description: &'static str) -> Variable<Separation> {
+    let name = validity::NAMES[bit.trailing_zeros() as usize];
+    Variable::new(
+        vr,
+        name,
+        VarType::Boolean,
+        Causality::Output,
+        move |m: &Separation| {
+            m.report()
+                .map(|r| f64::from(u8::from(r.validity & bit != 0)))
+                .unwrap_or(0.0)
+        },
+    )
+    .describe(description)
 }
 
 fn calculated(
@@ -652,8 +672,63 @@ pub fn variables() -> Vec<Variable<Separation>> {
             "Effective compensating-tank flow (q_ballast clipped to q_max, zero at empty or full)",
             |r| r.ballast_flow,
         ),
+        flag(
+            96,
+            validity::SURFACE_PROXIMITY,
+            "Validity: the UUV hull top (|x_B| <= l_ref/2, |y_B| <= D/2, D = 2 sqrt(S_ref/pi)) is less than one hull diameter D below the free surface (validity bit 0)",
+        ),
+        flag(
+            97,
+            validity::SURFACE_BREACH,
+            "Validity: the UUV CoM is above the free surface, y_u > 0; the model has no free surface for the UUV (validity bit 1)",
+        ),
+        flag(
+            98,
+            validity::ALPHA_OUT_OF_RANGE,
+            "Validity: |alpha| of the UUV exceeds alpha_fit_max, the fitted range of the hydrodynamic polynomials (hydrodynamics on; validity bit 2)",
+        ),
+        flag(
+            99,
+            validity::TMV_BROACHED,
+            "Validity: the TMV has broached; its outputs stay frozen at the broach (validity bit 3)",
+        ),
+        Variable::new(
+            100,
+            "validity",
+            VarType::Integer,
+            Causality::Output,
+            |m: &Separation| m.report().map(|r| f64::from(r.validity)).unwrap_or(0.0),
+        )
+        .describe("Validity flags of the present state, a bitmask: 1 surface_proximity, 2 surface_breach, 4 alpha_out_of_range, 8 tmv_broached (0: inside the envelope)"),
+        Variable::new(
+            101,
+            "validity_ever",
+            VarType::Integer,
+            Causality::Output,
+            |m: &Separation| {
+                m.report()
+                    .map(|r| f64::from(r.validity_log.ever))
+                    .unwrap_or(0.0)
+            },
+        )
+        .describe("Validity flags raised at any state sampled so far (sticky OR of validity, same bits): read it at the end of a run"),
     ]);
     v
+}
+
+/// One warning per validity flag raised for the first time (the bits of `new`).
+fn warn_validity(plant: &Plant, new: u32, log: &Logger<'_>) {
+    for i in 0..validity::N_FLAGS {
+        let bit = 1u32 << i;
+        if new & bit != 0 {
+            log.warning(&format!(
+                "t = {:.9} s: validity flag `{}` raised: {} (validity_action = 0: warned once, the simulation goes on)",
+                plant.validity_log().first[i],
+                validity::NAMES[i],
+                validity::explain(bit, plant.params())
+            ));
+        }
+    }
 }
 
 fn event_message(kind: EventKind, t: f64, plant: &Plant) -> String {
@@ -680,7 +755,7 @@ fn event_message(kind: EventKind, t: f64, plant: &Plant) -> String {
 
 impl Model for Separation {
     type State = Stage;
-    const STATE_VERSION: u32 = 3;
+    const STATE_VERSION: u32 = 4;
 
     fn info() -> ModelInfo {
         ModelInfo {
@@ -756,6 +831,13 @@ impl Model for Separation {
             self.report = OnceCell::new();
             self.stage = build(params, inputs, experiment)?;
         }
+        if let Some(plant) = self.plant() {
+            let ever = plant.validity_log().ever;
+            if ever != 0 && plant.params().validity_action == uuv_tmv::physics::ValidityAction::Warn
+            {
+                warn_validity(plant, ever, log);
+            }
+        }
         if let Some(t) = self.trim() {
             if !(t.thrust.is_finite() && t.elevator_moment.is_finite()) {
                 return Err(ModelError(format!(
@@ -778,8 +860,13 @@ impl Model for Separation {
         let Stage::Running { plant, .. } = &mut self.stage else {
             return Err(StepError::Error("no plant (initialization failed)".into()));
         };
+        let before = plant.validity_log().ever;
         match plant.advance(t + h) {
             Ok(events) => {
+                let new = plant.validity_log().ever & !before;
+                if new != 0 {
+                    warn_validity(plant, new, log);
+                }
                 if log.enabled(LOG_EVENTS) {
                     for e in events {
                         log.log(

@@ -1,0 +1,160 @@
+//! The validity envelope: flags raised when the state leaves the region the model's
+//! equations describe (the free surface is not modelled for the UUV, the hydrodynamic
+//! polynomials are fitted over a range of α, the TMV is not modelled out of the water).
+//!
+//! Each flag is one bit of the `validity` bitmask ([`flags`]); the plant keeps the
+//! sticky OR of every state it passed through and the time each flag was first raised
+//! ([`ValidityLog`]). The plant samples the flags at every accepted integration step,
+//! every event and every communication point. With `validity_action` = stop the
+//! advance that raises a flag fails ([`super::PlantError::Validity`]). See the
+//! "Validity envelope" section of `docs/physics.md`.
+
+use serde::{Deserialize, Serialize};
+
+use super::equations::{ix, State};
+use super::frames::wrap_angle;
+use super::hybrid::Metrics;
+use super::loads::Inputs;
+use super::params::Params;
+
+/// Bit 0 (1): the UUV's hull top is less than one hull diameter below the free surface.
+pub const SURFACE_PROXIMITY: u32 = 1 << 0;
+/// Bit 1 (2): the UUV's CoM is above the free surface y = 0.
+pub const SURFACE_BREACH: u32 = 1 << 1;
+/// Bit 2 (4): the UUV's |α| exceeds `alpha_fit_max` (hydrodynamics on).
+pub const ALPHA_OUT_OF_RANGE: u32 = 1 << 2;
+/// Bit 3 (8): the free TMV has broached (its CoM reached y = 0).
+pub const TMV_BROACHED: u32 = 1 << 3;
+
+/// Number of flags.
+pub const N_FLAGS: usize = 4;
+/// Every flag's bit.
+pub const ALL: u32 = (1 << N_FLAGS) - 1;
+/// The flags' names (the FMU's Boolean outputs), by bit.
+pub const NAMES: [&str; N_FLAGS] = [
+    "surface_proximity",
+    "surface_breach",
+    "alpha_out_of_range",
+    "tmv_broached",
+];
+
+/// The name of the lowest set bit of `bits` (bits must not be 0).
+pub fn first_name(bits: u32) -> &'static str {
+    NAMES[(bits.trailing_zeros() as usize).min(N_FLAGS - 1)]
+}
+
+/// Height of the UUV's hull top above the free surface (negative: below), m: the
+/// highest point of the hull envelope (|x_B| ≤ l_ref/2, |y_B| ≤ D/2) at pitch η.
+pub fn hull_top(p: &Params, y: &State) -> f64 {
+    let (se, ce) = y[ix::ETA].sin_cos();
+    y[ix::Y] + p.hull_half_length() * se.abs() + 0.5 * p.hull_diameter() * ce.abs()
+}
+
+/// The UUV's angle of attack α from the state and the current, rad (0 at rest).
+pub fn alpha(y: &State, u: &Inputs) -> f64 {
+    let v = [y[ix::VX] - u.current_x, y[ix::VY] - u.current_y];
+    if v[0] == 0.0 && v[1] == 0.0 {
+        0.0
+    } else {
+        wrap_angle(y[ix::ETA] - v[1].atan2(v[0]))
+    }
+}
+
+/// The flags of one state (bits of [`SURFACE_PROXIMITY`] …).
+pub fn flags(p: &Params, metrics: &Metrics, y: &State, u: &Inputs) -> u32 {
+    let mut f = 0;
+    if hull_top(p, y) > -p.hull_diameter() {
+        f |= SURFACE_PROXIMITY;
+    }
+    if y[ix::Y] > 0.0 {
+        f |= SURFACE_BREACH;
+    }
+    if p.hydrodynamics_enabled && alpha(y, u).abs() > p.alpha_fit_max {
+        f |= ALPHA_OUT_OF_RANGE;
+    }
+    if metrics.t_broach.is_finite() {
+        f |= TMV_BROACHED;
+    }
+    f
+}
+
+/// What a flag means, with its threshold (for the FMU's warning).
+pub fn explain(bit: u32, p: &Params) -> String {
+    match bit {
+        SURFACE_PROXIMITY => format!(
+            "the UUV's hull top came within one hull diameter (D = {:.4} m) of the free surface; the model has no free-surface effects",
+            p.hull_diameter()
+        ),
+        SURFACE_BREACH => "the UUV's CoM rose above the free surface y = 0; the model has no free surface for the UUV (its buoyancy and hydrodynamics stay those of a submerged body)".into(),
+        ALPHA_OUT_OF_RANGE => format!(
+            "|alpha| of the UUV exceeded alpha_fit_max = {:.4} deg, the range the hydrodynamic polynomials were fitted over; beyond it they are extrapolated",
+            p.alpha_fit_max.to_degrees()
+        ),
+        TMV_BROACHED => "the TMV's CoM reached the free surface; the model has no air phase: the TMV's outputs stay frozen at the broach".into(),
+        _ => "unknown flag".into(),
+    }
+}
+
+/// The flag's measured value in a state (for the stop message).
+pub fn measure(bit: u32, p: &Params, metrics: &Metrics, y: &State, u: &Inputs) -> String {
+    match bit {
+        SURFACE_PROXIMITY => format!(
+            "hull top {:.4} m below the surface, less than D = {:.4} m",
+            -hull_top(p, y),
+            p.hull_diameter()
+        ),
+        SURFACE_BREACH => format!("UUV CoM at y_u = {:.4} m > 0", y[ix::Y]),
+        ALPHA_OUT_OF_RANGE => format!(
+            "|alpha| = {:.4} deg > alpha_fit_max = {:.4} deg",
+            alpha(y, u).abs().to_degrees(),
+            p.alpha_fit_max.to_degrees()
+        ),
+        TMV_BROACHED => format!("t_broach = {} s", metrics.t_broach),
+        _ => String::new(),
+    }
+}
+
+/// The sticky record of the flags: which were ever raised, and when first.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ValidityLog {
+    /// OR of the flags of every sampled state.
+    pub ever: u32,
+    /// Time each flag (by bit) was first raised, s; NaN while it has not been.
+    pub first: [f64; N_FLAGS],
+}
+
+impl Default for ValidityLog {
+    fn default() -> Self {
+        Self {
+            ever: 0,
+            first: [f64::NAN; N_FLAGS],
+        }
+    }
+}
+
+impl ValidityLog {
+    /// Record the flags of a state sampled at `t`; returns the ones raised for the first time.
+    pub fn raise(&mut self, flags: u32, t: f64) -> u32 {
+        let new = flags & !self.ever;
+        for (i, first) in self.first.iter_mut().enumerate() {
+            if new & (1 << i) != 0 {
+                *first = t;
+            }
+        }
+        self.ever |= new;
+        new
+    }
+
+    /// Whether the record is consistent (for a restored state): known bits only, a
+    /// finite time not after `now` exactly for the raised ones.
+    pub fn is_consistent(&self, now: f64) -> bool {
+        self.ever & !ALL == 0
+            && self.first.iter().enumerate().all(|(i, t)| {
+                if self.ever & (1 << i) != 0 {
+                    t.is_finite() && *t <= now
+                } else {
+                    t.is_nan()
+                }
+            })
+    }
+}
