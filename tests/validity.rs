@@ -1,5 +1,5 @@
 //! The validity envelope (issue #11): flags raised when the state leaves what the model
-//! describes, warn or stop.
+//! describes, warn or stop; the step-size collapse reported apart from the work limit.
 
 use uuv_tmv::physics::scenario::{run, Scenario, ScenarioError};
 use uuv_tmv::physics::validity::{
@@ -198,5 +198,46 @@ fn the_alpha_flag_follows_alpha_fit_max() {
     assert_eq!(
         validity::first_name(ALPHA_OUT_OF_RANGE | TMV_BROACHED),
         "alpha_out_of_range"
+    );
+}
+
+/// Issue #11 point 3: a collapsing step size and the work bound are told apart; both
+/// leave the plant where it was.
+#[test]
+fn step_size_collapse_and_work_limit_have_distinct_messages() {
+    // At t = 1e15 no step of the integrator (≤ 0.1 s) exceeds 1e-14 |t|: it collapses.
+    let mut plant = Plant::new(Params::default()).unwrap();
+    plant.set_time(1e15);
+    let before = plant.clone();
+    let e = plant.advance(1e15 + 1.0).unwrap_err();
+    assert!(matches!(e, PlantError::StepSizeCollapse { .. }), "{e:?}");
+    let msg = e.to_string();
+    assert!(
+        msg.contains("step size collapse (stiff or singular)") && !msg.contains("max_rhs"),
+        "{msg}"
+    );
+    assert_eq!(
+        format!("{plant:?}"),
+        format!("{before:?}"),
+        "the plant is where it was"
+    );
+    // The work bound.
+    let mut plant = Plant::new(Params {
+        max_rhs_per_advance: 200,
+        ..Params::default()
+    })
+    .unwrap();
+    let before = plant.clone();
+    let e = plant.advance(100.0).unwrap_err();
+    assert!(matches!(e, PlantError::WorkLimit { .. }), "{e:?}");
+    let msg = e.to_string();
+    assert!(
+        msg.contains("max_rhs_per_advance") && !msg.contains("collapse"),
+        "{msg}"
+    );
+    assert_eq!(
+        format!("{plant:?}"),
+        format!("{before:?}"),
+        "the plant is where it was"
     );
 }

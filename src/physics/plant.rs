@@ -21,9 +21,22 @@ pub enum PlantError {
     /// Invalid parameters.
     #[error(transparent)]
     Params(#[from] ParamError),
-    /// The integrator failed.
+    /// The integrator failed for a reason other than a collapsing step (the right-hand
+    /// side is not finite); the plant is left where it was.
     #[error(transparent)]
     Integration(#[from] IntegrationError),
+    /// The step size collapsed (the integrator's step size underflow): the equations
+    /// are too stiff or singular there for an explicit method; the plant is left where
+    /// it was (the FMU returns fmi2Discard).
+    #[error("step size collapse (stiff or singular): {source}; the step from t = {now} s to {target} s is abandoned and the plant stays at t = {now} s")]
+    StepSizeCollapse {
+        /// The plant's time, s (unchanged).
+        now: f64,
+        /// The requested time, s.
+        target: f64,
+        /// The integrator's error.
+        source: IntegrationError,
+    },
     /// `validity_action` = stop and the state left the validity envelope: the advance
     /// is abandoned and the plant left where it was.
     #[error("validity envelope left at t = {t} s: `{flag}` raised ({detail}); validity_action = 1 (stop) ends the simulation here")]
@@ -353,7 +366,15 @@ impl Plant {
                 &self.h.y,
                 &f0,
                 f64::INFINITY,
-            )?;
+            )
+            .map_err(|e| match e {
+                IntegrationError::StepSizeUnderflow { .. } => PlantError::StepSizeCollapse {
+                    now,
+                    target: t_end,
+                    source: e,
+                },
+                e => PlantError::Integration(e),
+            })?;
             let mut dense = None;
             let (t_valid, y_valid, event) = match self.locate_event(&st, &mut dense, &mut f) {
                 Some((kind, t_ev, y_ev)) => (t_ev, y_ev, Some(kind)),

@@ -878,7 +878,10 @@ impl Model for Separation {
                 }
                 Ok(())
             }
-            Err(e @ PlantError::WorkLimit { now, .. }) => Err(StepError::Discard {
+            // The plant is left where it was: a usable state the master may rewind to.
+            Err(
+                e @ (PlantError::WorkLimit { now, .. } | PlantError::StepSizeCollapse { now, .. }),
+            ) => Err(StepError::Discard {
                 reached: now,
                 message: e.to_string(),
             }),
