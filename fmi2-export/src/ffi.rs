@@ -820,3 +820,44 @@ pub unsafe fn model_description_into<M: Model>(buf: *mut c_char, size: size_t) -
     })
     .unwrap_or(0)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Issue #11 case 4: a panic caught at the boundary writes nothing to stderr (the
+    /// master's logger is the only channel); the guard hands its message back. Run in a
+    /// child process of this test binary, so that its whole stderr can be read.
+    #[test]
+    fn a_caught_panic_writes_nothing_to_stderr() {
+        const CHILD: &str = "FMI2_EXPORT_PANIC_CHILD";
+        if std::env::var_os(CHILD).is_some() {
+            let r = guard(|| -> u32 { panic!("boom in a model") });
+            assert_eq!(r.unwrap_err(), "boom in a model");
+            let r = guard(|| -> u32 { panic!("{}", String::from("formatted boom")) });
+            assert_eq!(r.unwrap_err(), "formatted boom");
+            return;
+        }
+        let exe = std::env::current_exe().expect("the test binary");
+        let out = std::process::Command::new(exe)
+            .args([
+                "--exact",
+                "ffi::tests::a_caught_panic_writes_nothing_to_stderr",
+                "--nocapture",
+                "--test-threads=1",
+            ])
+            .env(CHILD, "1")
+            .output()
+            .expect("run the child");
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            out.status.success() && stdout.contains("1 passed"),
+            "{stdout}\n{stderr}"
+        );
+        assert!(
+            stderr.trim().is_empty(),
+            "stderr of a caught panic: {stderr}"
+        );
+    }
+}

@@ -211,6 +211,7 @@ def test_resource_location_forms_and_percent_encoding(fmu_path, tmp_path, form):
     ("{ not json", "parameter file"),
     ('{"m_u": -5}', "m_u"),
     ('{"no_such_field": 1}', "no_such_field"),
+    ("[1, 2, 3]", "expected a JSON object"),  # issue #11 case 2: a JSON array is refused
 ])
 def test_missing_or_malformed_parameter_file_fails_instantiate_clearly(fmu_path, tmp_path, content, fragment):
     x = Logged(fmu_path)
