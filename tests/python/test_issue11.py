@@ -213,6 +213,23 @@ def test_case5_with_validity_action_stop_the_rise_ends_in_an_error_naming_flag_a
                for _, _, m in x.log), x.log
 
 
+def test_a_flag_of_the_initial_state_is_warned_at_initialization_and_stops_the_first_step(fmu_path):
+    """depth0 = 1.5 m: the hull top is 0.33 m under the surface from the start. Warn: one
+    warning at fmi2ExitInitializationMode, none after. Stop: the first DoStep fails."""
+    x = Logged(fmu_path, logging_on=True)
+    x.p.initialize(depth0=1.5)
+    w = x.warnings()
+    assert len(w) == 1 and "t = 0.000000000 s" in w[0] and "`surface_proximity`" in w[0], w
+    x.log.clear()
+    for k in range(10):
+        x.p.fmu.doStep(k * 1e-3, 1e-3)
+    assert not x.warnings(), x.log
+    assert x.p.fmu.getInteger([x.p.vr["validity_ever"]]) == [1]
+    y = Logged(fmu_path)
+    y.p.initialize(depth0=1.5, validity_action=1)
+    y.expect(fmi2Error, ["surface_proximity", "t = 0 s"], y.p.fmu.doStep, 0.0, 1e-3)
+
+
 def test_the_reference_run_warns_once_of_alpha_and_is_unchanged(fmu_path):
     """The default (warn) leaves the paper's reference run as it was (the native
     comparison of test_fmu.py holds it to 1e-9) and says once that α left its fitted
