@@ -211,6 +211,7 @@ def test_resource_location_forms_and_percent_encoding(fmu_path, tmp_path, form):
     ("{ not json", "parameter file"),
     ('{"m_u": -5}', "m_u"),
     ('{"no_such_field": 1}', "no_such_field"),
+    ("[1, 2, 3]", "expected a JSON object"),  # issue #11 case 2: a JSON array is refused
 ])
 def test_missing_or_malformed_parameter_file_fails_instantiate_clearly(fmu_path, tmp_path, content, fragment):
     x = Logged(fmu_path)
@@ -280,8 +281,10 @@ def test_an_unrepresentable_step_is_an_error_not_a_silent_ok(fmu_path):
 
 
 def test_an_unsolvable_pitch_trim_is_said_not_hidden(fmu_path):
-    """V_u = 0: no pitch balances the vertical force; eta_trim is NaN and a warning says why."""
+    """V_u = 4 m3 (buoyancy 56 % of the weight, inside the plausible 0.5 ..= 2; V_u = 0 is
+    refused at initialization, test_issue11.py): no pitch balances the vertical force;
+    eta_trim is NaN and a warning says why."""
     x = Logged(fmu_path, logging_on=True)
-    x.p.initialize(V_u=0.0)
+    x.p.initialize(V_u=4.0)
     assert math.isnan(x.p.get("eta_trim")[0])
     assert any("no pitch angle balances the vertical force" in m for _, _, m in x.log), x.log
