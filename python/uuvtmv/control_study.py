@@ -16,7 +16,8 @@ launcher's force to the plant over [t_k, t_k+1).
 Reported per run (`metrics`): peak |Δη| and |Δdepth| from the trim, settling times
 to ±0.1° and ±0.1 m (the last time outside the band, from the fire time), peak
 deflection, time in saturation, RMS deflection rate, peak tank flow, the time the UUV
-reaches the surface if it does, and the plant's validity flags when the FMU has them.
+reaches the surface if it does, and the plant's validity flags (`validity_ever`, its
+sticky bitmask; docs/physics.md "Validity envelope").
 """
 
 from __future__ import annotations
@@ -45,7 +46,6 @@ LIN_INPUTS = ["M_elev", "T_thrust"]
 
 # Tank settings of the study. The tank's water sits where the stowed TMV's centre of mass
 # was (`tank_position`), so the water replaces the TMV's weight at the same place.
-ALPHA_FITTED_DEG = 15.0  # deg: the angle-of-attack range of the UUV's CFD fit (docs/physics.md)
 TANK_Q_MAX = 1000.0  # kg/s, assumed: flooding of the order of the tube volume per second
 
 # Autopilot gains (rad of deflection per rad, per rad s, per rad/s; depth loop rad/m,
@@ -129,7 +129,6 @@ class CoSim:
         self.plant.initialize(**params)
         self.T, self.M_trim, self.eta0, self.y0 = self.plant.get("T_trim", "M_elev_trim", "eta0", "y_u")
         self.arm = ejection_moment_arm(self.plant, params)
-        self.has_validity = "validity_ever" in self.plant.vr
         self.launcher = Plant(launcher, "launcher")
         f = MASS_CASES[case.k_m]["f"]
         self.launcher.initialize(pulse_force=f, pulse_duration=SCENARIO["pulse_duration_s"], fire_time=FIRE)
@@ -209,7 +208,7 @@ def simulate(case: Case, lqr=None, **kw) -> Result:
                 ap[AUTOPILOT_SERIES.index("delta")] = ap[AUTOPILOT_SERIES.index("delta_cmd")] = 0.0
                 sat = False
             rows.append([cs.t, *cs.plant.get(*SERIES), cs.plant.phase(), *ap, float(sat)])
-        validity = cs.plant.fmu.getInteger([cs.plant.vr["validity_ever"]])[0] if cs.has_validity else None
+        validity = cs.plant.fmu.getInteger([cs.plant.vr["validity_ever"]])[0]
         arr = np.array(rows)
         names = ["t", *SERIES, "phase", *AUTOPILOT_SERIES, "saturated"]
         series = {nm: arr[:, i] for i, nm in enumerate(names)}
@@ -232,7 +231,17 @@ def settling_time(t, err, band, t0):
     return float(t[out[-1] + 1] - t0)
 
 
-def metrics(s, eta0, y0, delta_max, delta_rate_max, validity=None) -> dict:
+# The plant's validity flags, bit by bit (docs/physics.md), with the letters the table uses.
+VALIDITY_FLAGS = [("surface_proximity", "p"), ("surface_breach", "S"), ("alpha_out_of_range", "a"),
+                  ("tmv_broached", "b")]
+
+
+def flags(validity: int) -> str:
+    """The letters of the flags raised in `validity`, '-' for none."""
+    return "".join(c for i, (_, c) in enumerate(VALIDITY_FLAGS) if validity >> i & 1) or "-"
+
+
+def metrics(s, eta0, y0, delta_max, delta_rate_max, validity) -> dict:
     """The figures of one run (see the module's doc); angles in degrees."""
     t = s["t"]
     d_eta = s["eta"] - eta0
@@ -468,6 +477,7 @@ TABLE = [  # (metric, header, format)
     ("rise_m", "rise m", "{:8.2f}"),
     ("t_surface_s", "t_surf s", "{:8.2f}"),
     ("alpha_peak_deg", "peak|α|°", "{:8.1f}"),
+    ("validity", "flags", "{}"),
 ]
 
 
@@ -477,7 +487,8 @@ def format_table(results: list[Result], controller: Controller) -> str:
     lines = [f"{controller.name}", head]
     for r in rows:
         c = r.case
-        cells = [f.format(r.metrics[m]).rjust(len(h)) for m, h, f in TABLE]
+        cells = [(flags(r.metrics[m]) if m == "validity" else f.format(r.metrics[m])).rjust(len(h))
+                 for m, h, f in TABLE]
         lines.append(f"{c.k_m:>4} {c.depth:>5.0f} {'yes' if c.tank else 'no':>4}  " + " ".join(cells))
     return "\n".join(lines)
 
@@ -566,8 +577,10 @@ def main(argv=None):
     for base in ("pitch PID", "cascade", "LQR"):
         a, b = ref[(base, True)].metrics["peak_deta_deg"], ref[(base + " + ff", True)].metrics["peak_deta_deg"]
         print(f"ejection feedforward, {base}: peak |Δη| {a:.4f}° → {b:.4f}° ({100 * (b - a) / a:+.2f} %)")
-    print(f"runs leaving the fitted angle-of-attack range ±{ALPHA_FITTED_DEG:g}°: "
-          f"{sum(r.metrics['alpha_peak_deg'] > ALPHA_FITTED_DEG for r in results)} of {len(results)}")
+    print("flags (the plant's validity_ever): " + ", ".join(f"{c} {n}" for n, c in VALIDITY_FLAGS))
+    for i, (name, _) in enumerate(VALIDITY_FLAGS):
+        n = sum(r.metrics["validity"] >> i & 1 for r in results)
+        print(f"  runs that raised {name}: {n} of {len(results)}")
     for path in write_outputs(results, args.out):
         print(f"wrote {path}")
     return results

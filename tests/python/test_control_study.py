@@ -74,6 +74,8 @@ def test_with_the_tank_depth_and_pitch_return_inside_the_bands(kind, lqr):
     assert np.all(np.abs(s["y_u"][after] - s["y_u"][0]) <= 0.1)
     assert m["peak_deta_deg"] > 0.26  # the separation did disturb it (paper: −0.26° in 0.3 s)
     assert_actuator_limits_held(r)
+    # The plant says the recoil took the UUV outside its fitted α range, and nothing else.
+    assert cs.flags(m["validity"]) == "a"
 
 
 def test_without_the_tank_the_uuv_rises_through_the_surface():
@@ -84,6 +86,7 @@ def test_without_the_tank_the_uuv_rises_through_the_surface():
     assert cs.FIRE < m["t_surface_s"] < 20.0
     assert np.max(r.series["m_ballast"]) == 0.0
     assert_actuator_limits_held(r)
+    assert "S" in cs.flags(m["validity"]) and "p" in cs.flags(m["validity"])  # the plant flags it
 
 
 @pytest.mark.parametrize("kind", ["pid", "lqr"])
