@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="UuvTmvSeparation" guid="{259c38a7-635e-8b55-42ca-1a3dd50bca2f}" description="Coupled planar dynamics of a UUV ejecting a trans-medium vehicle through a launch tube (Chen et al., Drones 2024, 8, 533)" generationTool="uuv-tmv-fmu 0.2.0 on fmi2-export" version="0.2.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="UuvTmvSeparation" guid="{3596b76e-4fc4-1e7b-2cf0-74fd6246b4fa}" description="Coupled planar dynamics of a UUV ejecting a trans-medium vehicle through a launch tube (Chen et al., Drones 2024, 8, 533)" generationTool="uuv-tmv-fmu 0.2.0 on fmi2-export" version="0.2.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="UuvTmvSeparation" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -376,6 +376,12 @@
     <ScalarVariable name="validity_ever" valueReference="101" description="Validity flags raised at any state sampled so far (sticky OR of validity, same bits): read it at the end of a run" causality="output" variability="discrete">
       <Integer/>
     </ScalarVariable>
+    <ScalarVariable name="etad_min" valueReference="102" description="Least UUV pitch rate since the release, wherever it falls inside a step (NaN before the release)" causality="output" variability="continuous">
+      <Real unit="rad/s" displayUnit="deg/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="sink_max" valueReference="103" description="Deepest sinking of the UUV below its height at the release, max(y_release - y_u) &gt;= 0 (NaN before)" causality="output" variability="continuous">
+      <Real unit="m"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -422,6 +428,8 @@
       <Unknown index="100"/>
       <Unknown index="101"/>
       <Unknown index="102"/>
+      <Unknown index="103"/>
+      <Unknown index="104"/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="56"/>
@@ -471,6 +479,8 @@
       <Unknown index="100"/>
       <Unknown index="101"/>
       <Unknown index="102"/>
+      <Unknown index="103"/>
+      <Unknown index="104"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

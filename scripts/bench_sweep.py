@@ -3,8 +3,9 @@
     .venv/bin/python scripts/bench_sweep.py [--cases 20000] [--fmu PATH]
 
 1. a plain single-process FMPy loop (FMU2Slave's own methods, one instance, fmi2Reset
-   between cases, f_sep set only at the pulse edges, etad and y_u read every step as the
-   sweep does), and the sweep's own case runner in this process without Dask;
+   between cases, f_sep set only at the pulse edges, the metrics and the trajectory
+   extrema read once at the end as the sweep does), and the sweep's own case runner in
+   this process without Dask;
 2. the sweep (`uuvtmv.sweep.sweep`, Parquet parts included) on 1 Dask worker;
 3. the same on 2 workers.
 
@@ -43,8 +44,8 @@ def plain_loop(plan, fmu):
     """FMPy's FMU2Slave methods, nothing else: the baseline."""
     p = Plant(fmu)
     vr = p.vr
-    metric_vrs = [vr[m.name] for m in plan.study.info.metrics if m.type == "Real"]
-    f_vr, sample_vr = [vr["f_sep"]], [vr["etad"], vr["y_u"]]
+    metric_vrs = [vr[m.name] for m in plan.study.info.metrics if m.type == "Real"] + [vr["etad_min"], vr["sink_max"]]
+    f_vr = [vr["f_sep"]]
     st = plan.study
     out = np.empty(plan.n)
 
@@ -60,18 +61,13 @@ def plain_loop(plan, fmu):
         t0 = scen["pulse_start"]
         t1 = t0 + scen["pulse_duration"]
         pts = communication_points(st.step, st.end, (t0, t1))
-        emin, dmax, y0 = 0.0, 0.0, None
         for a, b in zip(pts, pts[1:]):
             if a == t0:
                 fmu_.setReal(f_vr, [scen["pulse_force"]])
             elif a == t1:
                 fmu_.setReal(f_vr, [0.0])
             fmu_.doStep(a, b - a)
-            etad, y = fmu_.getReal(sample_vr)
-            if b >= t0:
-                y0 = y if y0 is None else y0
-                emin, dmax = min(emin, etad), max(dmax, y0 - y)
-        m = fmu_.getReal(metric_vrs)
+        m = fmu_.getReal(metric_vrs)  # the event metrics and the trajectory extrema
         fmu_.reset()
         return m[metric_vrs.index(vr["d_eta"])]
 
@@ -139,14 +135,16 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--cases", type=int, default=20000)
     ap.add_argument("--fmu", default=DEFAULT_FMU)
+    ap.add_argument("--step", type=float, default=0.01,
+                    help="communication step, s (the results do not depend on it; 1.0 steps only at the pulse edges)")
     a = ap.parse_args()
     with open(EXAMPLE) as f:
-        text = with_settings(f.read(), cases=a.cases)
+        text = with_settings(f.read(), cases=a.cases, step=a.step)
     study = load_study(text, FmuInfo.from_fmu(a.fmu), text=True)
     plan = make_plan(study)
     src = FmuSource.of(a.fmu)
     n = plan.n
-    print(f"{n} cases (Monte Carlo over depth0, pulse_force, pulse_duration), 10-ms step to 0.9 s, "
+    print(f"{n} cases (Monte Carlo over depth0, pulse_force, pulse_duration), {a.step * 1e3:g}-ms step to 0.9 s, "
           f"{os.cpu_count()} cores, load average {os.getloadavg()[0]:.2f} at the start")
     mb = 1 / 2 ** 20
 

@@ -301,6 +301,59 @@ fn results_do_not_depend_on_the_communication_step() {
     }
 }
 
+/// The least pitch rate and the deepest sinking since the release are found inside the
+/// steps: the same whatever the communication step, and below (or at) every sampled value.
+#[test]
+fn trajectory_extrema_do_not_depend_on_the_communication_step() {
+    let p = Params::default();
+    let base = trim_at(&p, p.eta0).unwrap().inputs();
+    let run = |chunk: f64| {
+        let mut plant = Plant::new(p.clone()).unwrap();
+        let (mut etad_min, mut y_min) = (f64::INFINITY, f64::INFINITY);
+        for (t_end, f) in [(0.3, 0.0), (0.36, 145_600.0), (2.0, 0.0)] {
+            plant.set_inputs(Inputs { f_sep: f, ..base }).unwrap();
+            while plant.time() < t_end {
+                let t = (plant.time() + chunk).min(t_end);
+                let t = if t_end - t < 1e-12 { t_end } else { t };
+                plant.advance(t).unwrap();
+                if plant.time() >= 0.3 {
+                    etad_min = etad_min.min(plant.state()[ix::ETAD]);
+                    y_min = y_min.min(plant.state()[ix::Y]);
+                }
+            }
+        }
+        (*plant.metrics(), etad_min, y_min)
+    };
+    let (fine, sampled_etad, sampled_y) = run(1e-4);
+    assert!(fine.etad_min < 0.0 && fine.sink_max > 0.0);
+    for chunk in [1e-3, 1e-2, 0.3] {
+        let (m, _, _) = run(chunk);
+        assert!(
+            (m.etad_min - fine.etad_min).abs() < 1e-12,
+            "{chunk}: {} vs {}",
+            m.etad_min,
+            fine.etad_min
+        );
+        assert!(
+            (m.sink_max - fine.sink_max).abs() < 1e-12,
+            "{chunk}: {} vs {}",
+            m.sink_max,
+            fine.sink_max
+        );
+    }
+    // Sampled every 0.1 ms, the trajectory never goes below the located extrema, and
+    // comes within the sampling's reach of them.
+    let sink_sampled = fine.y_release - sampled_y;
+    assert!(sampled_etad >= fine.etad_min - 1e-12 && sampled_etad - fine.etad_min < 1e-6);
+    assert!(sink_sampled <= fine.sink_max + 1e-12 && fine.sink_max - sink_sampled < 1e-6);
+    // The paper's Table 5 min pitch rate for this case is −2.77 °/s.
+    assert!(
+        (fine.etad_min.to_degrees() + 2.77).abs() < 0.01,
+        "{}",
+        fine.etad_min.to_degrees()
+    );
+}
+
 /// A controller in the loop sets new inputs at every communication step: the plant then
 /// stops its steps at the communication points (13 RHS evaluations per step, no dense
 /// output), and the result equals that of the same inputs held by natural steps. The

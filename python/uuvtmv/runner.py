@@ -10,7 +10,9 @@ calculated trim `T_trim`, `M_elev_trim` and feed it as `T_thrust`, `M_elev`, hol
 at `pulse_force` from `pulse_start` for `pulse_duration`, coast to `end`. Communication
 points are the grid k*step with the two pulse edges put in exactly (the FMU takes any step
 size), so the FMU's event metrics do not depend on the step. Inputs are set only when
-they change.
+they change. The trajectory's least pitch rate and deepest sinking since the release are
+the FMU's `etad_min` and `sink_max`, which the plant locates inside its own steps: they
+do not depend on the step either, and nothing is read between communication points.
 """
 
 from __future__ import annotations
@@ -100,8 +102,8 @@ class Instance:
         vr = self.plant.vr
         self._vr_f = (fmi2ValueReference * 1)(vr["f_sep"])
         self._f = (fmi2Real * 1)()
-        self._vr_sample = (fmi2ValueReference * 2)(vr["etad"], vr["y_u"])
-        self._sample = (fmi2Real * 2)()
+        self._vr_traj = (fmi2ValueReference * 2)(vr["etad_min"], vr["sink_max"])
+        self._traj = (fmi2Real * 2)()
         self._metric_bufs = {}
 
     def reset_or_renew(self):
@@ -243,35 +245,24 @@ def run_case(inst: Instance, step: float, end: float, fmu_params: dict, scenario
         out["T_trim"], out["M_elev_trim"] = T, M
         p.set(T_thrust=T, M_elev=M)
 
-        # the hot loop: the raw C calls with their arrays made once per instance
-        do_step, get_real, comp = inst._doStep, inst._getReal, inst.component
-        svr, sbuf = inst._vr_sample, inst._sample
+        # the hot loop: the raw C calls with their arrays made once per instance. The
+        # trajectory extrema come from the FMU (etad_min, sink_max: located inside its
+        # steps), so nothing is read between the communication points.
+        do_step, comp = inst._doStep, inst.component
         n = len(pts)
-        # cruise up to the pulse start: nothing sampled (the metrics start there)
-        for j in range(i0):
-            if do_step(comp, pts[j], pts[j + 1] - pts[j], 1) > 1:
-                raise FmuError(f"fmi2DoStep(t={pts[j]!r}) failed")
-        if get_real(comp, svr, 2, sbuf) > 1:
-            raise FmuError("fmi2GetReal failed")
-        etad_min, y0 = sbuf[0], sbuf[1]
-        d_depth_max = 0.0
         f_now = 0.0  # f_sep's start value
-        if force != f_now:
-            inst.set_f(force)
-            f_now = force
-        # the pulse and the coast, sampled at every communication point
-        for j in range(i0, n - 1):
-            if j == i1 and f_now != 0.0:
+        for j in range(n - 1):
+            if j == i0 and force != f_now:
+                inst.set_f(force)
+                f_now = force
+            elif j == i1 and f_now != 0.0:
                 inst.set_f(0.0)
                 f_now = 0.0
             if do_step(comp, pts[j], pts[j + 1] - pts[j], 1) > 1:
                 raise FmuError(f"fmi2DoStep(t={pts[j]!r}) failed")
-            if get_real(comp, svr, 2, sbuf) > 1:
-                raise FmuError("fmi2GetReal failed")
-            if sbuf[0] < etad_min:
-                etad_min = sbuf[0]
-            if y0 - sbuf[1] > d_depth_max:
-                d_depth_max = y0 - sbuf[1]
+        if inst._getReal(comp, inst._vr_traj, 2, inst._traj) > 1:
+            raise FmuError("fmi2GetReal failed")
+        etad_min, d_depth_max = inst._traj[0], inst._traj[1]
         out["traj_etad_min"], out["traj_d_depth_max"] = etad_min, d_depth_max
         out["metrics"] = inst.metrics(metric_vars)
     except Exception as e:  # the case failed: record why, recover the instance on the next case

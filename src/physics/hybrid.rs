@@ -83,6 +83,12 @@ pub struct Metrics {
     pub tmv_velocity_broach: [f64; 2],
     /// Pitch angle of the UUV at release, rad (for d_eta).
     pub eta_release: f64,
+    /// Height y_u of the UUV at release, m (for sink_max).
+    pub y_release: f64,
+    /// Least UUV pitch rate η̇ since the release, rad/s (wherever it falls inside a step).
+    pub etad_min: f64,
+    /// Deepest sinking since the release, max(y_release − y_u) ≥ 0, m.
+    pub sink_max: f64,
 }
 
 impl Default for Metrics {
@@ -98,6 +104,9 @@ impl Default for Metrics {
             t_broach: f64::NAN,
             tmv_velocity_broach: [f64::NAN; 2],
             eta_release: f64::NAN,
+            y_release: f64::NAN,
+            etad_min: f64::NAN,
+            sink_max: f64::NAN,
         }
     }
 }
@@ -310,6 +319,9 @@ impl Hybrid {
         self.mode.phase = Phase::InTube;
         self.metrics.t_release = self.t;
         self.metrics.eta_release = self.y[ix::ETA];
+        self.metrics.y_release = self.y[ix::Y];
+        self.metrics.etad_min = self.y[ix::ETAD];
+        self.metrics.sink_max = 0.0;
         self.y[ix::IMPULSE] = 0.0;
         // The TMV may be stowed with its tail on the bottom.
         if self.y[ix::S] <= self.params.s_stop() {

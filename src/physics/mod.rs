@@ -8,12 +8,14 @@
 //! * [`equations`]: mass matrix and generalised forces (paper Eqs. 54–57);
 //! * [`integrator`]: Dormand–Prince 8(5,3) with dense output;
 //! * [`hybrid`]: phases, event functions, reset maps and metrics;
+//! * [`extrema`]: the least pitch rate and deepest sinking inside a step;
 //! * [`plant`]: the stepping driver (look-ahead, event location);
 //! * [`report`]: what the plant reports at an instant;
 //! * [`trim`]: the constant-velocity cruise trim; [`scenario`]: the paper's study;
 //! * [`validity`]: the validity envelope (flags where the model stops describing the vehicle).
 
 pub mod equations;
+pub mod extrema;
 pub mod frames;
 pub mod hybrid;
 pub mod integrator;

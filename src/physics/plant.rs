@@ -9,6 +9,7 @@ use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use super::equations::{ix, State, Tank, N_STATE};
+use super::extrema::StepEnds;
 use super::hybrid::{rhs, Event, EventKind, Hybrid, Metrics, Mode, Phase, MAX_WATCH};
 use super::integrator::{step, Controller, Dense, IntegrationError, Step};
 use super::loads::Inputs;
@@ -93,6 +94,8 @@ struct Lookahead {
     event: Option<EventKind>,
     inputs: Inputs,
     mode: Mode,
+    /// The step's ends, for the extrema inside it.
+    ends: StepEnds,
 }
 
 /// The coupled plant: the hybrid state, its inputs and the solver state. `Clone` is a
@@ -169,6 +172,43 @@ impl Plant {
         }
         self.h.validity.raise(new, self.h.t);
         Ok(())
+    }
+
+    /// Update the least pitch rate and the deepest sinking since the release with the
+    /// present state and, for the part (ta, tb) of a step, with the extrema inside it:
+    /// `inside` are the step's stationary times there ([`StepEnds::stationary`]) with
+    /// its dense output to evaluate them on ([`super::extrema`]).
+    fn track(&mut self, inside: Option<([Option<f64>; 4], &Dense<N_STATE>)>) {
+        let m = &mut self.h.metrics;
+        if !m.t_release.is_finite() {
+            return;
+        }
+        let y = &self.h.y;
+        let (mut etad_min, mut y_min) = (m.etad_min.min(y[ix::ETAD]), y[ix::Y]);
+        if let Some((times, dense)) = inside {
+            for (k, t) in times.iter().enumerate() {
+                if let Some(t) = t {
+                    let v = dense.eval(*t);
+                    if k < 2 {
+                        etad_min = etad_min.min(v[ix::ETAD]);
+                    } else {
+                        y_min = y_min.min(v[ix::Y]);
+                    }
+                }
+            }
+        }
+        m.etad_min = etad_min;
+        m.sink_max = m.sink_max.max(m.y_release - y_min);
+    }
+
+    /// The stationary times of the tracked quantities in (ta, tb) of a step, or None when
+    /// there are none or nothing is tracked yet (before the release).
+    fn stationary(&self, ends: &StepEnds, ta: f64, tb: f64) -> Option<[Option<f64>; 4]> {
+        if !self.h.metrics.t_release.is_finite() {
+            return None;
+        }
+        let times = ends.stationary(ta, tb);
+        times.iter().any(Option::is_some).then_some(times)
     }
 
     /// The validity flags of the present state (bits of [`validity`]).
@@ -269,8 +309,16 @@ impl Plant {
                 self.h.y = la.dense.eval(t_end);
                 self.h.t = t_end;
                 self.h.sync_tmv_body();
+                let metrics = self.h.metrics;
+                match self.stationary(&la.ends, t0, t_end) {
+                    Some(times) => {
+                        let dense = la.dense.clone();
+                        self.track(Some((times, &dense)));
+                    }
+                    None => self.track(None),
+                }
                 if let Err(e) = self.observe() {
-                    (self.h.t, self.h.y) = (t0, y0);
+                    (self.h.t, self.h.y, self.h.metrics) = (t0, y0, metrics);
                     return Err(e);
                 }
                 self.last_inputs = Some(self.inputs);
@@ -339,17 +387,23 @@ impl Plant {
         let mut fresh = true;
         while self.h.t < t_end {
             if let Some(la) = self.lookahead.take() {
+                let ta = self.h.t;
                 if t_end < la.t_valid {
                     // Answer from the step already taken.
                     self.h.t = t_end;
                     self.h.y = la.dense.eval(t_end);
+                    let times = self.stationary(&la.ends, ta, t_end);
+                    self.track(times.map(|t| (t, &la.dense)));
                     self.lookahead = Some(la);
                 } else {
                     self.h.t = la.t_valid;
                     self.h.y = la.y_valid;
+                    let times = self.stationary(&la.ends, ta, la.t_valid);
+                    self.track(times.map(|t| (t, &la.dense)));
                     match la.event {
                         Some(kind) => {
                             self.h.handle(kind);
+                            self.track(None);
                             events.push(Event {
                                 kind,
                                 t: la.t_valid,
@@ -413,12 +467,26 @@ impl Plant {
                 Some((kind, t_ev, y_ev)) => (t_ev, y_ev, Some(kind)),
                 None => (st.t1(), st.y1, None),
             };
+            let ends = StepEnds::new(st.t0, st.h, &st.y0, &f0, &st.y1, &st.f1);
             if t_valid <= t_end {
-                self.h.t = t_valid;
-                self.h.y = y_valid;
+                // Extrema inside the step need its dense output: build it only then.
+                if let Some(times) = self.stationary(&ends, self.h.t, t_valid) {
+                    let d = match dense.take() {
+                        Some(d) => d,
+                        None => st.dense(&mut self.ctl, &mut f),
+                    };
+                    self.h.t = t_valid;
+                    self.h.y = y_valid;
+                    self.track(Some((times, &d)));
+                } else {
+                    self.h.t = t_valid;
+                    self.h.y = y_valid;
+                    self.track(None);
+                }
                 match event {
                     Some(kind) => {
                         self.h.handle(kind);
+                        self.track(None);
                         events.push(Event { kind, t: t_valid });
                         fresh = true;
                     }
@@ -439,6 +507,7 @@ impl Plant {
                     event,
                     inputs: self.inputs,
                     mode: self.h.mode,
+                    ends,
                 });
             }
         }

@@ -249,8 +249,9 @@ def test_communication_points_land_on_the_pulse_edges():
 
 def test_event_metrics_do_not_depend_on_the_step(info, src):
     """The pulse edges are communication points, so the FMU's metrics at 7 ms and 3.1 ms
-    steps are those at 10 ms, bit for bit (a pulse off the grid would change them)."""
-    fmu_metrics = [m.name for m in info.metrics]
+    steps are those at 10 ms, bit for bit (a pulse off the grid would change them); so
+    are the trajectory extrema, which the FMU locates inside its own steps."""
+    fmu_metrics = [m.name for m in info.metrics] + ["traj_etad_min", "traj_d_depth_max"]
     ref = serial_results(make_plan(study(mc(cases=6, step=0.01), info)), src)
     for step in (0.007, 0.0031):
         t = serial_results(make_plan(study(mc(cases=6, step=step), info)), src)
@@ -277,19 +278,13 @@ def plain_loop(plan, unzipdir, fmu_path):
         p.set(T_thrust=T, M_elev=M)
         t0, t1 = scen["pulse_start"], scen["pulse_start"] + scen["pulse_duration"]
         pts = communication_points(plan.study.step, plan.study.end, (t0, t1))
-        etad, y = p.get("etad", "y_u")
-        y0, emin, dmax = y, etad, 0.0
         for a, b in zip(pts, pts[1:]):
             if a == t0:
                 p.set(f_sep=scen["pulse_force"])
             if a == t1:
                 p.set(f_sep=0.0)
             p.fmu.doStep(a, b - a)
-            etad, y = p.get("etad", "y_u")
-            if b == t0:
-                y0, emin = y, etad
-            if b >= t0:
-                emin, dmax = min(emin, etad), max(dmax, y0 - y)
+        emin, dmax = p.get("etad_min", "sink_max")  # located inside the FMU's steps
         vals = {}
         for m in plan.study.info.metrics:
             vr = [p.vr[m.name]]

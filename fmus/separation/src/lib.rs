@@ -712,6 +712,22 @@ pub fn variables() -> Vec<Variable<Separation>> {
             },
         )
         .describe("Validity flags raised at any state sampled so far (sticky OR of validity, same bits): read it at the end of a run"),
+        output(
+            102,
+            "etad_min",
+            "rad/s",
+            "deg/s",
+            "Least UUV pitch rate since the release, wherever it falls inside a step (NaN before the release)",
+            |r| r.metrics.etad_min,
+        ),
+        output(
+            103,
+            "sink_max",
+            "m",
+            "",
+            "Deepest sinking of the UUV below its height at the release, max(y_release - y_u) >= 0 (NaN before)",
+            |r| r.metrics.sink_max,
+        ),
     ]);
     v
 }
