@@ -7,6 +7,11 @@
   <Simulators>
     <Simulator name="plant" source="../target/fmu/UuvTmvSeparation.fmu">
       <InitialValues>
+        <InitialValue variable="m_u"><Real value="5975.0"/></InitialValue>
+        <InitialValue variable="m_t"><Real value="1195.0"/></InitialValue>
+        <InitialValue variable="J_u"><Real value="9497.4"/></InitialValue>
+        <InitialValue variable="J_t"><Real value="2050.0"/></InitialValue>
+        <InitialValue variable="depth0"><Real value="10.0"/></InitialValue>
         <InitialValue variable="tank_x"><Real value="0.06252000000000013"/></InitialValue>
         <InitialValue variable="tank_y"><Real value="0.08681812299528324"/></InitialValue>
         <InitialValue variable="q_max"><Real value="1000.0"/></InitialValue>

@@ -43,27 +43,21 @@ COMPONENTS = {"plant": "UuvTmvSeparation", "autopilot": "Autopilot", "launcher":
 # (docs/control-study.md): its gains, tank placement and flow limit come from there.
 sys.path.insert(0, os.path.join(ROOT, "python"))
 from uuvtmv.control_study import (DEPTH_GAINS, PID_GAINS, STEP as SAMPLE_PERIOD,  # noqa: E402
-                                  TANK_GAINS, TANK_Q_MAX)
-from uuvtmv.driver import MASS_CASES, MODEL_DESCRIPTION, SCENARIO  # noqa: E402
+                                  TANK_GAINS, TANK_Q_MAX, start_values, tank_position)
+from uuvtmv.driver import MASS_CASES, MODEL_DESCRIPTION, SCENARIO, case_params  # noqa: E402
 
-
-def _tank_position():
-    """The stowed TMV's CoM in B (uuvtmv.control_study.tank_position), from the plant's
-    default parameters."""
-    from fmpy import read_model_description
-    start = {v.name: float(v.start) for v in read_model_description(MODEL_DESCRIPTION).modelVariables
-             if v.start is not None and v.type == "Real"}
-    x_sp, y_sp, s0, sigma = (start[n] for n in ("x_sp", "y_sp", "s0", "sigma"))
-    return x_sp + s0 * math.cos(sigma), y_sp + s0 * math.sin(sigma), start["eta0"], start["depth0"]
-
-
-TANK_X, TANK_Y, ETA0, DEPTH0 = _tank_position()
+# The paper's reference case, k_m = 5 at 10 m, set explicitly (not left to the defaults),
+# with the tank where the stowed TMV's centre of mass was.
+CASE = case_params(5, 10.0)
+PLANT = start_values(MODEL_DESCRIPTION, CASE)
+TANK_X, TANK_Y = tank_position(PLANT)
 K5 = MASS_CASES[5]
 
 # Parameters and constant inputs per component, by variable name. A value None is
 # filled in from the plant's trim at generation time (see trim_values).
 VALUES = {
     "plant": {
+        **CASE,
         # The compensating tank at the stowed TMV's CoM in the UUV body frame, so the
         # water taken in replaces the TMV where it was; flow limit as the autopilot's.
         "tank_x": TANK_X,
@@ -80,8 +74,8 @@ VALUES = {
         "tank_loop_enabled": True,
         "q_max": TANK_Q_MAX,
         "tank_ff_mass": K5["m_t"],  # the k_m = 5 TMV's mass
-        "depth_cmd": DEPTH0,  # constant input [m]: the initial depth
-        "eta_cmd": ETA0,  # constant input [rad]: the trim pitch eta0
+        "depth_cmd": PLANT["depth0"],  # constant input [m]: the initial depth
+        "eta_cmd": PLANT["eta0"],  # constant input [rad]: the trim pitch eta0
         "M_trim": None,  # constant input: the plant's M_elev_trim
     },
     "launcher": {

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Autopilot" guid="{2932d46e-a5af-27b8-0192-1787e92f68b4}" description="Sampled pitch/depth autopilot (PID with anti-windup) with a rate- and position-limited elevator" generationTool="fmu-autopilot 0.1.0" version="0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Autopilot" guid="{6da4d021-0cb5-f875-39ff-35c6307a64db}" description="Sampled pitch/depth autopilot (PID with anti-windup) with a rate- and position-limited elevator" generationTool="fmu-autopilot 0.1.0" version="0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="Autopilot" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="s.rad/m">
@@ -199,7 +199,7 @@
     <ScalarVariable name="m_ballast" valueReference="41" description="Water in the plant's compensating tank (the plant's m_ballast)" causality="input" variability="continuous">
       <Real unit="kg" min="-1000000000.0" max="1000000000.0" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="tank_time_constant" valueReference="42" description="Time constant from the water wanted to the flow (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="tank_time_constant" valueReference="42" description="Time constant from the water wanted to the flow (&gt;= sample_period)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="-1000000000.0" max="1000000000.0" start="0.5"/>
     </ScalarVariable>
     <ScalarVariable name="k_delta" valueReference="43" description="Elevator authority: moment per rad of deflection at the current inputs' speed" causality="output" variability="continuous">

@@ -356,9 +356,9 @@ fn trajectory_extrema_do_not_depend_on_the_communication_step() {
 
 /// A controller in the loop sets new inputs at every communication step: the plant then
 /// stops its steps at the communication points (13 RHS evaluations per step, no dense
-/// output), and the result equals that of the same inputs held by natural steps. The
-/// inputs alternate between two values of M_elev whose mean is the trim, so both runs
-/// see the same piecewise-constant input.
+/// output but where a trajectory extremum falls inside a step), and the result agrees
+/// with a reference run of the same inputs at a 100 times tighter tolerance. The inputs
+/// alternate between two values of M_elev around the trim.
 #[test]
 fn inputs_new_at_every_step_stop_the_steps_at_the_communication_points() {
     let p = Params::default();
@@ -378,9 +378,8 @@ fn inputs_new_at_every_step_stop_the_steps_at_the_communication_points() {
         closed.set_inputs(input(k)).unwrap();
         closed.advance(f64::from(k + 1) * h).unwrap();
     }
-    // The same piecewise-constant input, but through advances that each see a change
-    // only every second step: every advance starts with new inputs there too, so compare
-    // with a reference integrated at a tolerance 100 times tighter instead.
+    // The reference sees the same inputs (so it is in the closed-loop mode too): it checks
+    // the accuracy of the clipped steps, not that they equal natural ones.
     let tight = Params {
         rtol: 1e-11,
         ..p.clone()
@@ -404,24 +403,68 @@ fn inputs_new_at_every_step_stop_the_steps_at_the_communication_points() {
     assert!(per_step < 13.5, "{per_step} RHS evaluations per step");
 }
 
-/// A single change of the inputs (a pulse edge) keeps the natural steps: advances that
-/// land between two changes are answered from the look-ahead step, with no RHS work.
+/// In the closed loop the steps are clipped to the communication point; the clipped step
+/// must end exactly there, even where t0 + (t_end − t0) does not round back to t_end
+/// (it used to fall an ulp short, and the next step of one ulp failed as a collapse).
 #[test]
-fn a_single_input_change_keeps_the_natural_steps() {
+fn closed_loop_steps_land_exactly_on_any_communication_point() {
+    let p = Params::default();
+    let base = trim_at(&p, p.eta0).unwrap().inputs();
+    let mut seed = 12345_u64;
+    let mut rand = || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    for trial in 0..300 {
+        let mut plant = Plant::new(p.clone()).unwrap();
+        let mut t = 0.0_f64;
+        // three short advances with new inputs each (the closed loop), then one longer
+        // than the time so far, so that t0 < t_end / 2 in its last, clipped step
+        for k in 0..4 {
+            let target = if k < 3 {
+                t + 1e-3 * (0.5 + rand())
+            } else {
+                t * (2.0 + 3.0 * rand())
+            };
+            let m = if k % 2 == 0 { 1.0 } else { -1.0 };
+            plant
+                .set_inputs(Inputs {
+                    M_elev: base.M_elev + m,
+                    ..base
+                })
+                .unwrap();
+            plant
+                .advance(target)
+                .unwrap_or_else(|e| panic!("trial {trial}, advance {k} to {target}: {e}"));
+            assert_eq!(plant.time(), target, "trial {trial}, advance {k}");
+            t = target;
+        }
+    }
+}
+
+/// Two changes in a row (the edges of a pulse shorter than a communication interval)
+/// keep the natural steps: the advances after them are answered from the look-ahead
+/// step, with no RHS work; only a third change in a row counts as a closed loop.
+#[test]
+fn a_pulse_inside_one_interval_keeps_the_natural_steps() {
     let p = Params::default();
     let base = trim_at(&p, p.eta0).unwrap().inputs();
     let mut plant = Plant::new(p).unwrap();
     plant.set_inputs(base).unwrap();
     plant.advance(0.1).unwrap();
-    plant
-        .set_inputs(Inputs {
-            M_elev: base.M_elev + 5.0,
-            ..base
-        })
-        .unwrap();
-    plant.advance(0.101).unwrap();
+    for (t, dm) in [(0.101, 5.0), (0.102, 0.0)] {
+        plant
+            .set_inputs(Inputs {
+                M_elev: base.M_elev + dm,
+                ..base
+            })
+            .unwrap();
+        plant.advance(t).unwrap();
+    }
     let n = plant.controller().n_rhs;
-    for k in 2..=5 {
+    for k in 3..=6 {
         plant.advance(0.1 + f64::from(k) * 1e-3).unwrap();
     }
     assert_eq!(

@@ -49,7 +49,8 @@ LIN_INPUTS = ["M_elev", "T_thrust"]
 TANK_Q_MAX = 1000.0  # kg/s, assumed: flooding of the order of the tube volume per second
 
 # Autopilot gains (rad of deflection per rad, per rad s, per rad/s; depth loop rad/m,
-# rad s/m; tank loop kg/s per m, per m s, per m/s). Tuned on the k_m = 5, 10 m case.
+# rad s/m; tank loop kg of water wanted per m, per m s, per m/s). Tuned on the k_m = 5,
+# 10 m case (docs/control-study.md).
 PID_GAINS = dict(kp_pitch_pre=3.0, ki_pitch_pre=0.3, kd_pitch_pre=6.0,
                  kp_pitch_post=9.0, ki_pitch_post=0.9, kd_pitch_post=23.0, td_filter=0.05)
 DEPTH_GAINS = dict(kp_depth=0.02, kd_depth=0.1, pitch_cmd_max=5.0 * DEG)
@@ -75,24 +76,31 @@ CONTROLLERS = [
 ]
 
 
-def start_values(plant: Plant, params: dict, *names) -> list[float]:
-    """Parameter values before initialization: `params`, else the model description's start."""
-    starts = {v.name: v.start for v in plant.md.modelVariables}
-    return [float(params.get(n, starts[n])) for n in names]
+def start_values(md_path_or_plant, params: dict | None = None) -> dict:
+    """The plant's Real parameter values before initialization: `params` over the model
+    description's start values (`md_path_or_plant`: a Plant or a modelDescription path)."""
+    if isinstance(md_path_or_plant, Plant):
+        variables = md_path_or_plant.md.modelVariables
+    else:
+        from fmpy import read_model_description
+        variables = read_model_description(md_path_or_plant).modelVariables
+    values = {v.name: float(v.start) for v in variables if v.type == "Real" and v.start is not None}
+    values.update(params or {})
+    return values
 
 
-def tank_position(plant: Plant, params: dict) -> tuple[float, float]:
+def tank_position(values: dict) -> tuple[float, float]:
     """The stowed TMV's centre of mass in the UUV body frame B, m:
-    o_C + s0 e_C with e_C = (cos σ, sin σ)."""
-    x_sp, y_sp, s0, sigma = start_values(plant, params, "x_sp", "y_sp", "s0", "sigma")
+    o_C + s0 e_C with e_C = (cos σ, sin σ), from the plant's parameter `values`."""
+    x_sp, y_sp, s0, sigma = (values[n] for n in ("x_sp", "y_sp", "s0", "sigma"))
     return x_sp + s0 * math.cos(sigma), y_sp + s0 * math.sin(sigma)
 
 
-def ejection_moment_arm(plant: Plant, params: dict) -> float:
+def ejection_moment_arm(values: dict) -> float:
     """The moment the ejection exerts on the UUV per N of f_sep, m (nose-up +): the
     reaction −f e_C acts on the tube's axis through o_C, so about the UUV's centre of mass
     M = o_C × (−f e_C) = −f (x_sp sin σ − y_sp cos σ)."""
-    x_sp, y_sp, sigma = start_values(plant, params, "x_sp", "y_sp", "sigma")
+    x_sp, y_sp, sigma = (values[n] for n in ("x_sp", "y_sp", "sigma"))
     return -(x_sp * math.sin(sigma) - y_sp * math.cos(sigma))
 
 
@@ -124,11 +132,12 @@ class CoSim:
         self.plant = Plant(fmu, "uuv")
         params = case_params(case.k_m, case.depth)
         params.update(start_params or {})
-        tx, ty = tank_position(self.plant, params)
+        values = start_values(self.plant, params)
+        tx, ty = tank_position(values)
         params = dict(tank_x=tx, tank_y=ty, q_max=case.q_max, **params)
         self.plant.initialize(**params)
         self.T, self.M_trim, self.eta0, self.y0 = self.plant.get("T_trim", "M_elev_trim", "eta0", "y_u")
-        self.arm = ejection_moment_arm(self.plant, params)
+        self.arm = ejection_moment_arm(values)
         self.launcher = Plant(launcher, "launcher")
         f = MASS_CASES[case.k_m]["f"]
         self.launcher.initialize(pulse_force=f, pulse_duration=SCENARIO["pulse_duration_s"], fire_time=FIRE)
@@ -221,8 +230,9 @@ def simulate(case: Case, lqr=None, **kw) -> Result:
 
 
 def settling_time(t, err, band, t0):
-    """The last time at or after t0 that |err| exceeds `band` (t0 if never); NaN when
-    the last sample is still outside."""
+    """How long after t0 |err| is back inside `band` for good: the time of the first
+    sample after the last one outside, minus t0 (0 if none is outside; NaN when the last
+    sample is still outside)."""
     out = np.nonzero((np.abs(err) > band) & (t >= t0))[0]
     if len(out) == 0:
         return 0.0
@@ -372,6 +382,9 @@ class Lqr:
     k_post: np.ndarray
     x_ref: np.ndarray
     models: dict
+    # u*_M − M_trim of each model: the moment the model was identified about, from the
+    # trim the Autopilot adds (0 before the separation).
+    m_offset_post: float = 0.0
     integral: float = 0.0
 
     def reset(self):
@@ -380,27 +393,30 @@ class Lqr:
     def deflection(self, cs: "CoSim", phase: int) -> float:
         x = np.array(cs.plant.get(*LQR_STATES))
         k = self.k_post if phase == 2 else self.k_pre
+        offset = self.m_offset_post if phase == 2 else 0.0
         k_delta, delta_prev = cs.ap.get("k_delta", "delta")
         dx = x - self.x_ref
-        z = np.append(dx, [self.integral, k_delta * delta_prev])
+        # the actuator state as the model has it: M_{k−1} − u*_M = k_δ δ_{k−1} − offset
+        z = np.append(dx, [self.integral, k_delta * delta_prev - offset])
         # Anti-windup: the integral holds while the actuator was at a limit.
         if not cs.ap.fmu.getBoolean([cs.ap.vr["saturated"]])[0]:
             self.integral += STEP * dx[LQR_STATES.index("eta")]
-        if k_delta <= 0.0:
+        if k_delta == 0.0:
             return 0.0
-        delta = (z[-1] - float(k @ z)) / k_delta
+        delta = delta_prev - float(k @ z) / k_delta  # δ_k = (M_{k−1} + u_k − M_trim) / k_δ
         # The actuator clamps at ±delta_max; ±90° keeps eta_cmd in its range and lets the
         # Autopilot's delta_cmd report what the LQR asked for.
         return min(max(delta, -math.pi / 2), math.pi / 2)
 
 
-def _augmented(model: LinearModel) -> tuple[np.ndarray, np.ndarray]:
-    """The LQR's design model (`Lqr`): z = [x over LQR_STATES; I; M_{k−1}], u = ΔM."""
-    idx = [LIN_STATES.index(n) for n in LQR_STATES]
+def _augmented(model: LinearModel, states=None) -> tuple[np.ndarray, np.ndarray]:
+    """The LQR's design model (`Lqr`): z = [x over `states` (LQR_STATES); I; M_{k−1}],
+    u = ΔM."""
+    idx = [LIN_STATES.index(n) for n in (states or LQR_STATES)]
     n = len(idx)
     phi = np.zeros((n + 2, n + 2))
     phi[:n, :n] = model.phi[np.ix_(idx, idx)]
-    phi[n, LQR_STATES.index("eta")] = STEP
+    phi[n, [LIN_STATES[i] for i in idx].index("eta")] = STEP
     phi[n, n] = 1.0
     phi[:n, n + 1] = model.gamma[idx, 0]
     phi[n + 1, n + 1] = 1.0
@@ -437,7 +453,7 @@ def identify_both(k_m: int = 5, depth: float = 10.0, check: bool = False) -> dic
     try:
         p = cs.plant
         out["delta_max"], out["rate_max"] = cs.ap.get("delta_max", "delta_rate_max")
-        out["eta0"], out["y0"] = cs.eta0, cs.y0
+        out["eta0"], out["y0"], out["M_trim"] = cs.eta0, cs.y0, cs.M_trim
         for phase in ("pre", "post"):
             if phase == "post":
                 while cs.t < FIRE + T_IDENTIFY_POST - 1e-9:
@@ -455,13 +471,31 @@ def identify_both(k_m: int = 5, depth: float = 10.0, check: bool = False) -> dic
     return out
 
 
-def design_lqr(k_m: int = 5, depth: float = 10.0) -> Lqr:
-    """Both LQR gains, on the models of `identify_both`."""
-    m = identify_both(k_m, depth)
+def design_lqr(k_m: int = 5, depth: float = 10.0, models: dict | None = None) -> Lqr:
+    """Both LQR gains, on the models of `identify_both` (identified here unless given)."""
+    m = models or identify_both(k_m, depth)
     trim = dict(vx_u=0.0, vy_u=0.0, etad=0.0, eta=m["eta0"], y_u=m["y0"])
     return Lqr(k_pre=_dlqr(m["pre"], m["k_delta_pre"], m["delta_max"], m["rate_max"]),
                k_post=_dlqr(m["post"], m["k_delta_post"], m["delta_max"], m["rate_max"]),
-               x_ref=np.array([trim[n] for n in LQR_STATES]), models=m)
+               x_ref=np.array([trim[n] for n in LQR_STATES]), models=m,
+               m_offset_post=float(m["post"].u0[0] - m["M_trim"]))
+
+
+# The identified states the LQR's loop is closed on in `closed_loop_eigenvalues`: all
+# but y_u, which no loop here feeds back (its eigenvalue stays at 1).
+CLOSED_LOOP_STATES = ["vx_u", "vy_u", "etad", "eta"]
+
+
+def closed_loop_eigenvalues(model: LinearModel, k: np.ndarray) -> np.ndarray:
+    """Eigenvalues of the LQR's loop closed on the identified model (vx_u, vy_u, η̇, η, with
+    the integral and the actuator), not on its reduced design model: the gain acts on
+    LQR_STATES and gives vx_u, vy_u nothing."""
+    phi, gamma = _augmented(model, CLOSED_LOOP_STATES)
+    full = np.zeros(phi.shape[0])
+    for j, name in enumerate(LQR_STATES):
+        full[CLOSED_LOOP_STATES.index(name)] = k[j]
+    full[-2:] = k[-2:]
+    return np.linalg.eigvals(phi - gamma @ full[None, :])
 
 
 TABLE = [  # (metric, header, format)

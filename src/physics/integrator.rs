@@ -90,8 +90,11 @@ impl Controller {
 pub struct Step<const N: usize> {
     /// Start time of the step, s.
     pub t0: f64,
-    /// Step size, s (the step ends at t0 + h).
+    /// Step size, s (the step ends at t0 + h, up to rounding: see [`Step::t1`]).
     pub h: f64,
+    /// End time: exactly the `t_end` asked for when the step was clipped to land on it
+    /// (t0 + (t_end − t0) need not round back to t_end), else t0 + h.
+    end: f64,
     /// State at t0.
     pub y0: [f64; N],
     /// 8th-order state at t0 + h.
@@ -340,6 +343,7 @@ where
             return Ok(Step {
                 t0: t,
                 h,
+                end: t1,
                 y0: *y,
                 y1,
                 f1,
@@ -356,9 +360,9 @@ where
 }
 
 impl<const N: usize> Step<N> {
-    /// End time of the step t1 = t0 + h, s.
+    /// End time of the step, s: t0 + h, or exactly the `t_end` it was clipped to.
     pub fn t1(&self) -> f64 {
-        self.t0 + self.h
+        self.end
     }
 
     /// Build the dense output (three more evaluations of `f`).

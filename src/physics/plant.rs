@@ -107,18 +107,17 @@ pub struct Plant {
     ctl: Controller,
     lookahead: Option<Lookahead>,
     /// The inputs of the last advance (None before the first).
-    #[serde(default)]
     last_inputs: Option<Inputs>,
     /// How many advances in a row began with inputs that differ from the last advance's.
-    #[serde(default)]
     input_change_streak: u32,
 }
 
 /// From this many advances in a row with new inputs on (a controller in the loop), steps
 /// stop at the communication point instead of running past it: the look-ahead step and
-/// its dense output would be thrown away at the next change. A single change (a pulse
-/// edge) keeps the natural steps.
-pub const CLOSED_LOOP_STREAK: u32 = 2;
+/// its dense output would be thrown away at the next change. One change (a pulse edge)
+/// or two in a row (both edges of a pulse shorter than a communication interval) keep
+/// the natural steps.
+pub const CLOSED_LOOP_STREAK: u32 = 3;
 
 impl Plant {
     /// A plant at rest in its initial condition (see [`Hybrid::initial`]).

@@ -10,7 +10,7 @@ import pytest
 from uuvtmv import control_study as cs
 
 DEG = math.pi / 180.0
-RECOVERY = 40.0  # s after the fire; the slowest loop (pitch PID) settles in ≈ 25 s
+RECOVERY = 40.0  # s after the fire; the slowest loop (the cascade's pitch) settles in ≈ 27 s
 
 
 @pytest.fixture(scope="module")
@@ -20,7 +20,7 @@ def models(fmu_path):
 
 @pytest.fixture(scope="module")
 def lqr(models):
-    return cs.design_lqr(5, 10.0)
+    return cs.design_lqr(5, 10.0, models=models)
 
 
 def run(kind, feedforward=False, tank=True, lqr=None, recovery=RECOVERY):
@@ -39,12 +39,15 @@ def test_identified_model_reproduces_small_steps_within_one_percent(models, phas
 
 
 def test_pitch_is_open_loop_unstable_and_the_lqr_stabilises_both_models(models, lqr):
+    pitch = [cs.LIN_STATES.index("etad"), cs.LIN_STATES.index("eta")]
     for phase in ("pre", "post"):
         lm = models[phase]
-        assert max(abs(np.linalg.eigvals(lm.phi))) > 1.0  # the UUV alone diverges in pitch
-        phi, gamma = cs._augmented(lm)
+        # the (η̇, η) block alone diverges: a pole near +0.33 rad/s, i.e. |z| ≈ 1 + 0.0033
+        block = lm.phi[np.ix_(pitch, pitch)]
+        assert max(abs(np.linalg.eigvals(block))) > 1.0 + 0.5 * 0.33 * cs.STEP, phase
+        # the LQR's loop, closed on the identified model with vx_u and vy_u in it
         k = lqr.k_pre if phase == "pre" else lqr.k_post
-        assert max(abs(np.linalg.eigvals(phi - gamma @ k[None, :]))) < 1.0, phase
+        assert max(abs(cs.closed_loop_eigenvalues(lm, k))) < 1.0, phase
 
 
 def assert_actuator_limits_held(r):
@@ -66,12 +69,8 @@ def test_with_the_tank_depth_and_pitch_return_inside_the_bands(kind, lqr):
     print(f"{kind}: peak |Δη| {m['peak_deta_deg']:.3f}°, peak |Δdepth| {m['peak_ddepth_m']:.3f} m, "
           f"inside ±0.1° after {m['settle_eta_s']:.2f} s, ±0.1 m after {m['settle_depth_s']:.2f} s")
     assert m["t_exit"] > cs.FIRE  # the TMV left
+    # back inside the bands for good, with time to spare before the end of the run
     assert m["settle_eta_s"] < RECOVERY - 5.0 and m["settle_depth_s"] < RECOVERY - 5.0
-    # and stays inside to the end (settling is the last exit from the band)
-    s = r.series
-    after = s["t"] >= cs.FIRE + max(m["settle_eta_s"], m["settle_depth_s"])
-    assert np.all(np.abs(s["eta"][after] - s["eta"][0]) <= 0.1 * DEG)
-    assert np.all(np.abs(s["y_u"][after] - s["y_u"][0]) <= 0.1)
     assert m["peak_deta_deg"] > 0.26  # the separation did disturb it (paper: −0.26° in 0.3 s)
     assert_actuator_limits_held(r)
     # The plant says the recoil took the UUV outside its fitted α range, and nothing else.

@@ -14,7 +14,8 @@
 //! actuator     δ = clamp(clamp(δ_c, δ_prev ± delta_rate_max T), ±delta_max)
 //! anti-windup  I ← I + e T unless saturated and e pushes further into the limit
 //! moment       M_elev = M_trim + k_δ δ,   U² = vx_u² + vy_u²
-//! tank loop    m_c = m_ff + kp_tank e_d + ki_tank I_d + kd_tank ė_d   (water wanted, kg)
+//! tank loop    m_c = m_b0 + m_ff + kp_tank e_d + ki_tank I_d + kd_tank ė_d   (water wanted, kg)
+//!              m_b0 = m_ballast at the loop's first sample (bumpless start)
 //!              m_ff = tank_ff_mass from the first sample with f_sep > 0 (0 before)
 //!              q = clamp((m_c − m_ballast) / tank_time_constant, ±q_max)
 //! ```
@@ -57,7 +58,7 @@ pub struct Params {
     pub kp_depth: f64,
     /// Pitch command limit, rad.
     pub pitch_cmd_max: f64,
-    /// Whether the depth loop sets the pitch command (else `eta_cmd`).
+    /// Whether the depth loop adds its correction to the pitch command `eta_cmd`.
     pub depth_loop_enabled: bool,
     /// Deflection limit, rad.
     pub delta_max: f64,
@@ -155,6 +156,12 @@ impl Params {
                 return Err(format!("{n} = {v} must be finite and >= 0"));
             }
         }
+        if self.tank_time_constant < self.sample_period {
+            return Err(format!(
+                "tank_time_constant = {} s must be >= sample_period = {} s (the sampled inner loop m += T/tau (m_c - m) oscillates for a shorter one)",
+                self.tank_time_constant, self.sample_period
+            ));
+        }
         let finite = [
             ("ff_moment_arm", self.ff_moment_arm),
             ("kd_depth", self.kd_depth),
@@ -245,6 +252,8 @@ pub struct Controller {
     pub depth_integral: f64,
     /// Whether the launcher has fired (`f_sep` > 0 seen at a sample).
     pub fired: bool,
+    /// Water in the tank at the tank loop's first sample, kg: the loop's zero (NaN before).
+    pub m_ballast0: f64,
     /// Outputs of the last sample.
     pub out: Outputs,
 }
@@ -268,6 +277,7 @@ impl Controller {
             rate_filtered: 0.0,
             depth_integral: 0.0,
             fired: false,
+            m_ballast0: f64::NAN,
             out: Outputs::default(),
         }
     }
@@ -290,7 +300,7 @@ impl Controller {
         self.rate_filtered += t / (p.td_filter + t) * (i.etad - self.rate_filtered);
         // Ejection feedforward: the deflection whose moment cancels ff_moment_arm · f_sep.
         let k_delta = p.moment_per_rad(i.speed2());
-        let delta_ff = if p.ff_moment_arm != 0.0 && k_delta > 0.0 {
+        let delta_ff = if p.ff_moment_arm != 0.0 && k_delta != 0.0 {
             -p.ff_moment_arm * i.f_sep / k_delta
         } else {
             0.0
@@ -320,8 +330,9 @@ impl Controller {
     }
 
     /// The tank loop, a cascade: the water wanted
-    /// m_c = m_ff + kp_tank e_d + ki_tank ∫e_d + kd_tank ė_d (m_ff = `tank_ff_mass` once
-    /// fired), then the flow that brings the tank there, q = clamp((m_c − m_ballast)/τ, ±q_max). Commanding the water mass, the
+    /// m_c = m_b0 + m_ff + kp_tank e_d + ki_tank ∫e_d + kd_tank ė_d (m_b0 the water at the
+    /// loop's first sample, m_ff = `tank_ff_mass` once fired), then the flow that brings
+    /// the tank there, q = clamp((m_c − m_ballast)/τ, ±q_max). Commanding the water mass, the
     /// vertical force, rather than the flow keeps depth a double integrator of the command
     /// (a flow command would make it a triple one, which PD cannot stabilise).
     fn tank(&mut self, i: &Inputs, e_d: f64) -> (f64, bool) {
@@ -331,8 +342,15 @@ impl Controller {
         }
         let t = p.sample_period;
         self.fired |= i.f_sep > 0.0;
+        if self.m_ballast0.is_nan() {
+            self.m_ballast0 = i.m_ballast;
+        }
         let m_ff = if self.fired { p.tank_ff_mass } else { 0.0 };
-        let m_c = m_ff + p.kp_tank * e_d + p.ki_tank * self.depth_integral + p.kd_tank * i.vy_u;
+        let m_c = self.m_ballast0
+            + m_ff
+            + p.kp_tank * e_d
+            + p.ki_tank * self.depth_integral
+            + p.kd_tank * i.vy_u;
         let cmd = (m_c - i.m_ballast) / p.tank_time_constant;
         let (q, saturated, hold) = saturate(cmd, -p.q_max, p.q_max, p.ki_tank, e_d);
         if !hold {
@@ -471,7 +489,7 @@ fn real_input(
 
 impl Model for Autopilot {
     type State = Autopilot;
-    const STATE_VERSION: u32 = 2;
+    const STATE_VERSION: u32 = 3;
 
     fn info() -> ModelInfo {
         ModelInfo {
@@ -878,7 +896,7 @@ impl Model for Autopilot {
                 42,
                 "tank_time_constant",
                 "s",
-                "Time constant from the water wanted to the flow (> 0)",
+                "Time constant from the water wanted to the flow (>= sample_period)",
                 d.tank_time_constant,
                 |m| m.ctl.params.tank_time_constant,
                 |m, v| m.ctl.params.tank_time_constant = v,
@@ -960,10 +978,30 @@ impl Model for Autopilot {
             s.m_trim,
         ]
         .iter()
-        .chain([s.start_time, s.inputs.eta, s.inputs.etad, s.inputs.y_u].iter())
+        .chain(
+            [
+                s.start_time,
+                s.inputs.eta,
+                s.inputs.etad,
+                s.inputs.y_u,
+                s.inputs.depth_cmd,
+                s.inputs.eta_cmd,
+            ]
+            .iter(),
+        )
         .all(|v| v.is_finite());
-        if !finite || c.out.delta.abs() > c.params.delta_max || !(0..=2).contains(&s.inputs.phase) {
-            return Err("values must be finite, |delta| <= delta_max and phase in 0..=2".into());
+        // m_ballast0 is NaN until the tank loop's first sample.
+        let m0_ok = c.m_ballast0.is_nan() || c.m_ballast0.is_finite();
+        if !finite
+            || !m0_ok
+            || c.out.delta.abs() > c.params.delta_max
+            || c.out.q_ballast.abs() > c.params.q_max
+            || !(0..=2).contains(&s.inputs.phase)
+        {
+            return Err(
+                "values must be finite, |delta| <= delta_max, |q_ballast| <= q_max and phase in 0..=2"
+                    .into(),
+            );
         }
         Ok(())
     }
@@ -1103,8 +1141,8 @@ mod tests {
             }
             i.m_ballast += o.q_ballast * p.sample_period; // the tank, ṁ = q
         }
-        // On depth (e_d = 0) the tank settles on the feedforward's mass: 8.7 s after
-        // the end of the flood at q_max, e^(−8.7/0.5) of the way.
+        // On depth (e_d = 0) the tank settles on the feedforward's mass: the flood at q_max
+        // ends near 0.8 s, and the remaining 9 s close the gap by e^(−9/0.5).
         assert!((i.m_ballast - 1195.0).abs() < 1e-3, "{}", i.m_ballast);
         // Far too shallow: the loop saturates at +q_max and its integral is held.
         i.y_u = 0.0;
@@ -1114,6 +1152,35 @@ mod tests {
         assert_eq!(o.q_ballast, p.q_max);
         assert!(o.tank_saturated);
         assert_eq!(c.depth_integral, before);
+    }
+
+    #[test]
+    fn a_tank_that_starts_with_water_keeps_it() {
+        // Bumpless start: the loop's zero is the water at its first sample.
+        let p = Params {
+            tank_loop_enabled: true,
+            kp_tank: 500.0,
+            ki_tank: 50.0,
+            ..Params::default()
+        };
+        let mut c = Controller::new(p);
+        let i = Inputs {
+            m_ballast: 300.0,
+            ..Inputs::default()
+        };
+        for _ in 0..100 {
+            assert_eq!(c.sample(&i).q_ballast, 0.0);
+        }
+    }
+
+    #[test]
+    fn a_tank_time_constant_below_the_sample_period_is_refused() {
+        let p = Params {
+            tank_time_constant: 0.005,
+            ..Params::default()
+        };
+        let e = p.validate().unwrap_err();
+        assert!(e.contains("tank_time_constant"), "{e}");
     }
 
     #[test]

@@ -771,7 +771,7 @@ fn event_message(kind: EventKind, t: f64, plant: &Plant) -> String {
 
 impl Model for Separation {
     type State = Stage;
-    const STATE_VERSION: u32 = 5;
+    const STATE_VERSION: u32 = 6;
 
     fn info() -> ModelInfo {
         ModelInfo {
