@@ -123,7 +123,7 @@ impl Wrench {
 /// along the tube axis e).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ExitedPart {
-    /// Exited length ℓ = clip(s + b − tube_length, 0, L_t), m.
+    /// Exited length ℓ = max(s + b − tube_length, 0), m (≤ L_t in every committed state).
     pub length: f64,
     /// Exited volume V2 = S_t ℓ, m³.
     pub volume: f64,
@@ -135,10 +135,14 @@ pub struct ExitedPart {
 
 impl ExitedPart {
     /// The exited part at slide coordinate `s` (m), with b the TMV nose ahead of its CoM:
-    /// ℓ = clip(s + b − tube_length, 0, L_t), V2 = S_t ℓ, δ_V = b − ℓ/2, δ_m = tube_length − s.
+    /// ℓ = max(s + b − tube_length, 0), V2 = S_t ℓ, δ_V = b − ℓ/2, δ_m = tube_length − s.
     pub fn new(p: &Params, s: f64) -> Self {
         let b = p.tmv_nose();
-        let length = (s + b - p.tube_length).clamp(0.0, p.tmv_length);
+        // Past the exit (ℓ > L_t) the formula goes on smoothly instead of clipping: the
+        // in-tube phase never commits such a state (the exit event switches the phase at
+        // ℓ = L_t), but a step that crosses the exit evaluates stages beyond it, and a
+        // kink there would cost a cascade of rejected steps.
+        let length = (s + b - p.tube_length).max(0.0);
         Self {
             length,
             volume: p.tmv_area() * length,
