@@ -474,6 +474,24 @@ fn a_pulse_inside_one_interval_keeps_the_natural_steps() {
     );
 }
 
+/// The in-tube equations are smooth across the exit (the exited length is not clipped at
+/// L_t), so the step that crosses it is not cut down by a cascade of rejections: the
+/// whole reference scenario takes a handful (10 of 15 rejected steps sat at the exit when
+/// the length was clipped). A count, not a time: deterministic.
+#[test]
+fn the_exit_does_not_cascade_into_rejected_steps() {
+    let mut sc = Scenario::paper(MassRatioCase::K5, 10.0);
+    sc.sample_dt = 1.0;
+    let r = run(&sc).unwrap();
+    let c = r.final_plant.controller();
+    assert!(
+        c.n_rejected <= 6,
+        "{} rejected of {} accepted",
+        c.n_rejected,
+        c.n_accepted
+    );
+}
+
 /// The paper's Table 5 (k_m = 5, 10 m) within 2 %.
 #[test]
 fn paper_reference_case_reproduces_table_5() {
