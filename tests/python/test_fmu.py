@@ -58,6 +58,7 @@ NATIVE = {
     "Ft_xB": ("tmv_force_b", 0), "Ft_yB": ("tmv_force_b", 1), "Ft_xC": ("tmv_force_c", 0),
     "Ft_yC": ("tmv_force_c", 1), "Mt": ("tmv_moment",),
     "m_ballast": ("ballast_mass",), "q_ballast_eff": ("ballast_flow",),
+    "etad_min": ("metrics", "etad_min"), "sink_max": ("metrics", "sink_max"),
 }
 NATIVE_METRICS = {"t_release": "t_release", "t_exit": "t_exit", "t_L": "t_L", "d_eta": "d_eta", "v_s": "v_s",
                   "v_t_exit": "tmv_speed_exit", "impulse_sep": "impulse"}
@@ -106,7 +107,7 @@ def test_reset_reproduces_a_fresh_run_bit_for_bit(fmu_path):
     p.close()
     assert np.array_equal(a.time, b.time)
     for key in OUTPUTS:
-        assert np.array_equal(a.series[key], b.series[key]), key
+        assert np.array_equal(a.series[key], b.series[key], equal_nan=True), key
     assert json.dumps(a.metrics) == json.dumps(b.metrics)
 
 
@@ -223,7 +224,7 @@ def test_four_instances_on_threads_give_the_serial_results(fmu_path):
         t.join()
     for c in cases:
         for key in OUTPUTS:
-            assert np.array_equal(serial[c].series[key], results[c].series[key]), (c, key)
+            assert np.array_equal(serial[c].series[key], results[c].series[key], equal_nan=True), (c, key)
 
 
 def test_phase_changes_are_logged_under_log_events(fmu_path):

@@ -62,7 +62,7 @@ def test_packed_alpha_database_equals_setting_the_parameters(fmu_path, tmp_path)
     # ... and they act exactly as the same values set as parameters.
     assert np.array_equal(with_db.time, with_params.time)
     for key in OUTPUTS:
-        assert np.array_equal(with_db.series[key], with_params.series[key]), key
+        assert np.array_equal(with_db.series[key], with_params.series[key], equal_nan=True), key
     assert with_db.trim == with_params.trim
     assert with_db.trim["M_elev"] != default.trim["M_elev"]
     assert with_db.metrics["d_eta"] != default.metrics["d_eta"]
