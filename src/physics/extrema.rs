@@ -11,7 +11,7 @@
 //!
 //! from the values and slopes at the step's two ends (the integrator has both: q̇ is the
 //! right-hand side): its stationary points q̇(θ) = 0 (a quadratic in θ) place the
-//! extremum to fourth order, and the plant evaluates the step's 7th-order dense output
+//! extremum to third order, and the plant evaluates the step's 7th-order dense output
 //! there. At an extremum an error δ in the time costs only O(δ²) in the value, so the
 //! value is as good as the dense output, and it does not depend on where the
 //! communication points fall.
@@ -128,7 +128,7 @@ mod tests {
     }
 
     #[test]
-    fn places_a_sine_minimum_to_fourth_order() {
+    fn places_a_sine_minimum_within_the_step() {
         // sin over a step of 0.2 around its minimum at 3π/2.
         let (t0, h) = (1.5 * std::f64::consts::PI - 0.07, 0.2);
         let ends = [[t0.sin(), t0.cos()], [(t0 + h).sin(), (t0 + h).cos()]];
