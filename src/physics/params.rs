@@ -10,6 +10,90 @@ use thiserror::Error;
 
 use super::record::{FieldKind, FieldValue, Range};
 
+/// An enum parameter chosen by name in JSON ("paper") or by position as the FMU's
+/// Integer (0): its `NAMES` in option order, `name`/`from_name`, the record's
+/// [`FieldKind::Choice`], and serde by name in human-readable formats (accepting the
+/// position too) and by position in binary ones. The messages name the `field`.
+macro_rules! choice_enum {
+    ($ty:ident, $field:literal, [$($variant:ident = $name:literal),+ $(,)?]) => {
+        impl $ty {
+            /// Names, in option order.
+            pub const NAMES: &'static [&'static str] = &[$($name),+];
+            const VARIANTS: &'static [$ty] = &[$($ty::$variant),+];
+
+            /// The option's name.
+            pub fn name(self) -> &'static str {
+                Self::NAMES[self as usize]
+            }
+
+            /// The option of a name.
+            pub fn from_name(name: &str) -> Option<Self> {
+                Self::NAMES.iter().position(|n| *n == name).map(|i| Self::VARIANTS[i])
+            }
+
+            /// `"a" or "b" (or 0 or 1)`, for the messages.
+            fn expected() -> String {
+                let names: Vec<String> = Self::NAMES.iter().map(|n| format!("\"{n}\"")).collect();
+                let codes: Vec<String> = (0..Self::NAMES.len()).map(|i| i.to_string()).collect();
+                format!("{} (or {})", names.join(" or "), codes.join(" or "))
+            }
+        }
+
+        impl FieldValue for $ty {
+            const KIND: FieldKind = FieldKind::Choice(Self::NAMES);
+            fn to_f64(self) -> f64 {
+                self as usize as f64
+            }
+            fn from_f64(v: f64) -> Option<Self> {
+                let ok = v >= 0.0 && v.fract() == 0.0 && v < Self::VARIANTS.len() as f64;
+                ok.then(|| Self::VARIANTS[v as usize])
+            }
+        }
+
+        /// By name in human-readable formats (JSON), by position in binary ones.
+        impl Serialize for $ty {
+            fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+                if s.is_human_readable() {
+                    s.serialize_str(self.name())
+                } else {
+                    s.serialize_u8(*self as u8)
+                }
+            }
+        }
+
+        /// Accepts the name or the option's position (the FMU's integer) in JSON.
+        impl<'de> Deserialize<'de> for $ty {
+            fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+                use serde::de::Error;
+                if d.is_human_readable() {
+                    #[derive(Deserialize)]
+                    #[serde(untagged)]
+                    enum Repr {
+                        Name(String),
+                        Index(f64),
+                    }
+                    match Repr::deserialize(d)? {
+                        Repr::Name(n) => Self::from_name(&n).ok_or_else(|| {
+                            D::Error::custom(format!(
+                                "unknown {} `{n}`: expected {}",
+                                $field,
+                                Self::expected()
+                            ))
+                        }),
+                        Repr::Index(i) => Self::from_f64(i).ok_or_else(|| {
+                            D::Error::custom(format!("{} = {i}: expected {}", $field, Self::expected()))
+                        }),
+                    }
+                } else {
+                    let i = u8::deserialize(d)?;
+                    Self::from_f64(f64::from(i))
+                        .ok_or_else(|| D::Error::custom(format!("{} code {i}", $field)))
+                }
+            }
+        }
+    };
+}
+
 /// Which model of the hydrostatic load on the exited part of the TMV is used.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum WaterPressureModel {
@@ -20,78 +104,11 @@ pub enum WaterPressureModel {
     Exact,
 }
 
-impl WaterPressureModel {
-    /// Names, in option order.
-    pub const NAMES: [&'static str; 2] = ["paper", "exact"];
-
-    /// The model's name.
-    pub fn name(self) -> &'static str {
-        Self::NAMES[self as usize]
-    }
-
-    /// The model of a name.
-    pub fn from_name(name: &str) -> Option<Self> {
-        match name {
-            "paper" => Some(Self::Paper),
-            "exact" => Some(Self::Exact),
-            _ => None,
-        }
-    }
-}
-
-impl FieldValue for WaterPressureModel {
-    const KIND: FieldKind = FieldKind::Choice(&Self::NAMES);
-    fn to_f64(self) -> f64 {
-        self as usize as f64
-    }
-    fn from_f64(v: f64) -> Option<Self> {
-        if v == 0.0 {
-            Some(Self::Paper)
-        } else if v == 1.0 {
-            Some(Self::Exact)
-        } else {
-            None
-        }
-    }
-}
-
-/// By name in human-readable formats (JSON), by position in binary ones.
-impl Serialize for WaterPressureModel {
-    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        if s.is_human_readable() {
-            s.serialize_str(self.name())
-        } else {
-            s.serialize_u8(*self as u8)
-        }
-    }
-}
-
-/// Accepts the name or the option's position (the FMU's integer) in JSON.
-impl<'de> Deserialize<'de> for WaterPressureModel {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        use serde::de::Error;
-        if d.is_human_readable() {
-            #[derive(Deserialize)]
-            #[serde(untagged)]
-            enum Repr {
-                Name(String),
-                Index(f64),
-            }
-            match Repr::deserialize(d)? {
-                Repr::Name(n) => Self::from_name(&n).ok_or_else(|| {
-                    D::Error::custom(format!("unknown water_pressure_model `{n}`: expected \"paper\" or \"exact\" (or 0 or 1)"))
-                }),
-                Repr::Index(i) => Self::from_f64(i).ok_or_else(|| {
-                    D::Error::custom(format!("water_pressure_model = {i}: expected 0 (paper) or 1 (exact)"))
-                }),
-            }
-        } else {
-            let i = u8::deserialize(d)?;
-            Self::from_f64(i as f64)
-                .ok_or_else(|| D::Error::custom(format!("water_pressure_model code {i}")))
-        }
-    }
-}
+choice_enum!(
+    WaterPressureModel,
+    "water_pressure_model",
+    [Paper = "paper", Exact = "exact"]
+);
 
 /// What the plant does when its state leaves the validity envelope
 /// ([`super::validity`]).
@@ -104,82 +121,11 @@ pub enum ValidityAction {
     Stop,
 }
 
-impl ValidityAction {
-    /// Names, in option order.
-    pub const NAMES: [&'static str; 2] = ["warn", "stop"];
-
-    /// The action's name.
-    pub fn name(self) -> &'static str {
-        Self::NAMES[self as usize]
-    }
-
-    /// The action of a name.
-    pub fn from_name(name: &str) -> Option<Self> {
-        match name {
-            "warn" => Some(Self::Warn),
-            "stop" => Some(Self::Stop),
-            _ => None,
-        }
-    }
-}
-
-impl FieldValue for ValidityAction {
-    const KIND: FieldKind = FieldKind::Choice(&Self::NAMES);
-    fn to_f64(self) -> f64 {
-        self as usize as f64
-    }
-    fn from_f64(v: f64) -> Option<Self> {
-        if v == 0.0 {
-            Some(Self::Warn)
-        } else if v == 1.0 {
-            Some(Self::Stop)
-        } else {
-            None
-        }
-    }
-}
-
-/// By name in human-readable formats (JSON), by position in binary ones.
-impl Serialize for ValidityAction {
-    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        if s.is_human_readable() {
-            s.serialize_str(self.name())
-        } else {
-            s.serialize_u8(*self as u8)
-        }
-    }
-}
-
-/// Accepts the name or the option's position (the FMU's integer) in JSON.
-impl<'de> Deserialize<'de> for ValidityAction {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        use serde::de::Error;
-        if d.is_human_readable() {
-            #[derive(Deserialize)]
-            #[serde(untagged)]
-            enum Repr {
-                Name(String),
-                Index(f64),
-            }
-            match Repr::deserialize(d)? {
-                Repr::Name(n) => Self::from_name(&n).ok_or_else(|| {
-                    D::Error::custom(format!(
-                        "unknown validity_action `{n}`: expected \"warn\" or \"stop\" (or 0 or 1)"
-                    ))
-                }),
-                Repr::Index(i) => Self::from_f64(i).ok_or_else(|| {
-                    D::Error::custom(format!(
-                        "validity_action = {i}: expected 0 (warn) or 1 (stop)"
-                    ))
-                }),
-            }
-        } else {
-            let i = u8::deserialize(d)?;
-            Self::from_f64(i as f64)
-                .ok_or_else(|| D::Error::custom(format!("validity_action code {i}")))
-        }
-    }
-}
+choice_enum!(
+    ValidityAction,
+    "validity_action",
+    [Warn = "warn", Stop = "stop"]
+);
 
 crate::record! {
     /// All parameters of the coupled plant, SI (angles in rad). Field names are the
