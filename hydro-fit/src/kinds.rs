@@ -27,7 +27,7 @@ use std::f64::consts::PI;
 
 use uuv_tmv::hydro_db::{Coefficient, Fit, Quality};
 
-use crate::lsq::{fit, LsqFit, ILL_CONDITIONED};
+use crate::lsq::{fit, LsqError, LsqFit, ILL_CONDITIONED};
 use crate::table::{Table, TableError};
 
 /// Test conditions and reference quantities, SI (frequency in Hz, θ0 in deg).
@@ -65,6 +65,10 @@ pub enum FitError {
     /// (`--model`), or the kind is unknown; the message names it.
     #[error("{0}")]
     Flag(String),
+    /// The least-squares problem cannot be solved (a non-finite regressor, e.g. a power
+    /// of a huge input value).
+    #[error("{0}")]
+    Lsq(#[from] LsqError),
 }
 
 /// One drawn panel of the plot: data points and the fitted curve.
@@ -222,7 +226,7 @@ struct Regression {
     intercept: bool,
 }
 
-fn regress(x: &[f64], y: &[f64], r: &Regression) -> LsqFit {
+fn regress(x: &[f64], y: &[f64], r: &Regression) -> Result<LsqFit, LsqError> {
     let rows: Vec<Vec<f64>> = x
         .iter()
         .map(|&xi| r.basis.iter().map(|f| f(xi)).collect())
@@ -327,7 +331,7 @@ pub fn alpha(t: &Table, c: &Conditions) -> Result<Outcome, FitError> {
     let mut panels = Vec::new();
     for (k, (col, reg, norm)) in regs.iter().enumerate() {
         let y = t.col(col).unwrap_or_default();
-        let f = regress(&a, y, reg);
+        let f = regress(&a, y, reg)?;
         for ((name, unit, cname), (v, se)) in names[k].iter().zip(f.coef.iter().zip(&f.std_err)) {
             let spec = Spec {
                 name: name.to_string(),
@@ -419,7 +423,7 @@ fn regressions(
     for r in responses {
         let Some(y) = t.col(r.column) else { continue };
         t.require_rows(r.reg.basis.len())?;
-        let f = regress(x, y, &r.reg);
+        let f = regress(x, y, &r.reg)?;
         for ((name, unit, norm), (v, se)) in r.coefs.iter().zip(f.coef.iter().zip(&f.std_err)) {
             coefficients.push(coefficient(sname(name, unit, *norm, c), *v, *se));
         }
@@ -648,7 +652,7 @@ fn pmm(
     let a = motion_amplitude;
     for (k, col) in ["Z_N", "M_Nm"].iter().enumerate() {
         let y = &t.col(col).unwrap_or_default()[..n];
-        let f = fit(&rows, y, true);
+        let f = fit(&rows, y, true)?;
         let (n0, n_acc, n_vel) = (names[3 * k], names[3 * k + 1], names[3 * k + 2]);
         let scale = [1.0, -1.0 / (a * omega * omega), 1.0 / (a * omega)];
         for (j, (name, unit, norm)) in [n0, n_acc, n_vel].iter().enumerate() {

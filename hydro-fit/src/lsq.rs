@@ -12,6 +12,7 @@
 //! κ     = σ_max / σ_min of Â                          condition number (collinearity)
 //! ```
 
+use nalgebra::linalg::SVD;
 use nalgebra::{DMatrix, DVector};
 
 /// Condition numbers above this are reported as ill-conditioned.
@@ -37,10 +38,53 @@ pub struct LsqFit {
     pub residuals: Vec<f64>,
 }
 
-/// Solve min ‖A x − b‖ for the design matrix given as rows.
-pub fn fit(rows: &[Vec<f64>], b: &[f64], intercept: bool) -> LsqFit {
+/// Why a least-squares problem could not be solved.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum LsqError {
+    /// A regressor or a response is infinite or NaN, e.g. a power of a huge input value
+    /// overflowed (row and column from 1; column 0 is the response).
+    #[error("row {row}: regressor column {column} or the response is not a finite number (an input value too large for its power in the model?)")]
+    NotFinite {
+        /// Row, from 1.
+        row: usize,
+        /// Column of the design matrix, from 1 (0: the response).
+        column: usize,
+    },
+    /// The entries of a column are finite but its norm overflows.
+    #[error("regressor column {column}: the values are too large to scale (their norm overflows)")]
+    NormOverflow {
+        /// Column of the design matrix, from 1.
+        column: usize,
+    },
+    /// The singular value decomposition did not converge within its iteration bound.
+    #[error("the singular value decomposition did not converge")]
+    NoConvergence,
+}
+
+/// Iteration bound of the SVD (nalgebra's own default is unbounded): far more than a
+/// finite, well-scaled matrix of this size needs.
+const SVD_MAX_ITERATIONS: usize = 100_000;
+
+/// Solve min ‖A x − b‖ for the design matrix given as rows. Fails, in bounded time, on a
+/// non-finite entry (an infinite column norm would otherwise feed NaN to an SVD that
+/// never converges).
+pub fn fit(rows: &[Vec<f64>], b: &[f64], intercept: bool) -> Result<LsqFit, LsqError> {
     let n = rows.len();
     let p = rows.first().map(|r| r.len()).unwrap_or(0);
+    for (i, (row, bi)) in rows.iter().zip(b).enumerate() {
+        if !bi.is_finite() {
+            return Err(LsqError::NotFinite {
+                row: i + 1,
+                column: 0,
+            });
+        }
+        if let Some(j) = row.iter().position(|v| !v.is_finite()) {
+            return Err(LsqError::NotFinite {
+                row: i + 1,
+                column: j + 1,
+            });
+        }
+    }
     let mut a = DMatrix::from_fn(n, p, |i, j| rows[i][j]);
     let scale: Vec<f64> = (0..p)
         .map(|j| {
@@ -55,8 +99,13 @@ pub fn fit(rows: &[Vec<f64>], b: &[f64], intercept: bool) -> LsqFit {
     for (j, s) in scale.iter().enumerate() {
         a.column_mut(j).scale_mut(1.0 / s);
     }
+    if let Some(j) = scale.iter().position(|s| !s.is_finite()) {
+        // finite entries whose column norm overflows
+        return Err(LsqError::NormOverflow { column: j + 1 });
+    }
     let bv = DVector::from_column_slice(b);
-    let svd = a.clone().svd(true, true);
+    let svd = SVD::try_new(a.clone(), true, true, f64::EPSILON, SVD_MAX_ITERATIONS)
+        .ok_or(LsqError::NoConvergence)?;
     let sv = &svd.singular_values;
     let s_max = sv.max();
     let s_min = sv.min();
@@ -93,7 +142,7 @@ pub fn fit(rows: &[Vec<f64>], b: &[f64], intercept: bool) -> LsqFit {
         b.iter().map(|v| v * v).sum::<f64>()
     };
     let r2 = if tss > 0.0 { 1.0 - rss / tss } else { f64::NAN };
-    LsqFit {
+    Ok(LsqFit {
         coef,
         std_err,
         r2,
@@ -101,12 +150,37 @@ pub fn fit(rows: &[Vec<f64>], b: &[f64], intercept: bool) -> LsqFit {
         condition_number,
         dof,
         residuals: resid.iter().copied().collect(),
-    }
+    })
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn non_finite_and_overflowing_designs_are_refused_in_bounded_time() {
+        // α = 7e125 deg: α³ overflows; before, the SVD of the NaN-scaled matrix never ended
+        let alpha = 7e125_f64.to_radians();
+        let rows: Vec<Vec<f64>> = [-8.0, 4.0, alpha, 8.0]
+            .iter()
+            .map(|&a| vec![1.0, a, a * a, a * a * a])
+            .collect();
+        let b = [79.2, 64.8, 70.8, 79.2];
+        assert_eq!(
+            fit(&rows, &b, true).unwrap_err(),
+            LsqError::NotFinite { row: 3, column: 4 }
+        );
+        // finite entries whose column norm overflows
+        let rows = vec![vec![1.0, 1e200], vec![1.0, 1e200]];
+        assert_eq!(
+            fit(&rows, &[1.0, 2.0], true).unwrap_err(),
+            LsqError::NormOverflow { column: 2 }
+        );
+        assert_eq!(
+            fit(&[vec![1.0]], &[f64::NAN], true).unwrap_err(),
+            LsqError::NotFinite { row: 1, column: 0 }
+        );
+    }
 
     #[test]
     fn exact_polynomial_is_recovered() {
@@ -116,7 +190,7 @@ mod tests {
             .iter()
             .map(|&x| 0.07 - 0.01 * x + 0.42627 * x * x)
             .collect();
-        let f = fit(&rows, &b, true);
+        let f = fit(&rows, &b, true).unwrap();
         for (c, want) in f.coef.iter().zip([0.07, -0.01, 0.42627]) {
             assert!((c - want).abs() < 1e-13, "{c} vs {want}");
         }
