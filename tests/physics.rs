@@ -266,11 +266,17 @@ fn trim_at_published_pitch() {
 }
 
 fn run_chunked(chunk: f64) -> Plant {
+    run_chunked_with(chunk, 0.83, |_| {})
+}
+
+/// The paper's scenario (cruise to 0.3 s, pulse to 0.36 s, coast to `end`) in advances of
+/// `chunk` s, with `after` called after every advance.
+fn run_chunked_with(chunk: f64, end: f64, mut after: impl FnMut(&Plant)) -> Plant {
     let p = Params::default();
     let trim = trim_at(&p, p.eta0).unwrap();
     let mut plant = Plant::new(p).unwrap();
     let base = trim.inputs();
-    let segments = [(0.3, 0.0), (0.36, 145_600.0), (0.83, 0.0)];
+    let segments = [(0.3, 0.0), (0.36, 145_600.0), (end, 0.0)];
     for (t_end, f) in segments {
         plant.set_inputs(Inputs { f_sep: f, ..base }).unwrap();
         while plant.time() < t_end {
@@ -278,6 +284,7 @@ fn run_chunked(chunk: f64) -> Plant {
             // Land on the segment end exactly even when the chunk does not divide it.
             let t = if t_end - t < 1e-12 { t_end } else { t };
             plant.advance(t).unwrap();
+            after(&plant);
         }
     }
     plant
@@ -305,23 +312,14 @@ fn results_do_not_depend_on_the_communication_step() {
 /// steps: the same whatever the communication step, and below (or at) every sampled value.
 #[test]
 fn trajectory_extrema_do_not_depend_on_the_communication_step() {
-    let p = Params::default();
-    let base = trim_at(&p, p.eta0).unwrap().inputs();
     let run = |chunk: f64| {
-        let mut plant = Plant::new(p.clone()).unwrap();
         let (mut etad_min, mut y_min) = (f64::INFINITY, f64::INFINITY);
-        for (t_end, f) in [(0.3, 0.0), (0.36, 145_600.0), (2.0, 0.0)] {
-            plant.set_inputs(Inputs { f_sep: f, ..base }).unwrap();
-            while plant.time() < t_end {
-                let t = (plant.time() + chunk).min(t_end);
-                let t = if t_end - t < 1e-12 { t_end } else { t };
-                plant.advance(t).unwrap();
-                if plant.time() >= 0.3 {
-                    etad_min = etad_min.min(plant.state()[ix::ETAD]);
-                    y_min = y_min.min(plant.state()[ix::Y]);
-                }
+        let plant = run_chunked_with(chunk, 2.0, |plant| {
+            if plant.time() >= 0.3 {
+                etad_min = etad_min.min(plant.state()[ix::ETAD]);
+                y_min = y_min.min(plant.state()[ix::Y]);
             }
-        }
+        });
         (*plant.metrics(), etad_min, y_min)
     };
     let (fine, sampled_etad, sampled_y) = run(1e-4);
