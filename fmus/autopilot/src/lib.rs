@@ -258,14 +258,11 @@ pub struct Controller {
     pub out: Outputs,
 }
 
-/// Clamp `cmd` to ±`limit` and say whether a conditional-integration anti-windup should
-/// hold the integral: saturated with the error `e` (through the integral gain `ki`)
-/// pushing the command further out.
-fn saturate(cmd: f64, lo: f64, hi: f64, ki: f64, e: f64) -> (f64, bool, bool) {
-    let v = cmd.clamp(lo, hi);
-    let saturated = v != cmd;
-    let hold = saturated && (cmd - v) * ki * e > 0.0;
-    (v, saturated, hold)
+/// Conditional-integration anti-windup: whether to hold the integral of the error `e`
+/// because the limited output `out` differs from the command `cmd` and the error,
+/// through the integral gain `ki`, would push the command further past it.
+fn winds_up(cmd: f64, out: f64, ki: f64, e: f64) -> bool {
+    out != cmd && (cmd - out) * ki * e > 0.0
 }
 
 impl Controller {
@@ -310,11 +307,9 @@ impl Controller {
         let step = p.delta_rate_max * t;
         // The position clamp after the rate clamp keeps both: prev is inside ±delta_max.
         let rate_limited = cmd.clamp(prev - step, prev + step);
-        let (delta, pos_sat, _) = saturate(rate_limited, -p.delta_max, p.delta_max, 0.0, 0.0);
-        let saturated = pos_sat || rate_limited != cmd;
-        // Conditional integration: hold the integral while saturated unless the error
-        // drives the command back towards the achievable deflection.
-        if !(saturated && (cmd - delta) * g.ki * e > 0.0) {
+        let delta = rate_limited.clamp(-p.delta_max, p.delta_max);
+        let saturated = delta != cmd;
+        if !winds_up(cmd, delta, g.ki, e) {
             self.integral += e * t;
         }
         let (q_ballast, tank_saturated) = self.tank(i, e_d);
@@ -352,11 +347,11 @@ impl Controller {
             + p.ki_tank * self.depth_integral
             + p.kd_tank * i.vy_u;
         let cmd = (m_c - i.m_ballast) / p.tank_time_constant;
-        let (q, saturated, hold) = saturate(cmd, -p.q_max, p.q_max, p.ki_tank, e_d);
-        if !hold {
+        let q = cmd.clamp(-p.q_max, p.q_max);
+        if !winds_up(cmd, q, p.ki_tank, e_d) {
             self.depth_integral += e_d * t;
         }
-        (q, saturated)
+        (q, q != cmd)
     }
 }
 
