@@ -47,6 +47,19 @@ impl StepEnds {
     }
 }
 
+/// The cubic Hermite interpolant of `ends` over a step of length `h` in powers of θ:
+/// [q0, m0, c2, c3] with q(θ) = q0 + m0 θ + c2 θ² + c3 θ³ (the module's h00 … h11 expanded).
+fn cubic(h: f64, ends: [[f64; 2]; 2]) -> [f64; 4] {
+    let [[q0, d0], [q1, d1]] = ends;
+    let (m0, m1) = (h * d0, h * d1);
+    [
+        q0,
+        m0,
+        3.0 * (q1 - q0) - 2.0 * m0 - m1,
+        2.0 * (q0 - q1) + m0 + m1,
+    ]
+}
+
 /// The times inside (ta, tb) where the cubic Hermite interpolant of `ends` ((value,
 /// slope) at both ends of the step of length `h` from `t0`) is stationary: at most two.
 pub fn stationary_times(
@@ -60,11 +73,8 @@ pub fn stationary_times(
     if !(h > 0.0 && tb > ta) {
         return out;
     }
-    let [[q0, d0], [q1, d1]] = ends;
-    let (m0, m1) = (h * d0, h * d1);
-    // q(θ) = q0 + m0 θ + c2 θ² + c3 θ³,  q'(θ) = m0 + 2 c2 θ + 3 c3 θ²
-    let c2 = 3.0 * (q1 - q0) - 2.0 * m0 - m1;
-    let c3 = 2.0 * (q0 - q1) + m0 + m1;
+    // q'(θ) = m0 + 2 c2 θ + 3 c3 θ²
+    let [_, m0, c2, c3] = cubic(h, ends);
     let (a, b, c) = (3.0 * c3, 2.0 * c2, m0);
     let mut roots = [f64::NAN; 2];
     if a.abs() <= 1e-300 {
@@ -88,16 +98,6 @@ pub fn stationary_times(
     out
 }
 
-/// The cubic Hermite interpolant of `ends` at time `t`.
-pub fn hermite(t0: f64, h: f64, ends: [[f64; 2]; 2], t: f64) -> f64 {
-    let [[q0, d0], [q1, d1]] = ends;
-    let (m0, m1) = (h * d0, h * d1);
-    let c2 = 3.0 * (q1 - q0) - 2.0 * m0 - m1;
-    let c3 = 2.0 * (q0 - q1) + m0 + m1;
-    let x = (t - t0) / h;
-    q0 + x * (m0 + x * (c2 + x * c3))
-}
-
 impl StepEnds {
     /// The stationary times inside (ta, tb) of η̇ and of y_u, in that order.
     pub fn stationary(&self, ta: f64, tb: f64) -> [Option<f64>; 4] {
@@ -110,6 +110,13 @@ impl StepEnds {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The cubic Hermite interpolant of `ends` at time `t`.
+    fn hermite(t0: f64, h: f64, ends: [[f64; 2]; 2], t: f64) -> f64 {
+        let [q0, m0, c2, c3] = cubic(h, ends);
+        let x = (t - t0) / h;
+        q0 + x * (m0 + x * (c2 + x * c3))
+    }
 
     #[test]
     fn finds_the_minimum_of_a_cubic_exactly() {
