@@ -5,9 +5,9 @@
 
 use super::frames::{cross, dot, omega_cross, unrotate, wrap_angle, Vec2};
 use super::params::{Params, WaterPressureModel};
-use super::record::Range;
+use records::Range;
 
-crate::record! {
+records::record! {
     /// The inputs of the plant, piecewise constant over a communication step.
     #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
     pub struct Inputs {

@@ -1,7 +1,6 @@
 //! The physics of the coupled UUV–TMV plant, free of any FFI and of FMU concepts.
 //!
 //! * [`frames`]: the paper's frames A, B, C, D and planar vector helpers;
-//! * [`record`]: records whose fields carry unit, range and meaning;
 //! * [`params`]: the parameter set, defaults, provenance and validation;
 //! * [`paper`]: the paper's published numbers (`data/paper.json`);
 //! * [`loads`]: hydrodynamic, hydrostatic and control loads; the plant's inputs;
@@ -14,6 +13,9 @@
 //! * [`trim`]: the constant-velocity cruise trim; [`scenario`]: the paper's study;
 //! * [`validity`]: the validity envelope (flags where the model stops describing the vehicle).
 
+/// Records whose fields carry unit, range and meaning (the `records` crate).
+pub use records as record;
+
 pub mod equations;
 pub mod extrema;
 pub mod frames;
@@ -23,7 +25,6 @@ pub mod loads;
 pub mod paper;
 pub mod params;
 pub mod plant;
-pub mod record;
 pub mod report;
 pub mod scenario;
 pub mod trim;
