@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Autopilot" guid="{6da4d021-0cb5-f875-39ff-35c6307a64db}" description="Sampled pitch/depth autopilot (PID with anti-windup) with a rate- and position-limited elevator" generationTool="fmu-autopilot 0.1.0" version="0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Autopilot" guid="{3d6434e1-029e-c5d2-161b-abbb0bffe82f}" description="Sampled pitch/depth autopilot (PID with anti-windup) with a rate- and position-limited elevator" generationTool="fmu-autopilot 0.1.0" version="0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="Autopilot" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="s.rad/m">
@@ -73,140 +73,140 @@
   </LogCategories>
   <DefaultExperiment startTime="0.0" stopTime="10.0" stepSize="0.01"/>
   <ModelVariables>
-    <ScalarVariable name="sample_period" valueReference="0" description="Controller sample period (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="s" min="-1000000000.0" max="1000000000.0" start="0.01"/>
+    <ScalarVariable name="sample_period" valueReference="0" description="Controller sample period T [assumed]." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" min="0.0" max="10.0" start="0.01"/>
     </ScalarVariable>
-    <ScalarVariable name="kp_pitch_pre" valueReference="1" description="Pitch P gain before separation, rad/rad" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" min="-1000000000.0" max="1000000000.0" start="2.0"/>
+    <ScalarVariable name="kp_pitch_pre" valueReference="1" description="Pitch P gain before separation (phase 0, 1), rad of deflection per rad of pitch error [assumed]." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="-1000.0" max="1000.0" start="2.0"/>
     </ScalarVariable>
-    <ScalarVariable name="ki_pitch_pre" valueReference="2" description="Pitch I gain before separation, rad/(rad s)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/s" min="-1000000000.0" max="1000000000.0" start="0.5"/>
+    <ScalarVariable name="ki_pitch_pre" valueReference="2" description="Pitch I gain before separation, rad per (rad s) [assumed]." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/s" min="-1000.0" max="1000.0" start="0.5"/>
     </ScalarVariable>
-    <ScalarVariable name="kd_pitch_pre" valueReference="3" description="Pitch D gain before separation, rad/(rad/s)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="s" min="-1000000000.0" max="1000000000.0" start="1.0"/>
+    <ScalarVariable name="kd_pitch_pre" valueReference="3" description="Pitch D gain before separation, rad per (rad/s) [assumed]." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" min="-1000.0" max="1000.0" start="1.0"/>
     </ScalarVariable>
-    <ScalarVariable name="kp_pitch_post" valueReference="4" description="Pitch P gain after separation (phase 2)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" min="-1000000000.0" max="1000000000.0" start="2.0"/>
+    <ScalarVariable name="kp_pitch_post" valueReference="4" description="Pitch P gain after separation (phase 2) [assumed: as before]." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="-1000.0" max="1000.0" start="2.0"/>
     </ScalarVariable>
-    <ScalarVariable name="ki_pitch_post" valueReference="5" description="Pitch I gain after separation (phase 2)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/s" min="-1000000000.0" max="1000000000.0" start="0.5"/>
+    <ScalarVariable name="ki_pitch_post" valueReference="5" description="Pitch I gain after separation (phase 2) [assumed: as before]." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/s" min="-1000.0" max="1000.0" start="0.5"/>
     </ScalarVariable>
-    <ScalarVariable name="kd_pitch_post" valueReference="6" description="Pitch D gain after separation (phase 2)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="s" min="-1000000000.0" max="1000000000.0" start="1.0"/>
+    <ScalarVariable name="kd_pitch_post" valueReference="6" description="Pitch D gain after separation (phase 2) [assumed: as before]." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" min="-1000.0" max="1000.0" start="1.0"/>
     </ScalarVariable>
-    <ScalarVariable name="td_filter" valueReference="7" description="Time constant of the pitch-rate filter (&gt;= 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="s" min="-1000000000.0" max="1000000000.0" start="0.05"/>
+    <ScalarVariable name="td_filter" valueReference="7" description="Time constant of the pitch-rate filter of the derivative term [assumed]." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" min="0.0" max="10.0" start="0.05"/>
     </ScalarVariable>
-    <ScalarVariable name="kp_depth" valueReference="8" description="Pitch command per m of depth error" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad/m" min="-1000000000.0" max="1000000000.0" start="0.1"/>
+    <ScalarVariable name="kp_depth" valueReference="8" description="Depth loop P gain: pitch command per m of depth error [assumed]." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/m" min="-10.0" max="10.0" start="0.1"/>
     </ScalarVariable>
-    <ScalarVariable name="pitch_cmd_max" valueReference="9" description="Limit of the depth loop's pitch command (&gt;= 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad" min="-1000000000.0" max="1000000000.0" start="0.3490658503988659"/>
+    <ScalarVariable name="pitch_cmd_max" valueReference="9" description="Limit of the depth loop's pitch correction [assumed: 20 deg]." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad" displayUnit="deg" min="0.0" max="1.5707963267948966" start="0.3490658503988659"/>
     </ScalarVariable>
-    <ScalarVariable name="depth_loop_enabled" valueReference="10" description="Depth loop adds its correction to eta_cmd (false: eta_cmd alone)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="depth_loop_enabled" valueReference="10" description="Depth loop adds its correction to eta_cmd (false: eta_cmd alone)." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <ScalarVariable name="delta_max" valueReference="11" description="Deflection limit (&gt; 0; assumed 25 deg)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad" min="-1000000000.0" max="1000000000.0" start="0.4363323129985824"/>
+    <ScalarVariable name="delta_max" valueReference="11" description="Elevator deflection limit [assumed: 25 deg]." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad" displayUnit="deg" min="0.0" max="1.5707963267948966" start="0.4363323129985824"/>
     </ScalarVariable>
-    <ScalarVariable name="delta_rate_max" valueReference="12" description="Deflection rate limit (&gt; 0; assumed 10 deg/s)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad/s" min="-1000000000.0" max="1000000000.0" start="0.17453292519943295"/>
+    <ScalarVariable name="delta_rate_max" valueReference="12" description="Elevator deflection rate limit [assumed: 10 deg/s]." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" displayUnit="deg/s" min="0.0" max="1000.0" start="0.17453292519943295"/>
     </ScalarVariable>
-    <ScalarVariable name="rho" valueReference="13" description="Water density" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg/m3" min="-1000000000.0" max="1000000000.0" start="1000.0"/>
+    <ScalarVariable name="rho" valueReference="13" description="Water density ρ of the elevator moment [as the plant's rho]." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg/m3" min="0.0" max="20000.0" start="1000.0"/>
     </ScalarVariable>
-    <ScalarVariable name="S_ref" valueReference="14" description="Reference area" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m2" min="-1000000000.0" max="1000000000.0" start="1.7671"/>
+    <ScalarVariable name="S_ref" valueReference="14" description="Reference area S of the elevator moment [paper Table 4, as the plant's S_ref]." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m2" min="0.0" max="1000.0" start="1.7671"/>
     </ScalarVariable>
-    <ScalarVariable name="l_ref" valueReference="15" description="Reference length" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" min="-1000000000.0" max="1000000000.0" start="5.0"/>
+    <ScalarVariable name="l_ref" valueReference="15" description="Reference length l of the elevator moment [paper Table 4, as the plant's l_ref]." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0.0" max="1000.0" start="5.0"/>
     </ScalarVariable>
-    <ScalarVariable name="C_Ldelta" valueReference="16" description="Elevator moment coefficient per rad (assumed 0.5)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/rad" min="-1000000000.0" max="1000000000.0" start="0.5"/>
+    <ScalarVariable name="C_Mdelta" valueReference="16" description="Elevator pitch-moment coefficient per rad of deflection: M = ½ρU²S l C_Mdelta δ [assumed]." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/rad" min="-10.0" max="10.0" start="0.5"/>
     </ScalarVariable>
-    <ScalarVariable name="depth_cmd" valueReference="17" description="Depth command" causality="input" variability="continuous">
+    <ScalarVariable name="depth_cmd" valueReference="17" description="Depth command (depth below the surface, positive down)." causality="input" variability="continuous">
+      <Real unit="m" min="-1000.0" max="12000.0" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="eta_cmd" valueReference="18" description="Pitch command; with the depth loop on, the pitch (e.g. the trim) its correction is added to." causality="input" variability="continuous">
+      <Real unit="rad" displayUnit="deg" min="-3.141592653589793" max="3.141592653589793" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="eta" valueReference="19" description="UUV pitch η (the plant's eta; unwrapped, so any finite angle)." causality="input" variability="continuous">
+      <Real unit="rad" displayUnit="deg" min="-1000.0" max="1000.0" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="etad" valueReference="20" description="UUV pitch rate η̇ (the plant's etad)." causality="input" variability="continuous">
+      <Real unit="rad/s" displayUnit="deg/s" min="-1000.0" max="1000.0" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="y_u" valueReference="21" description="UUV vertical position in A, up positive (depth = −y_u; the plant's y_u)." causality="input" variability="continuous">
       <Real unit="m" min="-100000.0" max="100000.0" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="eta_cmd" valueReference="18" description="Pitch command; with the depth loop on, the pitch (e.g. the trim) its correction is added to" causality="input" variability="continuous">
-      <Real unit="rad" min="-1000.0" max="1000.0" start="0.0"/>
-    </ScalarVariable>
-    <ScalarVariable name="eta" valueReference="19" description="Pitch" causality="input" variability="continuous">
-      <Real unit="rad" min="-1000.0" max="1000.0" start="0.0"/>
-    </ScalarVariable>
-    <ScalarVariable name="etad" valueReference="20" description="Pitch rate" causality="input" variability="continuous">
-      <Real unit="rad/s" min="-1000.0" max="1000.0" start="0.0"/>
-    </ScalarVariable>
-    <ScalarVariable name="y_u" valueReference="21" description="Vertical position (depth = -y_u)" causality="input" variability="continuous">
-      <Real unit="m" min="-100000.0" max="100000.0" start="0.0"/>
-    </ScalarVariable>
-    <ScalarVariable name="vx_u" valueReference="22" description="Horizontal speed" causality="input" variability="continuous">
+    <ScalarVariable name="vx_u" valueReference="22" description="UUV horizontal velocity in A (the plant's vx_u)." causality="input" variability="continuous">
       <Real unit="m/s" min="-1000.0" max="1000.0" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="vy_u" valueReference="23" description="Vertical speed" causality="input" variability="continuous">
+    <ScalarVariable name="vy_u" valueReference="23" description="UUV vertical velocity in A, up positive (the depth rate is −vy_u)." causality="input" variability="continuous">
       <Real unit="m/s" min="-1000.0" max="1000.0" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="M_trim" valueReference="24" description="Trim moment feedforward (the plant's M_elev_trim)" causality="input" variability="continuous">
-      <Real unit="N.m" min="-1000000000.0" max="1000000000.0" start="0.0"/>
+    <ScalarVariable name="M_trim" valueReference="24" description="Trim moment feedforward (the plant's M_elev_trim)." causality="input" variability="continuous">
+      <Real unit="N.m" min="-100000000.0" max="100000000.0" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="phase" valueReference="25" description="Phase: 0, 1 before separation (gains *_pre), 2 after (gains *_post)" causality="input" variability="discrete">
+    <ScalarVariable name="phase" valueReference="25" description="Phase: 0, 1 before separation (gains *_pre), 2 after (gains *_post)." causality="input" variability="discrete">
       <Integer min="0" max="2" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="M_elev" valueReference="26" description="M_trim + 0.5 rho U^2 S_ref l_ref C_Ldelta delta" causality="output" variability="continuous">
+    <ScalarVariable name="M_elev" valueReference="26" description="Elevator moment M_trim + 0.5 rho U^2 S_ref l_ref C_Mdelta delta" causality="output" variability="continuous">
       <Real unit="N.m"/>
     </ScalarVariable>
-    <ScalarVariable name="delta" valueReference="27" description="Elevator deflection (held between samples)" causality="output" variability="continuous">
-      <Real unit="rad"/>
+    <ScalarVariable name="delta" valueReference="27" description="Elevator deflection δ (held between samples)." causality="output" variability="continuous">
+      <Real unit="rad" displayUnit="deg"/>
     </ScalarVariable>
-    <ScalarVariable name="saturated" valueReference="28" description="Deflection or rate limit active at the last sample" causality="output" variability="discrete">
+    <ScalarVariable name="saturated" valueReference="28" description="Deflection or rate limit active at the last sample." causality="output" variability="discrete">
       <Boolean/>
     </ScalarVariable>
-    <ScalarVariable name="eta_cmd_out" valueReference="29" description="Pitch command in effect at the last sample" causality="output" variability="continuous">
-      <Real unit="rad"/>
+    <ScalarVariable name="eta_cmd_out" valueReference="29" description="Pitch command in effect at the last sample (eta_cmd plus the depth loop's correction)." causality="output" variability="continuous">
+      <Real unit="rad" displayUnit="deg"/>
     </ScalarVariable>
-    <ScalarVariable name="f_sep" valueReference="30" description="Separation force from the launcher (ejection and tank feedforwards)" causality="input" variability="continuous">
-      <Real unit="N" min="-1000000000.0" max="1000000000.0" start="0.0"/>
+    <ScalarVariable name="f_sep" valueReference="30" description="Separation force from the launcher (ejection and tank feedforwards)." causality="input" variability="continuous">
+      <Real unit="N" min="-100000000.0" max="100000000.0" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="ff_moment_arm" valueReference="31" description="Ejection feedforward: moment on the UUV per N of f_sep, nose-up + (0: off)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" min="-1000000000.0" max="1000000000.0" start="0.0"/>
+    <ScalarVariable name="ff_moment_arm" valueReference="31" description="Ejection feedforward: the moment the separation force exerts on the UUV per N of `f_sep`, nose-up positive (0: off)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="-100.0" max="100.0" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="kd_depth" valueReference="32" description="Pitch command per m/s of depth-error rate" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="s.rad/m" min="-1000000000.0" max="1000000000.0" start="0.0"/>
+    <ScalarVariable name="kd_depth" valueReference="32" description="Depth loop D gain: pitch command per m/s of depth-error rate [assumed: off]." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s.rad/m" min="-100.0" max="100.0" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="tank_loop_enabled" valueReference="33" description="The tank loop commands q_ballast (false: q_ballast = 0)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="tank_loop_enabled" valueReference="33" description="The tank loop commands q_ballast (false: q_ballast = 0)." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <ScalarVariable name="kp_tank" valueReference="34" description="Water wanted per m of depth error (+ floods when too shallow)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg/m" min="-1000000000.0" max="1000000000.0" start="0.0"/>
+    <ScalarVariable name="kp_tank" valueReference="34" description="Tank loop P gain: water wanted per m of depth error (+ floods when too shallow)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg/m" min="-1000000.0" max="1000000.0" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="ki_tank" valueReference="35" description="Water wanted per m s of integrated depth error" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg/(m.s)" min="-1000000000.0" max="1000000000.0" start="0.0"/>
+    <ScalarVariable name="ki_tank" valueReference="35" description="Tank loop I gain: water wanted per m s of integrated depth error." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg/(m.s)" min="-1000000.0" max="1000000.0" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="kd_tank" valueReference="36" description="Water wanted per m/s of depth-error rate" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg.s/m" min="-1000000000.0" max="1000000000.0" start="0.0"/>
+    <ScalarVariable name="kd_tank" valueReference="36" description="Tank loop D gain: water wanted per m/s of depth-error rate." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg.s/m" min="-1000000.0" max="1000000.0" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="q_max" valueReference="37" description="Largest tank flow commanded (&gt;= 0; set it to the plant's q_max)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg/s" min="-1000000000.0" max="1000000000.0" start="200.0"/>
+    <ScalarVariable name="q_max" valueReference="37" description="Largest tank flow commanded (set it to the plant's q_max)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg/s" min="0.0" max="1000000.0" start="200.0"/>
     </ScalarVariable>
-    <ScalarVariable name="tank_ff_mass" valueReference="38" description="Tank feedforward: water wanted once f_sep &gt; 0, e.g. the TMV's mass (&gt;= 0; 0: off)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg" min="-1000000000.0" max="1000000000.0" start="0.0"/>
+    <ScalarVariable name="tank_ff_mass" valueReference="38" description="Tank feedforward: water wanted once f_sep &gt; 0, e.g. the TMV's mass (0: off)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg" min="0.0" max="100000000.0" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="q_ballast" valueReference="39" description="Commanded tank flow, + floods (the plant's q_ballast input)" causality="output" variability="continuous">
+    <ScalarVariable name="q_ballast" valueReference="39" description="Commanded tank flow, + floods (the plant's q_ballast input)." causality="output" variability="continuous">
       <Real unit="kg/s"/>
     </ScalarVariable>
-    <ScalarVariable name="tank_saturated" valueReference="40" description="Tank command at +-q_max at the last sample" causality="output" variability="discrete">
+    <ScalarVariable name="tank_saturated" valueReference="40" description="Tank command at ±q_max at the last sample with the loop asking for more." causality="output" variability="discrete">
       <Boolean/>
     </ScalarVariable>
-    <ScalarVariable name="m_ballast" valueReference="41" description="Water in the plant's compensating tank (the plant's m_ballast)" causality="input" variability="continuous">
-      <Real unit="kg" min="-1000000000.0" max="1000000000.0" start="0.0"/>
+    <ScalarVariable name="m_ballast" valueReference="41" description="Water in the plant's compensating tank (the plant's m_ballast)." causality="input" variability="continuous">
+      <Real unit="kg" min="0.0" max="100000000.0" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="tank_time_constant" valueReference="42" description="Time constant from the water wanted to the flow (&gt;= sample_period)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="s" min="-1000000000.0" max="1000000000.0" start="0.5"/>
+    <ScalarVariable name="tank_time_constant" valueReference="42" description="Time constant from the water wanted to the flow (at least sample_period)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" min="0.0" max="1000.0" start="0.5"/>
     </ScalarVariable>
     <ScalarVariable name="k_delta" valueReference="43" description="Elevator authority: moment per rad of deflection at the current inputs' speed" causality="output" variability="continuous">
       <Real unit="N.m/rad"/>
     </ScalarVariable>
-    <ScalarVariable name="delta_cmd" valueReference="44" description="Deflection the control law asked for at the last sample, before the limits" causality="output" variability="continuous">
-      <Real unit="rad"/>
+    <ScalarVariable name="delta_cmd" valueReference="44" description="Deflection the control law asked for at the last sample, before the limits." causality="output" variability="continuous">
+      <Real unit="rad" displayUnit="deg"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

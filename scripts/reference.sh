@@ -5,7 +5,10 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
-cargo run -q --release -p fmu-build -- --osp
+mkdir -p out
+# The build is quiet unless it fails (fmu-build shows cargo's output with the error).
+echo "building target/fmu/*.fmu (a few minutes on a fresh machine) ..."
+cargo run -q --release -p fmu-build -- --osp >out/fmu-build.log
 .venv/bin/python python/reference.py "$@"
 echo
 cargo run -q --release --bin paper-study -- --csv-dir out/csv

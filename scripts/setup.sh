@@ -18,8 +18,12 @@ apt_need() {
   [ ${#missing[@]} -eq 0 ] && return 0
   echo "setup: installing ${missing[*]} ($why)"
   local sudo=""; [ "$(id -u)" -ne 0 ] && sudo="sudo"
-  $sudo apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq "${opts[@]}" "${missing[@]}" >/dev/null
+  # apt's progress and debconf notes go to a log, shown only if the install fails.
+  local log; log="$(mktemp)"
+  if ! { $sudo apt-get update -qq && DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq "${opts[@]}" "${missing[@]}"; } >"$log" 2>&1; then
+    cat "$log" >&2; rm -f "$log"; echo "setup: apt-get failed" >&2; return 1
+  fi
+  rm -f "$log"
 }
 
 apt_need "bindgen for fmi-sys" -- libclang1-14 libclang-common-14-dev
@@ -45,7 +49,7 @@ fi
 if command -v rustup >/dev/null 2>&1; then
   installed_targets="$(rustup target list --installed)"
   for t in x86_64-pc-windows-gnu x86_64-apple-darwin aarch64-apple-darwin; do
-    grep -qx "$t" <<<"$installed_targets" || { echo "setup: rustup target add $t"; rustup target add "$t"; }
+    grep -qx "$t" <<<"$installed_targets" || { echo "setup: rustup target add $t"; rustup --quiet target add "$t" 2>/dev/null || rustup target add "$t"; }
   done
 else
   echo "setup: rustup not found: fmu-build will report win64/darwin64 as unavailable" >&2

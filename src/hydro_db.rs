@@ -1,5 +1,5 @@
 //! The hydrodynamic coefficient database: written by `hydro-fit`, packed into the FMU
-//! as `resources/hydro.json` by `fmu-build --hydro`, read by the FMU at instantiation.
+//! as `resources/hydro.json` by `fmu-build --resource hydro.json=FILE`, read by the FMU at instantiation.
 //!
 //! Schema (version 1), JSON:
 //!

@@ -248,7 +248,8 @@ fn trim_holds_for_ten_seconds() {
 fn trim_at_published_pitch() {
     let p = Params::default();
     let t = trim_at(&p, p.eta0).unwrap();
-    assert!((t.thrust - 47.6496).abs() < 1e-3, "T0 {}", t.thrust);
+    let published = uuv_tmv::physics::paper::data().published_trim_thrust;
+    assert!((t.thrust - published).abs() < 1e-3, "T0 {}", t.thrust);
     assert!(
         (t.elevator_moment - 529.37).abs() < 0.01,
         "M {}",
@@ -344,9 +345,10 @@ fn trajectory_extrema_do_not_depend_on_the_communication_step() {
     let sink_sampled = fine.y_release - sampled_y;
     assert!(sampled_etad >= fine.etad_min - 1e-12 && sampled_etad - fine.etad_min < 1e-6);
     assert!(sink_sampled <= fine.sink_max + 1e-12 && fine.sink_max - sink_sampled < 1e-6);
-    // The paper's Table 5 min pitch rate for this case is −2.77 °/s.
+    // The paper's Table 5 min pitch rate for this case (−2.77 °/s).
+    let table5 = uuv_tmv::physics::paper::data().table5;
     assert!(
-        (fine.etad_min.to_degrees() + 2.77).abs() < 0.01,
+        (fine.etad_min.to_degrees() - table5.min_pitch_rate_degps).abs() < 0.01,
         "{}",
         fine.etad_min.to_degrees()
     );
@@ -493,19 +495,27 @@ fn the_exit_does_not_cascade_into_rejected_steps() {
 /// The paper's Table 5 (k_m = 5, 10 m) within 2 %.
 #[test]
 fn paper_reference_case_reproduces_table_5() {
-    let r = run(&Scenario::paper(MassRatioCase::K5, 10.0)).unwrap();
+    let paper = uuv_tmv::physics::paper::data();
+    let t5 = paper.table5;
+    let case = paper.mass_case(t5.k_m).unwrap();
+    let r = run(&Scenario::paper(MassRatioCase::K5, t5.depth_m)).unwrap();
     let m = r.final_plant.metrics();
     let d_eta = m.d_eta.to_degrees();
-    assert!(rel(d_eta, -0.26, 0.26) < 0.02, "Δη {d_eta}°");
-    assert!(rel(m.v_s, 6.03, 6.03) < 0.02, "v_s {}", m.v_s);
-    assert!(rel(m.t_L, 0.232, 0.232) < 0.02, "t_L {}", m.t_L);
+    assert!(rel(d_eta, t5.d_eta_deg, t5.d_eta_deg) < 0.02, "Δη {d_eta}°");
+    assert!(rel(m.v_s, t5.v_s, t5.v_s) < 0.02, "v_s {}", m.v_s);
+    assert!(rel(m.t_L, t5.t_L, t5.t_L) < 0.02, "t_L {}", m.t_L);
+    // The delivered impulse is exactly f t_h (Table 3: 8736.0 N s).
+    let impulse = case.pulse_force * paper.scenario.pulse_duration_s;
     assert!(
-        rel(m.impulse, 8736.0, 8736.0) < 1e-9,
+        rel(m.impulse, impulse, impulse) < 1e-9,
         "impulse {}",
         m.impulse
     );
     let rate = r.min_pitch_rate.to_degrees();
-    assert!(rel(rate, -2.77, 2.77) < 0.02, "min pitch rate {rate}");
+    assert!(
+        rel(rate, t5.min_pitch_rate_degps, t5.min_pitch_rate_degps) < 0.02,
+        "min pitch rate {rate}"
+    );
 }
 
 /// Fig. 12: |Δη| and t_L fall as k_m rises. Fig. 13: |Δη| and t_L rise and v_s falls

@@ -802,23 +802,62 @@ pub unsafe fn get_string_status<M: Model>(
     unsafe { status_query::<M, _>(c, "fmi2GetStringStatus", value, |_| None) }
 }
 
-/// The model's modelDescription.xml copied into `buf` (at most `size` bytes including
-/// a terminating NUL); returns the length of the whole description without the NUL,
-/// so a caller can ask with `size = 0` first. For packagers, not part of FMI.
+/// `text` copied into `buf` (at most `size` bytes including a terminating NUL); returns
+/// the length of the whole text without the NUL, so a caller can ask with `size = 0`
+/// first.
+unsafe fn copy_out(text: &str, buf: *mut c_char, size: size_t) -> size_t {
+    let bytes = text.as_bytes();
+    if !buf.is_null() && size > 0 {
+        let n = bytes.len().min(size - 1);
+        // SAFETY: the caller provides `size` writable bytes.
+        let out = unsafe { std::slice::from_raw_parts_mut(buf as *mut u8, size) };
+        out[..n].copy_from_slice(&bytes[..n]);
+        out[n] = 0;
+    }
+    bytes.len()
+}
+
+/// The model's modelDescription.xml into `buf` ([`copy_out`]). For packagers, not part
+/// of FMI.
 pub unsafe fn model_description_into<M: Model>(buf: *mut c_char, size: size_t) -> size_t {
-    guard(|| {
-        let xml = crate::model_description::model_description::<M>();
-        let bytes = xml.as_bytes();
-        if !buf.is_null() && size > 0 {
-            let n = bytes.len().min(size - 1);
-            // SAFETY: the caller provides `size` writable bytes.
-            let out = unsafe { std::slice::from_raw_parts_mut(buf as *mut u8, size) };
-            out[..n].copy_from_slice(&bytes[..n]);
-            out[n] = 0;
-        }
-        bytes.len()
+    guard(|| unsafe {
+        copy_out(
+            &crate::model_description::model_description::<M>(),
+            buf,
+            size,
+        )
     })
     .unwrap_or(0)
+}
+
+/// The model's generated resources ([`crate::packaging::generated_resources_json`]) into
+/// `buf` ([`copy_out`]). For packagers, not part of FMI.
+pub unsafe fn generated_resources_into<M: Model>(buf: *mut c_char, size: size_t) -> size_t {
+    guard(|| unsafe {
+        copy_out(
+            &crate::packaging::generated_resources_json::<M>(),
+            buf,
+            size,
+        )
+    })
+    .unwrap_or(0)
+}
+
+/// The verdict of [`crate::packaging::check_resources`] on the directory `dir` (a
+/// NUL-terminated UTF-8 path) into `buf` ([`copy_out`]): empty when the FMU would
+/// instantiate from it, else the reason. For packagers, not part of FMI.
+pub unsafe fn check_resources_into<M: Model>(
+    dir: *const c_char,
+    buf: *mut c_char,
+    size: size_t,
+) -> size_t {
+    let verdict = guard(|| {
+        // SAFETY: the caller passes a NUL-terminated string or null.
+        let dir = unsafe { c_str(dir) };
+        crate::packaging::check_resources::<M>(dir.as_deref())
+    })
+    .unwrap_or_else(|panic| format!("the model's resource check panicked: {panic}"));
+    unsafe { copy_out(&verdict, buf, size) }
 }
 
 #[cfg(test)]

@@ -29,6 +29,7 @@ pub mod instance;
 pub mod logging;
 pub mod model;
 pub mod model_description;
+pub mod packaging;
 pub mod resources;
 pub mod state_blob;
 pub mod variable;
@@ -40,7 +41,11 @@ pub use model::{
     DefaultExperiment, Experiment, InstantiateContext, Model, ModelError, ModelInfo, StepError,
 };
 pub use model_description::{guid, model_description};
-pub use variable::{Causality, UnitDef, VarType, Variability, Variable, SI_UNITS};
+pub use records;
+pub use variable::{
+    check_record_map, record_variables, Causality, EditRecord, UnitDef, VarType, Variability,
+    Variable, SI_UNITS,
+};
 
 /// Emit the 34 FMI 2.0 co-simulation functions for a [`Model`] type, in a `cdylib`:
 ///
@@ -335,6 +340,25 @@ macro_rules! export_fmu {
                 size: usize,
             ) -> usize {
                 unsafe { ffi::model_description_into::<M>(buf, size) }
+            }
+            /// The resources the model generates from its declarations, as JSON, for
+            /// the packager (same buffer protocol). Not an FMI function.
+            #[no_mangle]
+            pub unsafe extern "C" fn fmuexport_generated_resources(
+                buf: *mut ::std::ffi::c_char,
+                size: usize,
+            ) -> usize {
+                unsafe { ffi::generated_resources_into::<M>(buf, size) }
+            }
+            /// Whether the FMU would instantiate from the resource directory `dir`:
+            /// empty, or the reason (same buffer protocol). Not an FMI function.
+            #[no_mangle]
+            pub unsafe extern "C" fn fmuexport_check_resources(
+                dir: *const ::std::ffi::c_char,
+                buf: *mut ::std::ffi::c_char,
+                size: usize,
+            ) -> usize {
+                unsafe { ffi::check_resources_into::<M>(dir, buf, size) }
             }
         };
     };

@@ -196,4 +196,20 @@ pub trait Model: Sized + Send + 'static {
 
     /// Restore a state from [`save_state`](Self::save_state) (fmi2SetFMUstate), already validated.
     fn restore_state(&mut self, state: &Self::State);
+
+    /// Resource files the model generates from its own declarations, as (file name in
+    /// `resources/`, content): e.g. its default parameters as JSON. The packager checks
+    /// each against the committed copy of the same file name (or rewrites it) and ships
+    /// it. None by default.
+    fn generated_resources() -> Vec<(&'static str, String)> {
+        Vec::new()
+    }
+
+    /// Check a `resources` directory as [`instantiate`](Self::instantiate) would read it
+    /// (e.g. a user's parameter file with a coefficient database over it), so the
+    /// packager refuses an FMU that would fail to instantiate. The error names the file.
+    fn check_resources(dir: &std::path::Path) -> Result<(), String> {
+        let _ = dir;
+        Ok(())
+    }
 }

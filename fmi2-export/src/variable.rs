@@ -7,6 +7,8 @@
 
 use std::fmt;
 
+use records::{FieldInfo, FieldKind, Record};
+
 /// The base type of a scalar variable.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum VarType {
@@ -214,6 +216,135 @@ impl<M> Variable<M> {
             None => Ok(()),
         }
     }
+}
+
+/// Edit one record inside a model through a closure: the model decides what an edit
+/// means (e.g. rebuild what depends on the record).
+pub type EditRecord<M, R> = fn(&mut M, &dyn Fn(&mut R));
+
+/// The variable type, description suffix and `min`/`max` a record field declares: a
+/// real or count its range's finite bounds, a switch a Boolean, a choice an Integer
+/// `0 ..= n−1` whose description lists the options.
+fn field_shape<R>(f: &FieldInfo<R>) -> (VarType, String, Option<f64>, Option<f64>) {
+    let d = f.description.trim().to_string();
+    match f.kind {
+        FieldKind::Real => (VarType::Real, d, f.range.finite_min(), f.range.finite_max()),
+        FieldKind::Switch => (VarType::Boolean, d, None, None),
+        FieldKind::Count => (
+            VarType::Integer,
+            d,
+            f.range.finite_min(),
+            f.range.finite_max(),
+        ),
+        FieldKind::Choice(opts) => {
+            let list: Vec<String> = opts
+                .iter()
+                .enumerate()
+                .map(|(i, o)| format!("{i} {o}"))
+                .collect();
+            (
+                VarType::Integer,
+                format!("{d} ({})", list.join(", ")),
+                Some(0.0),
+                Some(opts.len().saturating_sub(1) as f64),
+            )
+        }
+    }
+}
+
+impl<M: 'static> Variable<M> {
+    /// A parameter or input over one field of a record `R` held by the model: name,
+    /// type, unit, display unit, range, start (the record's default) and description
+    /// all come from the field's declaration; `get` finds the record in the model and
+    /// `edit` changes it. Values are checked against the field (kind and range, open
+    /// bounds included) before anything is set.
+    pub fn from_field<R: Record>(
+        value_reference: u32,
+        f: &'static FieldInfo<R>,
+        causality: Causality,
+        get: fn(&M) -> &R,
+        edit: EditRecord<M, R>,
+    ) -> Self {
+        let (ty, description, min, max) = field_shape(f);
+        let (getter, setter) = (f.get, f.set);
+        Variable::new(value_reference, f.name, ty, causality, move |m: &M| {
+            getter(get(m))
+        })
+        .unit(f.unit, f.display_unit)
+        .describe(description)
+        .range(min, max)
+        .start(R::default_of(f))
+        .setter(move |m, x| {
+            edit(m, &|r: &mut R| {
+                let _ = setter(r, x);
+            })
+        })
+        .check(move |x| f.check(x))
+    }
+
+    /// An output over one field of a record `R` the model computes: name, type, unit,
+    /// display unit and description from the field's declaration (outputs carry no
+    /// `min`/`max`).
+    pub fn output_field<R: Record>(
+        value_reference: u32,
+        f: &'static FieldInfo<R>,
+        get: fn(&M) -> &R,
+    ) -> Self {
+        let (ty, description, _, _) = field_shape(f);
+        let getter = f.get;
+        Variable::new(
+            value_reference,
+            f.name,
+            ty,
+            Causality::Output,
+            move |m: &M| getter(get(m)),
+        )
+        .unit(f.unit, f.display_unit)
+        .describe(description)
+    }
+}
+
+/// The variables of a whole record: one per `(value reference, field name)` of `vrs`,
+/// each built by [`Variable::from_field`] (or [`Variable::output_field`] for
+/// [`Causality::Output`]). A name that is no field of `R` is left out; the model's tests
+/// hold the table complete with [`check_record_map`].
+pub fn record_variables<M: 'static, R: Record>(
+    vrs: &[(u32, &'static str)],
+    causality: Causality,
+    get: fn(&M) -> &R,
+    edit: EditRecord<M, R>,
+) -> Vec<Variable<M>> {
+    vrs.iter()
+        .filter_map(|&(vr, name)| {
+            let f = R::field_info(name)?;
+            Some(match causality {
+                Causality::Output => Variable::output_field(vr, f, get),
+                _ => Variable::from_field(vr, f, causality, get, edit),
+            })
+        })
+        .collect()
+}
+
+/// Check a value-reference table against its record: every field of `R` has exactly
+/// one entry and every entry names a field. The error names the first offender.
+pub fn check_record_map<R: Record>(vrs: &[(u32, &'static str)]) -> Result<(), String> {
+    for &(vr, name) in vrs {
+        if R::field_info(name).is_none() {
+            return Err(format!(
+                "value reference {vr} names `{name}`, which is no field"
+            ));
+        }
+    }
+    for f in R::fields() {
+        let n = vrs.iter().filter(|(_, name)| *name == f.name).count();
+        if n != 1 {
+            return Err(format!(
+                "field `{}` has {n} value references (must be 1)",
+                f.name
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// A unit: its name, the SI base-unit exponents as XML attributes, and display units

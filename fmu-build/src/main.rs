@@ -10,9 +10,14 @@
 //! ```
 //!
 //! For each one it builds the release cdylib, asks the binary itself for its
-//! `modelDescription.xml` (so description and GUID always match the binary), checks
-//! or updates the committed copy in `modelDescription/<model-identifier>.xml`, and
-//! writes `target/fmu/<model-identifier>.fmu`:
+//! `modelDescription.xml` (so description and GUID always match the binary) and for
+//! the resource files it generates from its declarations (e.g. its default parameters),
+//! checks or updates the committed copies (`modelDescription/<model-identifier>.xml`,
+//! and the `resources` entry of the same file name), replaces resources the user names
+//! with `--resource NAME=FILE`, asks the binary whether it would instantiate from the
+//! resources so assembled (a bad file is refused here, not by the master), and writes
+//! `target/fmu/<model-identifier>.fmu`. It knows no model: everything model-specific
+//! comes from the crate's metadata and its binary.
 //!
 //! ```text
 //! X.fmu
@@ -34,8 +39,6 @@ use std::process::{Command, ExitCode};
 
 use clap::Parser;
 use platform::{Platform, LINUX64, PLATFORMS};
-use uuv_tmv::hydro_db::{self, HydroDatabase};
-use uuv_tmv::physics::Params;
 use zip::write::SimpleFileOptions;
 
 mod platform;
@@ -52,14 +55,12 @@ struct Args {
     /// The .fmu file to write (with exactly one --fmu).
     #[arg(long)]
     out: Option<PathBuf>,
-    /// UuvTmvSeparation: parameter file to ship as resources/parameters.json.
-    #[arg(long)]
-    params: Option<PathBuf>,
-    /// UuvTmvSeparation: coefficient database (from hydro-fit) to ship as
-    /// resources/hydro.json; its fmu_parameters override parameters.json at
-    /// instantiation.
-    #[arg(long)]
-    hydro: Option<PathBuf>,
+    /// Ship FILE as resources/NAME, replacing the crate's own file of that name or
+    /// adding one (with exactly one --fmu; repeatable), e.g.
+    /// `--resource hydro.json=fit/hydro.json` for the plant's coefficient database. The
+    /// FMU's binary checks the resources before they are packed.
+    #[arg(long = "resource", value_name = "NAME=FILE")]
+    resources: Vec<String>,
     /// Also write each FMU's OSP sidecar (<id>_OspModelDescription.xml) next to it.
     #[arg(long)]
     osp: bool,
@@ -71,14 +72,17 @@ struct Args {
     /// linux64, the host, is always built: the model description is read from it.
     #[arg(long = "platform", value_delimiter = ',')]
     platforms: Vec<String>,
-    /// Only check that the committed modelDescription/*.xml and
-    /// resources/parameters.json are current.
+    /// Only check that the committed model descriptions and generated resources are
+    /// current.
     #[arg(long)]
     check: bool,
-    /// Rewrite the committed modelDescription/*.xml and resources/parameters.json
-    /// from the code (commit them).
+    /// Rewrite the committed model descriptions and generated resources from the code
+    /// (commit them).
     #[arg(long)]
     update: bool,
+    /// Show cargo's build output (by default it is shown only when a build fails).
+    #[arg(long, short)]
+    verbose: bool,
     /// List the FMU crates and exit.
     #[arg(long)]
     list: bool,
@@ -154,7 +158,10 @@ fn discover(root: &Path) -> Result<Vec<FmuCrate>, String> {
             .into_iter()
             .flatten()
             .filter_map(|r| r.as_str())
-            .map(|r| dir.join(r))
+            .map(|r| {
+                let p = dir.join(r);
+                p.canonicalize().unwrap_or(p)
+            })
             .collect();
         let osp = fmu["osp-description"].as_str().map(|o| dir.join(o));
         fmus.push(FmuCrate {
@@ -170,14 +177,16 @@ fn discover(root: &Path) -> Result<Vec<FmuCrate>, String> {
     Ok(fmus)
 }
 
-/// The modelDescription.xml a built FMU library reports of itself.
-fn description_of(lib: &Path) -> Result<String, String> {
+/// A text a built FMU library reports of itself through one of the layer's packaging
+/// symbols (`fmuexport_model_description`, `fmuexport_generated_resources`), which copy
+/// into a buffer and return the full length.
+fn text_of(lib: &Path, symbol: &str) -> Result<String, String> {
     // SAFETY: the library is one of this workspace's FMU crates, built just now; its
-    // initialisers are Rust's and `fmuexport_model_description` has this signature.
+    // initialisers are Rust's and the symbol has this signature (export_fmu!).
     unsafe {
         let l = libloading::Library::new(lib).map_err(|e| format!("{}: {e}", lib.display()))?;
         let f: libloading::Symbol<unsafe extern "C" fn(*mut std::ffi::c_char, usize) -> usize> =
-            l.get(b"fmuexport_model_description").map_err(|e| {
+            l.get(symbol.as_bytes()).map_err(|e| {
                 format!(
                     "{}: {e} (not built with fmi2_export::export_fmu!?)",
                     lib.display()
@@ -187,9 +196,70 @@ fn description_of(lib: &Path) -> Result<String, String> {
         let mut buf = vec![0u8; n + 1];
         f(buf.as_mut_ptr() as *mut std::ffi::c_char, buf.len());
         buf.truncate(n);
-        String::from_utf8(buf)
-            .map_err(|e| format!("{}: description is not UTF-8: {e}", lib.display()))
+        String::from_utf8(buf).map_err(|e| format!("{}: {symbol} is not UTF-8: {e}", lib.display()))
     }
+}
+
+/// The resource files a built FMU library generates from its declarations: (name, text).
+fn generated_resources(lib: &Path) -> Result<Vec<(String, String)>, String> {
+    let json = text_of(lib, "fmuexport_generated_resources")?;
+    let list: Vec<serde_json::Value> = serde_json::from_str(&json)
+        .map_err(|e| format!("{}: generated resources: {e}", lib.display()))?;
+    Ok(list
+        .iter()
+        .map(|r| {
+            (
+                r["name"].as_str().unwrap_or_default().to_string(),
+                r["text"].as_str().unwrap_or_default().to_string(),
+            )
+        })
+        .collect())
+}
+
+/// Ask a built FMU library whether it would instantiate from the resource directory
+/// `dir`; the error is the model's reason.
+fn check_resources(lib: &Path, dir: &Path) -> Result<(), String> {
+    let c_dir = std::ffi::CString::new(dir.to_string_lossy().into_owned())
+        .map_err(|e| format!("{}: {e}", dir.display()))?;
+    // SAFETY: as in `text_of`; `fmuexport_check_resources` takes a NUL-terminated path.
+    let verdict = unsafe {
+        let l = libloading::Library::new(lib).map_err(|e| format!("{}: {e}", lib.display()))?;
+        let f: libloading::Symbol<
+            unsafe extern "C" fn(*const std::ffi::c_char, *mut std::ffi::c_char, usize) -> usize,
+        > = l
+            .get(b"fmuexport_check_resources")
+            .map_err(|e| format!("{}: {e}", lib.display()))?;
+        let n = f(c_dir.as_ptr(), std::ptr::null_mut(), 0);
+        let mut buf = vec![0u8; n + 1];
+        f(
+            c_dir.as_ptr(),
+            buf.as_mut_ptr() as *mut std::ffi::c_char,
+            buf.len(),
+        );
+        buf.truncate(n);
+        String::from_utf8_lossy(&buf).into_owned()
+    };
+    if verdict.is_empty() {
+        Ok(())
+    } else {
+        Err(verdict)
+    }
+}
+
+/// The `--resource NAME=FILE` overrides: (name, file).
+fn resource_overrides(args: &Args, root: &Path) -> Result<Vec<(String, PathBuf)>, String> {
+    args.resources
+        .iter()
+        .map(|r| {
+            let (name, file) = r
+                .split_once('=')
+                .filter(|(n, f)| !n.is_empty() && !f.is_empty() && !n.contains(['/', '\\']))
+                .ok_or_else(|| format!("--resource `{r}`: expected NAME=FILE (a file name in resources/, then a path)"))?;
+            let file = PathBuf::from(file);
+            let file = if file.is_absolute() { file } else { root.join(file) };
+            Ok((name.to_string(), file))
+        })
+        .collect()
 }
 
 /// Compare or rewrite a committed, generated file.
@@ -253,32 +323,6 @@ fn documentation(fmu: &FmuCrate, xml: &str) -> String {
     )
 }
 
-/// The plant's parameter file (and hydro database) as shipped.
-fn plant_resources(
-    args: &Args,
-    root: &Path,
-    files: &mut Vec<(String, Vec<u8>)>,
-) -> Result<(), String> {
-    let path = match &args.params {
-        Some(p) if p.is_absolute() => p.clone(),
-        Some(p) => root.join(p),
-        None => root.join("resources/parameters.json"),
-    };
-    let text = fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let mut p = Params::from_json(&text).map_err(|e| format!("{}: {e}", path.display()))?;
-    files.retain(|(n, _)| n != "resources/parameters.json");
-    files.push(("resources/parameters.json".into(), text.into_bytes()));
-    if let Some(h) = &args.hydro {
-        let text = fs::read_to_string(h).map_err(|e| format!("{}: {e}", h.display()))?;
-        let db = HydroDatabase::from_json(&text).map_err(|e| format!("{}: {e}", h.display()))?;
-        // Refuse a database the FMU would refuse at instantiation.
-        db.apply_to(&mut p)
-            .map_err(|e| format!("{}: {e}", h.display()))?;
-        files.push((format!("resources/{}", hydro_db::FILE), text.into_bytes()));
-    }
-    Ok(())
-}
-
 fn run(args: Args) -> Result<(), String> {
     let root = root();
     let all = discover(&root)?;
@@ -314,13 +358,10 @@ fn run(args: Args) -> Result<(), String> {
     if args.out.is_some() && selected.len() != 1 {
         return Err("--out names one file: choose one FMU with --fmu".into());
     }
-    let params_json = root.join("resources/parameters.json");
-    committed(
-        &params_json,
-        &Params::default().to_json(),
-        &args,
-        "the plant's default parameters",
-    )?;
+    let overrides = resource_overrides(&args, &root)?;
+    if !overrides.is_empty() && selected.len() != 1 {
+        return Err("--resource applies to one FMU: choose it with --fmu".into());
+    }
     if std::env::consts::OS != "linux" || std::env::consts::ARCH != "x86_64" {
         return Err("fmu-build runs on x86_64 Linux (it cross-builds win64 and darwin64)".into());
     }
@@ -353,6 +394,7 @@ fn run(args: Args) -> Result<(), String> {
             lib_name: f.lib_name.clone(),
             model_identifier: f.identifier.clone(),
             skip_cargo: args.skip_cargo,
+            verbose: args.verbose,
         };
         let mut binaries = Vec::new();
         for p in &platforms {
@@ -364,11 +406,33 @@ fn run(args: Args) -> Result<(), String> {
                 Err(e) => return Err(format!("{}: {e}", f.identifier)),
             }
         }
-        let xml = description_of(&binaries[0].1)?;
+        let host_lib = &binaries[0].1;
+        let xml = text_of(host_lib, "fmuexport_model_description")?;
         let md = root
             .join("modelDescription")
             .join(format!("{}.xml", f.identifier));
         committed(&md, &xml, &args, "generated from the variable table")?;
+        for (name, text) in generated_resources(host_lib)? {
+            let copy = f
+                .resources
+                .iter()
+                .find(|r| r.file_name().is_some_and(|n| n.to_string_lossy() == name))
+                .ok_or_else(|| {
+                    format!(
+                        "{}: the model generates resources/{name}, but [package.metadata.fmu] resources lists no committed copy of it",
+                        f.identifier
+                    )
+                })?;
+            committed(
+                copy,
+                &text,
+                &args,
+                "generated from the model's declarations",
+            )?;
+            if args.check {
+                println!("{} is current", copy.display());
+            }
+        }
         if args.check || args.update {
             if !args.update {
                 println!("{} is current", md.display());
@@ -386,27 +450,44 @@ fn run(args: Args) -> Result<(), String> {
             let data = fs::read(lib).map_err(|e| format!("{}: {e}", lib.display()))?;
             files.push((p.fmu_path(&f.identifier), data));
         }
+        let mut resources: Vec<(String, Vec<u8>)> = Vec::new();
         for r in &f.resources {
             let name = r
                 .file_name()
                 .map(|n| n.to_string_lossy().into_owned())
                 .unwrap_or_default();
             let data = fs::read(r).map_err(|e| format!("{}: {e}", r.display()))?;
-            files.push((format!("resources/{name}"), data));
+            resources.push((name, data));
         }
-        if f.identifier == "UuvTmvSeparation" {
-            plant_resources(&args, &root, &mut files)?;
-        } else if (args.params.is_some() || args.hydro.is_some())
-            && args
-                .fmus
-                .iter()
-                .any(|w| w == &f.identifier || w == &f.package)
-        {
-            return Err(format!(
-                "--params and --hydro apply to UuvTmvSeparation, not {}",
-                f.identifier
-            ));
+        for (name, file) in &overrides {
+            let data = fs::read(file).map_err(|e| format!("{}: {e}", file.display()))?;
+            resources.retain(|(n, _)| n != name);
+            resources.push((name.clone(), data));
         }
+        if !overrides.is_empty() {
+            // The binary checks what the master would get, from a staging copy.
+            let stage = target_dir(&root)
+                .join("fmu-build")
+                .join(&f.identifier)
+                .join("resources");
+            let _ = fs::remove_dir_all(&stage);
+            fs::create_dir_all(&stage).map_err(|e| format!("{}: {e}", stage.display()))?;
+            for (name, data) in &resources {
+                fs::write(stage.join(name), data)
+                    .map_err(|e| format!("{}: {e}", stage.display()))?;
+            }
+            check_resources(host_lib, &stage).map_err(|e| {
+                format!(
+                    "{}: the FMU would not instantiate from these resources: {e}",
+                    f.identifier
+                )
+            })?;
+        }
+        files.extend(
+            resources
+                .into_iter()
+                .map(|(name, data)| (format!("resources/{name}"), data)),
+        );
         let out_dir = if args.out_dir.is_absolute() {
             args.out_dir.clone()
         } else {

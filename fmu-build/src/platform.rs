@@ -108,6 +108,8 @@ pub struct Request {
     pub target_dir: PathBuf,
     /// The cargo package (`-p`).
     pub package: String,
+    /// Show cargo's output as it builds (else it is shown only when the build fails).
+    pub verbose: bool,
     /// The package's library name (`[lib] name`, e.g. `uuv_tmv`).
     pub lib_name: String,
     /// The FMU's model identifier (the Mach-O install name `@rpath/<id>.dylib`).
@@ -157,14 +159,29 @@ pub fn build(platform: &Platform, req: &Request) -> Result<PathBuf, BuildError> 
         };
         let lib = library_path(platform, target, req);
         if let Some(env) = env {
-            let status = env
-                .command(req)
-                .status()
-                .map_err(|e| unavailable(format!("cannot run {}: {e}", env.program.display())))?;
-            if !status.success() {
-                return Err(failed(format!(
-                    "cargo build for {target} failed ({status})"
-                )));
+            let mut cmd = env.command(req);
+            if req.verbose {
+                let status = cmd.status().map_err(|e| {
+                    unavailable(format!("cannot run {}: {e}", env.program.display()))
+                })?;
+                if !status.success() {
+                    return Err(failed(format!(
+                        "cargo build for {target} failed ({status})"
+                    )));
+                }
+            } else {
+                // Quiet unless it fails: the build's progress and warnings are kept and
+                // shown with the failure only.
+                let out = cmd.output().map_err(|e| {
+                    unavailable(format!("cannot run {}: {e}", env.program.display()))
+                })?;
+                if !out.status.success() {
+                    return Err(failed(format!(
+                        "cargo build for {target} failed ({}):\n{}",
+                        out.status,
+                        String::from_utf8_lossy(&out.stderr).trim_end()
+                    )));
+                }
             }
         }
         if !lib.is_file() {

@@ -6,7 +6,7 @@
 //! * [`loads`]: hydrodynamic, hydrostatic and control loads; the plant's inputs;
 //! * [`equations`]: mass matrix and generalised forces (paper Eqs. 54–57);
 //! * [`integrator`]: Dormand–Prince 8(5,3) with dense output;
-//! * [`hybrid`]: phases, event functions, reset maps and metrics;
+//! * [`hybrid`]: phases, event functions and reset maps; [`metrics`]: what they latch;
 //! * [`extrema`]: the least pitch rate and deepest sinking inside a step;
 //! * [`plant`]: the stepping driver (look-ahead, event location);
 //! * [`report`]: what the plant reports at an instant;
@@ -22,6 +22,7 @@ pub mod frames;
 pub mod hybrid;
 pub mod integrator;
 pub mod loads;
+pub mod metrics;
 pub mod paper;
 pub mod params;
 pub mod plant;

@@ -1,4 +1,4 @@
-//! The paper's numbers (Chen et al., Drones 2024, 8, 533: Tables 2, 3 and 5 and the
+//! The paper's numbers (Chen et al., Drones 2024, 8, 533: Tables 2 to 5 and the
 //! scenario of its §4.1), read from `data/paper.json`, the one file that both the Rust
 //! code and the Python study kit read.
 
@@ -39,6 +39,35 @@ pub struct PaperScenario {
     pub depths_m: Vec<f64>,
 }
 
+/// Table 4: the initial state and the UUV's reference geometry.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+pub struct Table4 {
+    /// UUV CoM x in A at t = 0, m.
+    pub x0_m: f64,
+    /// UUV CoM y in A at t = 0, m (the depth is set apart, by the depth series).
+    pub y0_m: f64,
+    /// Initial pitch η0, deg.
+    pub eta0_deg: f64,
+    /// Stowed TMV CoM distance from the tube bottom, m.
+    pub s0_m: f64,
+    /// Initial UUV velocity x in A, m/s.
+    pub vx0_mps: f64,
+    /// Initial UUV velocity y in A, m/s.
+    pub vy0_mps: f64,
+    /// Initial pitch rate, rad/s.
+    pub etad0_radps: f64,
+    /// Initial slide rate, m/s.
+    pub sd0_mps: f64,
+    /// Hydrodynamic reference area S, m².
+    pub S_ref_m2: f64,
+    /// Hydrodynamic reference length l, m.
+    pub l_ref_m: f64,
+    /// UUV displaced volume V_u, m³.
+    pub V_u_m3: f64,
+    /// Tube mounting angle σ, deg.
+    pub sigma_deg: f64,
+}
+
 /// Table 5: the k_m = 5, 10 m results.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 pub struct Table5 {
@@ -65,6 +94,8 @@ pub struct PaperData {
     pub scenario: PaperScenario,
     /// Table 2 and the pulses of Table 3.
     pub mass_cases: Vec<MassCase>,
+    /// Table 4.
+    pub table4: Table4,
     /// Table 5.
     pub table5: Table5,
     /// Published trim thrust T0, N (Table 3).

@@ -13,8 +13,8 @@ use serde::{Deserialize, Serialize};
 
 use super::equations::{ix, State};
 use super::frames::wrap_angle;
-use super::hybrid::Metrics;
 use super::loads::Inputs;
+use super::metrics::Metrics;
 use super::params::Params;
 
 /// Bit 0 (1): the UUV's hull top is less than one hull diameter below the free surface.

@@ -53,7 +53,7 @@ NATIVE = {
     "vx_u": ("uuv", "velocity", 0), "vy_u": ("uuv", "velocity", 1), "etad": ("uuv", "pitch_rate"),
     "alpha": ("alpha",), "theta": ("theta",), "s": ("slide", 0), "sd": ("slide", 1),
     "x_t": ("tmv", "position", 0), "y_t": ("tmv", "position", 1), "vx_t": ("tmv", "velocity", 0),
-    "vy_t": ("tmv", "velocity", 1), "pitch_t": ("tmv", "pitch"), "pitchd_t": ("tmv", "pitch_rate"),
+    "vy_t": ("tmv", "velocity", 1), "eta_t": ("tmv", "pitch"), "etad_t": ("tmv", "pitch_rate"),
     "Fu_xB": ("uuv_force_b", 0), "Fu_yB": ("uuv_force_b", 1), "Mu": ("uuv_moment",),
     "Ft_xB": ("tmv_force_b", 0), "Ft_yB": ("tmv_force_b", 1), "Ft_xC": ("tmv_force_c", 0),
     "Ft_yC": ("tmv_force_c", 1), "Mt": ("tmv_moment",),

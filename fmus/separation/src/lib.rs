@@ -12,12 +12,11 @@ use std::cell::OnceCell;
 use std::path::Path;
 
 use fmi2_export::{
-    Causality, DefaultExperiment, Experiment, InstantiateContext, Logger, Model, ModelError,
-    ModelInfo, StepError, VarType, Variability, Variable,
+    record_variables, Causality, DefaultExperiment, Experiment, InstantiateContext, Logger, Model,
+    ModelError, ModelInfo, StepError, VarType, Variability, Variable,
 };
 use serde::{Deserialize, Serialize};
 use uuv_tmv::hydro_db::{self, HydroDatabase};
-use uuv_tmv::physics::record::{FieldInfo, FieldKind};
 use uuv_tmv::physics::trim::{full_trim, trim_at};
 use uuv_tmv::physics::validity;
 use uuv_tmv::physics::{EventKind, Inputs, Params, Plant, PlantError, Report};
@@ -260,72 +259,6 @@ pub fn load_parameters(dir: &Path) -> Result<Params, String> {
     Ok(params)
 }
 
-/// Edit one record of the model through a closure (parameters or inputs).
-type Edit<R> = fn(&mut Separation, &dyn Fn(&mut R));
-
-/// An FMU variable over one field of a plant record.
-fn field_variable<R: 'static>(
-    vr: u32,
-    f: &'static FieldInfo<R>,
-    causality: Causality,
-    start: f64,
-    get: fn(&Separation) -> &R,
-    edit: Edit<R>,
-) -> Variable<Separation> {
-    let (ty, description, min, max) = match f.kind {
-        FieldKind::Real => (
-            VarType::Real,
-            f.description.trim().to_string(),
-            f.range.finite_min(),
-            f.range.finite_max(),
-        ),
-        FieldKind::Switch => (
-            VarType::Boolean,
-            f.description.trim().to_string(),
-            None,
-            None,
-        ),
-        FieldKind::Count => (
-            VarType::Integer,
-            f.description.trim().to_string(),
-            f.range.finite_min(),
-            f.range.finite_max(),
-        ),
-        FieldKind::Choice(opts) => {
-            let list: Vec<String> = opts
-                .iter()
-                .enumerate()
-                .map(|(i, o)| format!("{i} {o}"))
-                .collect();
-            (
-                VarType::Integer,
-                format!("{} ({})", f.description.trim(), list.join(", ")),
-                Some(0.0),
-                Some(opts.len().saturating_sub(1) as f64),
-            )
-        }
-    };
-    let getter = f.get;
-    let setter = f.set;
-    let mut v = Variable::new(vr, f.name, ty, causality, move |m: &Separation| {
-        getter(get(m))
-    })
-    .unit(f.unit, f.display_unit)
-    .describe(description)
-    .range(min, max)
-    .start(start)
-    .setter(move |m, x| {
-        edit(m, &|r: &mut R| {
-            let _ = setter(r, x);
-        })
-    })
-    .check(move |x| f.check(x));
-    if causality == Causality::Input {
-        v = v.variability(Variability::Continuous);
-    }
-    v
-}
-
 /// An output read from the plant's report (NaN before the plant exists).
 fn output(
     vr: u32,
@@ -406,33 +339,18 @@ fn edit_inputs(m: &mut Separation, f: &dyn Fn(&mut Inputs)) {
 /// units, ranges and descriptions are declared there); outputs and calculated
 /// parameters are declared here.
 pub fn variables() -> Vec<Variable<Separation>> {
-    let p0 = Params::default();
-    let u0 = Inputs::default();
-    let mut v = Vec::new();
-    for &(vr, name) in PARAMETER_VRS {
-        if let Some(f) = Params::field(name) {
-            v.push(field_variable(
-                vr,
-                f,
-                Causality::Parameter,
-                (f.get)(&p0),
-                Separation::params,
-                edit_params,
-            ));
-        }
-    }
-    for &(vr, name) in INPUT_VRS {
-        if let Some(f) = Inputs::field(name) {
-            v.push(field_variable(
-                vr,
-                f,
-                Causality::Input,
-                (f.get)(&u0),
-                Separation::inputs,
-                edit_inputs,
-            ));
-        }
-    }
+    let mut v = record_variables(
+        PARAMETER_VRS,
+        Causality::Parameter,
+        Separation::params,
+        edit_params,
+    );
+    v.extend(record_variables(
+        INPUT_VRS,
+        Causality::Input,
+        Separation::inputs,
+        edit_inputs,
+    ));
     v.extend([
         output(46, "x_u", "m", "", "UUV CoM x in A", |r| r.uuv.position[0]),
         output(
@@ -476,10 +394,10 @@ pub fn variables() -> Vec<Variable<Separation>> {
         output(59, "vy_t", "m/s", "", "TMV CoM velocity y in A", |r| {
             r.tmv.velocity[1]
         }),
-        output(60, "pitch_t", "rad", "deg", "TMV axis angle in A", |r| {
+        output(60, "eta_t", "rad", "deg", "TMV axis angle in A", |r| {
             r.tmv.pitch
         }),
-        output(61, "pitchd_t", "rad/s", "deg/s", "TMV pitch rate", |r| {
+        output(61, "etad_t", "rad/s", "deg/s", "TMV pitch rate", |r| {
             r.tmv.pitch_rate
         }),
         output(
@@ -812,6 +730,14 @@ impl Model for Separation {
             defaults,
             report: OnceCell::new(),
         })
+    }
+
+    fn generated_resources() -> Vec<(&'static str, String)> {
+        vec![(PARAMETER_FILE, Params::default().to_json())]
+    }
+
+    fn check_resources(dir: &Path) -> Result<(), String> {
+        load_parameters(dir).map(|_| ())
     }
 
     fn enter_initialization_mode(

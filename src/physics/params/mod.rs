@@ -160,7 +160,7 @@ records::record! {
         /// Work bound of one advance (one FMU DoStep): the most right-hand-side
         /// evaluations it may take before it gives up and leaves the plant where it was
         /// (the FMU returns fmi2Discard). A bound on work, not on the clock; the whole
-        /// reference scenario takes about 400.
+        /// reference scenario takes a few hundred (docs/performance.md).
         max_rhs_per_advance: u32 = 1_000_000, range Range::closed(100.0, 1e9);
         /// Largest |α| of the UUV's hydrodynamic polynomials: beyond it the CFD fit is
         /// extrapolated and the flag `alpha_out_of_range` is raised [paper: the CFD
@@ -213,6 +213,36 @@ impl Params {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The defaults marked [paper …] are data/paper.json's numbers (the k_m = 5 case at
+    /// the first depth of the depth series), not copies that could drift.
+    #[test]
+    fn published_defaults_are_the_papers() {
+        let d = crate::physics::paper::data();
+        let p = Params::default();
+        let k5 = d.mass_case(5).unwrap();
+        let t4 = d.table4;
+        let pairs = [
+            ("m_u", p.m_u, k5.m_u),
+            ("m_t", p.m_t, k5.m_t),
+            ("J_u", p.J_u, k5.J_u),
+            ("J_t", p.J_t, k5.J_t),
+            ("sigma", p.sigma, t4.sigma_deg.to_radians()),
+            ("s0", p.s0, t4.s0_m),
+            ("S_ref", p.S_ref, t4.S_ref_m2),
+            ("l_ref", p.l_ref, t4.l_ref_m),
+            ("V_u", p.V_u, t4.V_u_m3),
+            ("x0", p.x0, t4.x0_m),
+            ("vx0", p.vx0, t4.vx0_mps),
+            ("vy0", p.vy0, t4.vy0_mps),
+            ("eta0", p.eta0, t4.eta0_deg.to_radians()),
+            ("etad0", p.etad0, t4.etad0_radps),
+            ("depth0", p.depth0, d.scenario.depths_m[0]),
+        ];
+        for (name, ours, paper) in pairs {
+            assert_eq!(ours, paper, "{name}");
+        }
+    }
 
     #[test]
     fn json_is_an_object_by_name_with_clear_messages() {
