@@ -42,7 +42,7 @@ COMPONENTS = {"plant": "UuvTmvSeparation", "autopilot": "Autopilot", "launcher":
 # The bench is the control study's cascade with the tank for k_m = 5 at 10 m
 # (docs/control-study.md): its gains, tank placement and flow limit come from there.
 sys.path.insert(0, os.path.join(ROOT, "python"))
-from uuvtmv.control_study import (DEPTH_GAINS, PID_GAINS, STEP as SAMPLE_PERIOD,  # noqa: E402
+from uuvtmv.closed_loop import (DEPTH_GAINS, PID_GAINS, STEP as SAMPLE_PERIOD,  # noqa: E402
                                   TANK_GAINS, TANK_Q_MAX, start_values, tank_position)
 from uuvtmv.driver import MASS_CASES, MODEL_DESCRIPTION, SCENARIO, case_params  # noqa: E402
 

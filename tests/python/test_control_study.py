@@ -7,7 +7,9 @@ import math
 import numpy as np
 import pytest
 
-from uuvtmv import control_study as cs
+from uuvtmv import closed_loop as cs
+from uuvtmv.control_study import main as study_main
+from uuvtmv.lqr import closed_loop_eigenvalues
 
 DEG = math.pi / 180.0
 RECOVERY = 40.0  # s after the fire; the slowest loop (the cascade's pitch) settles in ≈ 27 s
@@ -47,7 +49,7 @@ def test_pitch_is_open_loop_unstable_and_the_lqr_stabilises_both_models(models, 
         assert max(abs(np.linalg.eigvals(block))) > 1.0 + 0.5 * 0.33 * cs.STEP, phase
         # the LQR's loop, closed on the identified model with vx_u and vy_u in it
         k = lqr.k_pre if phase == "pre" else lqr.k_post
-        assert max(abs(cs.closed_loop_eigenvalues(lm, k))) < 1.0, phase
+        assert max(abs(closed_loop_eigenvalues(lm, k))) < 1.0, phase
 
 
 def assert_actuator_limits_held(r):
@@ -98,7 +100,7 @@ def test_ejection_feedforward_reduces_the_peak_pitch_change(kind, lqr):
 
 
 def test_study_command_writes_its_table_csv_and_figure(tmp_path, capsys):
-    results = cs.main(["--quick", "--recovery", "15", "--out", str(tmp_path)])
+    results = study_main(["--quick", "--recovery", "15", "--out", str(tmp_path)])
     out = capsys.readouterr().out
     assert len(results) == 2 * len(cs.CONTROLLERS)
     for c in cs.CONTROLLERS:
