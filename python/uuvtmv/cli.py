@@ -3,6 +3,8 @@
     uuvtmv sweep STUDY.toml --workers N [--scheduler ADDRESS] --out DIR [--fmu PATH] [--batch N] [--dashboard]
     uuvtmv report DIR
     uuvtmv check STUDY.toml [--fmu PATH]     (validate a study file, print its design size)
+    uuvtmv bench BENCH.toml --out DIR [--controller FMU] [--workers N] [--parquet] [--no-plots] [--check]
+                                              (a controller FMU against the plant: docs/bench.md)
 """
 
 from __future__ import annotations
@@ -64,6 +66,29 @@ def _check(a):
     return 0
 
 
+def _bench(a):
+    from .bench import run_bench
+    from .bench_report import summary_table, write_outputs
+    from .bench_spec import BenchError, load_bench
+    try:
+        b = load_bench(a.bench, controller_fmu=a.controller)
+    except BenchError as e:
+        print(f"uuvtmv bench: {e}", file=sys.stderr)
+        return 2
+    if a.check:
+        print(f"{a.bench}: ok, {len(b.scenarios)} scenarios x {len(b.criteria)} criteria")
+        return 0
+    results = run_bench(b, workers=a.workers)
+    write_outputs(b, results, a.out, parquet=a.parquet, plots=not a.no_plots)
+    print(summary_table(b, results), end="")
+    for r in results:
+        if r.error:
+            print(f"uuvtmv bench: {r.name}: {r.error}", file=sys.stderr)
+    print(f"wrote {os.path.join(a.out, 'junit.xml')}, summary.txt and one CSV"
+          + ("" if a.no_plots else " and one figure") + " per scenario")
+    return 0 if all(r.passed for r in results) else 1
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="uuvtmv", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -85,7 +110,18 @@ def main(argv=None):
     c.add_argument("study")
     c.add_argument("--fmu")
     c.set_defaults(fn=_check)
+    b = sub.add_parser("bench", help="run a controller FMU against the plant: scenarios, criteria, JUnit")
+    b.add_argument("bench", help="the bench file (TOML, docs/bench.md)")
+    b.add_argument("--out", help="results folder (junit.xml, summary.txt, SCENARIO.csv, SCENARIO.png)")
+    b.add_argument("--controller", help="the controller FMU (instead of the file's [controller] fmu)")
+    b.add_argument("--workers", type=int, default=1, help="Dask worker processes for the scenarios (1: in-process)")
+    b.add_argument("--parquet", action="store_true", help="also write SCENARIO.parquet")
+    b.add_argument("--no-plots", action="store_true", help="no figures")
+    b.add_argument("--check", action="store_true", help="only check the file against the FMUs")
+    b.set_defaults(fn=_bench)
     a = ap.parse_args(argv)
+    if a.cmd == "bench" and not a.check and not a.out:
+        ap.error("bench: --out DIR is required (unless --check)")
     if getattr(a, "batch", None) is not None and a.batch < 1:
         ap.error("--batch must be >= 1")
     return a.fn(a)
