@@ -9,7 +9,8 @@
     python bench/run_bench.py --stop 5 --step 0.01 --csv out/bench.csv
     python bench/run_bench.py --stop 5 --step 0.001 --runs fmpy,osp
 
-The master (all three): the components are initialized (parameters and constant inputs
+The master (all three; for FMPy the project's own, uuvtmv.cosim.Master, which `uuvtmv bench`
+and the control study run on too): the components are initialized (parameters and constant inputs
 set in initialization mode, then the connected outputs copied to the inputs), and at
 every communication point t_k all components step from t_k with the inputs taken from
 the outputs at t_k (Jacobi), then the outputs at t_k+1 are copied. Times are kept as
@@ -36,6 +37,8 @@ sys.path.insert(0, HERE)
 
 import make_bench  # noqa: E402
 import pack_ssp  # noqa: E402
+from uuvtmv.cosim import Connection, Master, NsGrid, get_value, set_value, step_ns  # noqa: E402
+from uuvtmv.driver import Plant  # noqa: E402
 
 # The recorded columns: (component, variable).
 OBSERVED = [
@@ -52,55 +55,14 @@ COLUMNS = ["time"] + [f"{c}.{v}" for c, v in OBSERVED]
 RUNS = ("fmpy", "osp", "ssp")
 
 
-def step_ns(step: float) -> int:
-    ns = int(round(step * 1e9))
-    if ns <= 0 or abs(ns - step * 1e9) > 1e-6 * step * 1e9:
-        raise ValueError(f"step {step} s is not a whole number of nanoseconds")
-    return ns
-
-
 def grid(stop: float, step: float) -> np.ndarray:
     """t_1 ... t_N as libcosim computes them (nanoseconds / 1e9)."""
-    h = step_ns(step)
+    g = NsGrid(step)
     n = int(round(stop / step))
-    return np.array([k * h / 1e9 for k in range(1, n + 1)])
+    return np.array([g.t(k) for k in range(1, n + 1)])
 
 
 # ---------------------------------------------------------------------------- FMPy
-
-
-class _Component:
-    def __init__(self, name, source, unzipdir):
-        from fmpy import extract, read_model_description
-        from fmpy.fmi2 import FMU2Slave
-        path = os.path.join(unzipdir, source)
-        self.name = name
-        self.md = read_model_description(path)
-        self.vars = {v.name: v for v in self.md.modelVariables}
-        self.dir = extract(path)
-        self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.dir,
-                             modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=name)
-
-    def set(self, name, value):
-        v = self.vars[name]
-        if v.type == "Real":
-            self.fmu.setReal([v.valueReference], [float(value)])
-        elif v.type == "Integer":
-            self.fmu.setInteger([v.valueReference], [int(value)])
-        elif v.type == "Boolean":
-            self.fmu.setBoolean([v.valueReference], [bool(value)])
-        else:
-            raise ValueError(f"{self.name}.{name}: type {v.type}")
-
-    def get(self, name):
-        v = self.vars[name]
-        if v.type == "Real":
-            return self.fmu.getReal([v.valueReference])[0]
-        if v.type == "Integer":
-            return self.fmu.getInteger([v.valueReference])[0]
-        if v.type == "Boolean":
-            return bool(self.fmu.getBoolean([v.valueReference])[0])
-        raise ValueError(f"{self.name}.{name}: type {v.type}")
 
 
 def _parse(type_, text):
@@ -114,60 +76,43 @@ def _parse(type_, text):
 
 
 def run_fmpy(ssp: str, stop: float, step: float):
-    """The bench under a plain FMPy master; returns (times, {column: array})."""
+    """The bench under the project's co-simulation master (uuvtmv.cosim.Master, Jacobi on
+    libcosim's nanosecond grid) over FMPy instances; returns (times, {column: array})."""
     from fmpy import extract
     from fmpy.ssp.ssd import read_ssd
 
     ssd = read_ssd(ssp)  # validates against the SSP 1.0 schema
     unzipdir = extract(ssp)
     comps = {}
+    dirs = []
     try:
         for e in ssd.system.elements:
-            comps[e.name] = _Component(e.name, e.source, unzipdir)
+            path = os.path.join(unzipdir, e.source)
+            dirs.append(extract(path))
+            comps[e.name] = Plant(path, e.name, unzipdir=dirs[-1])
         bindings = {e.name: [(p.name, p.type, p.value) for b in e.parameterBindings for s in b.parameterValues
                              for p in s.parameters] for e in ssd.system.elements}
-        conns = [(c.startElement, c.startConnector, c.endElement, c.endConnector) for c in ssd.system.connections]
-        inputs = {}  # (component, input) -> value last copied to it
-
-        def transfer():
-            for a, out, b, inp in conns:
-                inputs[(b, inp)] = comps[a].get(out)
-
-        def set_inputs():
-            for (b, inp), value in inputs.items():
-                comps[b].set(inp, value)
-
-        for c in comps.values():
-            c.fmu.instantiate()
+        conns = [Connection(c.startElement, c.startConnector, c.endElement, c.endConnector)
+                 for c in ssd.system.connections]
         for name, c in comps.items():
             c.fmu.setupExperiment(startTime=make_bench.START_TIME)
             c.fmu.enterInitializationMode()
             for pname, ptype, value in bindings[name]:
-                c.set(pname, _parse(ptype, value))
+                set_value(c, pname, _parse(ptype, value))
+        master = Master(comps, conns, NsGrid(step), order="jacobi")
         # libcosim iterates as many times as there are simulators: set, get, transfer.
-        for _ in range(len(comps)):
-            set_inputs()
-            transfer()
+        master.exchange(len(comps))
         for c in comps.values():
             c.fmu.exitInitializationMode()
-
-        h = step_ns(step)
-        n = int(round(stop / step))
         rows = []
-        for k in range(n):
-            t0, t1 = k * h / 1e9, (k + 1) * h / 1e9
-            set_inputs()
-            for c in comps.values():
-                c.fmu.doStep(currentCommunicationPoint=t0, communicationStepSize=t1 - t0)
-            transfer()
-            rows.append([comps[c].get(v) for c, v in OBSERVED])
+        for _ in range(int(round(stop / step))):
+            master.step()
+            rows.append([get_value(comps[c], v) for c, v in OBSERVED])
         for c in comps.values():
-            c.fmu.terminate()
-            c.fmu.freeInstance()
+            c.close()
     finally:
-        for c in comps.values():
-            shutil.rmtree(c.dir, ignore_errors=True)
-        shutil.rmtree(unzipdir, ignore_errors=True)
+        for d in dirs + [unzipdir]:
+            shutil.rmtree(d, ignore_errors=True)
     return grid(stop, step), _columns(rows)
 
 
