@@ -2,7 +2,7 @@
 the co-simulation master (`cosim.Master`), scenario by scenario, with sensor models on the
 signals the controller reads, and pass/fail criteria on the traces.
 
-    uuvtmv bench BENCH.toml --out DIR [--controller FMU] [--workers N] [--parquet] [--no-plots]
+    uuvtmv bench BENCH.toml --out DIR [--controller FMU] [--workers N] [--libcosim] [--parquet] [--no-plots]
 
 A scenario runs as the project's bench does (bench/run_bench.py): every FMU is
 instantiated, `setupExperiment(0)`, `enterInitializationMode`, its parameters and
@@ -135,11 +135,24 @@ class _Log:
             self.errors = (self.errors + [message])[-3:]
 
 
+def initial_values(bench: Bench, sc: Scenario) -> dict:
+    """component -> {variable: value} set in initialization mode: the plant's parameters
+    and constant inputs, the controller's, the launcher's with the scenario's pulse
+    (constants "plant.NAME" read from a plant initialized beforehand)."""
+    params = plant_parameters(bench, sc)
+    refs = plant_values(bench, params, _refs(bench))
+    lp = dict(bench.launcher_params, pulse_force=sc.pulse.force, pulse_duration=sc.pulse.duration,
+              fire_time=sc.pulse.start)
+    return {
+        "plant": dict(params, **{n: _constant(v, refs) for n, v in bench.plant_inputs.items()}),
+        "controller": dict(sc.controller_params, **{n: _constant(v, refs) for n, v in bench.controller_inputs.items()}),
+        "launcher": lp if bench.launcher_fmu is not None else {},
+    }
+
+
 def run_scenario(bench: Bench, sc: Scenario) -> ScenarioResult:
     """Run one scenario and evaluate the criteria on it (see the module's doc)."""
     t_start = time.perf_counter()
-    params = plant_parameters(bench, sc)
-    refs = plant_values(bench, params, _refs(bench))
     logs = {n: _Log(n) for n in ("plant", "controller", "launcher")}
     comps: dict[str, Any] = {}
     error = None
@@ -147,6 +160,7 @@ def run_scenario(bench: Bench, sc: Scenario) -> ScenarioResult:
     columns = bench.columns()
     sensors = {name: Sensor(spec) for name, spec in sc.sensors.items() if not spec.is_ideal()}
     try:
+        values = initial_values(bench, sc)
         comps["plant"] = Plant(bench.plant_fmu, "plant", logger=logs["plant"])
         comps["controller"] = Plant(bench.controller_fmu, "controller", logger=logs["controller"])
         if bench.launcher_fmu is not None:
@@ -176,14 +190,6 @@ def run_scenario(bench: Bench, sc: Scenario) -> ScenarioResult:
                 f = p.factor
                 conns.append(Connection("controller", p.controller, "plant", p.plant,
                                         None if f == 1.0 else (lambda t, v, f=f: v / f)))
-        lp = dict(bench.launcher_params, pulse_force=sc.pulse.force, pulse_duration=sc.pulse.duration,
-                  fire_time=sc.pulse.start)
-        values = {
-            "plant": dict(params, **{n: _constant(v, refs) for n, v in bench.plant_inputs.items()}),
-            "controller": dict(sc.controller_params,
-                               **{n: _constant(v, refs) for n, v in bench.controller_inputs.items()}),
-            "launcher": lp if bench.launcher_fmu is not None else {},
-        }
         fmus = {n: c for n, c in comps.items() if isinstance(c, Plant)}
         for name, c in fmus.items():
             c.fmu.setupExperiment(startTime=0.0)

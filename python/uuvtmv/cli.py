@@ -3,7 +3,7 @@
     uuvtmv sweep STUDY.toml --workers N [--scheduler ADDRESS] --out DIR [--fmu PATH] [--batch N] [--dashboard]
     uuvtmv report DIR
     uuvtmv check STUDY.toml [--fmu PATH]     (validate a study file, print its design size)
-    uuvtmv bench BENCH.toml --out DIR [--controller FMU] [--workers N] [--parquet] [--no-plots] [--check]
+    uuvtmv bench BENCH.toml --out DIR [--controller FMU] [--workers N] [--libcosim] [--parquet] [--no-plots] [--check]
                                               (a controller FMU against the plant: docs/bench.md)
 """
 
@@ -79,6 +79,13 @@ def _bench(a):
         print(f"{a.bench}: ok, {len(b.scenarios)} scenarios x {len(b.criteria)} criteria")
         return 0
     results = run_bench(b, workers=a.workers)
+    if a.libcosim:
+        from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+
+        from .bench_libcosim import cross_check
+        log_output_level(CosimLogLevel.WARNING)  # libcosim logs every FMU call otherwise
+        for line in cross_check(b, results, a.out):
+            print(line)
     write_outputs(b, results, a.out, parquet=a.parquet, plots=not a.no_plots)
     print(summary_table(b, results), end="")
     for r in results:
@@ -118,6 +125,8 @@ def main(argv=None):
     b.add_argument("--parquet", action="store_true", help="also write SCENARIO.parquet")
     b.add_argument("--no-plots", action="store_true", help="no figures")
     b.add_argument("--check", action="store_true", help="only check the file against the FMUs")
+    b.add_argument("--libcosim", action="store_true",
+                   help="also run each scenario libcosim can express from a generated OSP structure, and compare")
     b.set_defaults(fn=_bench)
     a = ap.parse_args(argv)
     if a.cmd == "bench" and not a.check and not a.out:

@@ -240,3 +240,17 @@ def test_dask_workers_give_the_serial_results(pid_fmu, tmp_path):
         for k in a.trace:
             assert np.array_equal(a.trace[k], p.trace[k], equal_nan=True), (a.name, k)
         assert [o.message for o in a.outcomes] == [o.message for o in p.outcomes]
+
+
+def test_libcosim_from_the_generated_osp_structure_agrees_bit_for_bit(fmus, tmp_path, capsys):
+    out = tmp_path / "out"
+    path = write(tmp_path, bench_text("autopilot.toml", duration=2.0))
+    rc = main(["bench", path, "--out", str(out), "--libcosim", "--no-plots"])
+    stdout = capsys.readouterr().out
+    assert rc in (0, 1)  # the 2-s runs do not settle; the criteria are not what this test is about
+    assert "libcosim: km5-10m: libcosim agrees: max deviation from the FMPy master 0 within <= 1e-09" in stdout
+    assert "libcosim: km5-10m-noisy: not run, it cannot express sensor model on eta, sensor model on y_u" in stdout
+    root = ET.parse(out / "junit.xml").getroot()
+    case = root.find("./testsuite/testcase[@name='libcosim agrees']")
+    assert case is not None and case.get("classname") == "autopilot.km5-10m" and case.find("failure") is None
+    assert (out / "km5-10m.osp.xml").exists() and not (out / "km5-10m-noisy.osp.xml").exists()
