@@ -29,7 +29,7 @@ import numpy as np
 
 from .bench_spec import BENCH_DRIVEN, Bench, Scenario, Value
 from .closed_loop import start_values, tank_position
-from .cosim import Connection, FloatGrid, Master, NsGrid, Source, get_value, set_value
+from .cosim import Connection, FloatGrid, Master, NsGrid, Source, StepError, get_value, set_value
 from .criteria import Outcome, RunFacts, evaluate
 from .driver import Plant, case_params
 from .sensors import Sensor
@@ -155,6 +155,7 @@ def run_scenario(bench: Bench, sc: Scenario) -> ScenarioResult:
     t_start = time.perf_counter()
     logs = {n: _Log(n) for n in ("plant", "controller", "launcher")}
     comps: dict[str, Any] = {}
+    failed: dict[str, int | None] = {}  # component -> the FMI status its doStep failed with
     error = None
     rows: list[list[float]] = []
     columns = bench.columns()
@@ -162,7 +163,7 @@ def run_scenario(bench: Bench, sc: Scenario) -> ScenarioResult:
     try:
         values = initial_values(bench, sc)
         comps["plant"] = Plant(bench.plant_fmu, "plant", logger=logs["plant"])
-        comps["controller"] = Plant(bench.controller_fmu, "controller", logger=logs["controller"])
+        comps["controller"] = Plant(bench.controller_fmu, "controller", logger=logs["controller"], logging_on=True)
         if bench.launcher_fmu is not None:
             comps["launcher"] = Plant(bench.launcher_fmu, "launcher", logger=logs["launcher"])
         else:
@@ -209,19 +210,19 @@ def run_scenario(bench: Bench, sc: Scenario) -> ScenarioResult:
         for _ in range(n):
             master.step()
             rows.append(reader.row(master.t))
+    except StepError as e:
+        error = _describe(e, logs)
+        failed[e.component] = e.status
     except Exception as e:  # noqa: BLE001 - an FMU's failure is the run's result
         error = _describe(e, logs)
     validity = -1
     try:
-        if "plant" in comps and "validity_ever" in comps["plant"].vr:
+        if "plant" in comps and "plant" not in failed and "validity_ever" in comps["plant"].vr:
             validity = int(get_value(comps["plant"], "validity_ever"))
     except Exception:  # noqa: BLE001 - an instance in error state answers nothing
         pass
-    for c in comps.values():
-        try:
-            c.close()
-        except Exception:  # noqa: BLE001
-            pass
+    for name, c in comps.items():
+        _release(c, failed.get(name))
     arr = np.array(rows, dtype=float) if rows else np.zeros((0, len(columns)))
     trace = {col: arr[:, i] for i, col in enumerate(columns)}
     facts = RunFacts(fire=sc.pulse.start, error=error, validity_ever=validity)
@@ -229,6 +230,20 @@ def run_scenario(bench: Bench, sc: Scenario) -> ScenarioResult:
     return ScenarioResult(sc.name, trace, outcomes, error, validity, sc.pulse.start,
                           {k: v for k, v in sc.sensors.items() if not v.is_ideal()},
                           time.perf_counter() - t_start)
+
+
+def _release(comp: Any, status: int | None) -> None:
+    """Free a component after a run. FMI 2.0: after fmi2Fatal no call at all (the
+    instance is left alone), after fmi2Error only fmi2FreeInstance."""
+    if status == 4:
+        return
+    try:
+        if status is None:
+            comp.close()
+        else:
+            comp.fmu.freeInstance()
+    except Exception:  # noqa: BLE001 - nothing more to learn from a failed instance
+        pass
 
 
 def _describe(e: Exception, logs: dict) -> str:

@@ -140,6 +140,16 @@ def set_value(comp: Any, name: str, value: Any) -> None:
         raise ValueError(f"{name}: type {typ} is not exchanged by the master")
 
 
+class StepError(RuntimeError):
+    """A component's doStep failed: `component`, the communication point `t`, and the FMI
+    status the FMU returned (`status`: 3 error, 4 fatal; None if unknown)."""
+
+    def __init__(self, component: str, t: float, cause: Exception):
+        self.component, self.t, self.cause = component, t, cause
+        self.status: int | None = getattr(cause, "status", None)
+        super().__init__(f"{component}: doStep from t = {t:.6g} s failed: {cause}")
+
+
 class Master:
     """Components stepped together on `grid` (see the module's doc).
 
@@ -194,6 +204,12 @@ class Master:
                 self._inputs_of(name, self._held)
             self.transfer()
 
+    def _do_step(self, name: str, t: float, h: float) -> None:
+        try:
+            do_step(self.components[name], t, h)
+        except Exception as e:
+            raise StepError(name, t, e) from e
+
     def step(self) -> None:
         """One communication step [t_k, t_k+1) in the master's ordering."""
         t, h = self.grid.t(self.k), self.grid.h(self.k)
@@ -203,7 +219,7 @@ class Master:
             for name in self.order:
                 self._inputs_of(name, self._held)
             for name in self.order:
-                do_step(self.components[name], t, h)
+                self._do_step(name, t, h)
             self.k += 1
             self.transfer()
             return
@@ -212,7 +228,7 @@ class Master:
             hook = self.before_step.get(name)
             if hook is not None:
                 hook(self)
-            do_step(self.components[name], t, h)
+            self._do_step(name, t, h)
         self.k += 1
 
     def close(self) -> None:

@@ -254,3 +254,36 @@ def test_libcosim_from_the_generated_osp_structure_agrees_bit_for_bit(fmus, tmp_
     case = root.find("./testsuite/testcase[@name='libcosim agrees']")
     assert case is not None and case.get("classname") == "autopilot.km5-10m" and case.find("failure") is None
     assert (out / "km5-10m.osp.xml").exists() and not (out / "km5-10m-noisy.osp.xml").exists()
+
+
+def test_a_controller_that_fails_in_do_step_is_reported(fmus, tmp_path, capsys):
+    src = open(os.path.join(BENCH_DIR, "controllers", "pitch_pid.py")).read()
+    line = "        e = self.pitch_deg - self.pitch_ref_deg\n"
+    assert line in src
+    # its own module and class name: pythonfmu imports the module by name into this process,
+    # where the good pitch_pid is already imported
+    assert "class PitchPid(" in src
+    broken = tmp_path / "broken_pid.py"
+    broken.write_text(src.replace("class PitchPid(", "class BrokenPid(").replace(
+        line, "        if current_time >= 0.5:\n            raise RuntimeError('lost the pitch sensor bus')\n" + line))
+    dest = tmp_path / "fmu"
+    subprocess.run([sys.executable, "-m", "pythonfmu", "build", "-f", str(broken), "--dest", str(dest)],
+                   check=True, capture_output=True)
+    path = write(tmp_path, bench_text("pitch_pid.toml", duration=1.0))
+    rc = main(["bench", path, "--out", str(tmp_path / "out"), "--controller", str(dest / "BrokenPid.fmu"),
+               "--no-plots"])
+    cap = capsys.readouterr()
+    assert rc == 1
+    root = ET.parse(tmp_path / "out" / "junit.xml").getroot()
+    for case in root.iter("testcase"):
+        f = case.find("failure")
+        assert f is not None, case.get("name")
+        if case.get("name") == "no FMU error":
+            msg = f.get("message")
+            assert msg.startswith("no FMU error: FMU error: controller: doStep from t = 0.5 s failed"), msg
+            assert "lost the pitch sensor bus" in msg  # the controller's own log message
+        else:
+            assert "not evaluated, the run stopped: FMU error" in f.get("message")
+    assert "FMU error" in cap.err
+    data = np.genfromtxt(tmp_path / "out" / "km5-10m.csv", delimiter=",", names=True, deletechars="")
+    assert 0.45 < data["time"][-1] < 0.5 + 1e-9  # the trace up to the failing step
