@@ -79,6 +79,7 @@ def plot(bench: Bench, r: ScenarioResult, path: str) -> None:
     import matplotlib.pyplot as plt
     crits = [c for c in bench.criteria if c.signal is not None]
     signals = list(dict.fromkeys((c.signal, c.unit) for c in crits))
+    shown = {(c.signal, c.unit): c.shown_unit() for c in crits}
     if not signals:
         signals = [("eta", "deg")]
     fig, axes = plt.subplots(len(signals), 1, figsize=(9, 2.4 * len(signals) + 0.6), sharex=True, squeeze=False)
@@ -87,7 +88,8 @@ def plot(bench: Bench, r: ScenarioResult, path: str) -> None:
         f = 180.0 / math.pi if unit in ("deg", "deg/s") else 1.0
         x = np.asarray(r.trace[sig]) * f
         ax.plot(t, x, lw=1.2, color="C0")
-        ax.set_ylabel(f"{sig}" + (f" [{unit}]" if unit else ""))
+        label = shown.get((sig, unit))
+        ax.set_ylabel(f"{sig}" + (f" [{label}]" if label else ""))
         ax.axvline(r.fire, color="0.6", lw=0.8, ls=":")
         for c in crits:
             if (c.signal, c.unit) != (sig, unit):

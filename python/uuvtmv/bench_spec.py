@@ -8,6 +8,7 @@ Relative FMU paths are relative to the bench file's folder.
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import math
 import os
@@ -87,6 +88,11 @@ class Criterion:
     before: float | None = None
     limit: float | None = None
     allow: tuple[str, ...] = ()
+    si_unit: str | None = None  # the signal's own unit, from the model description
+
+    def shown_unit(self) -> str | None:
+        """The unit values are compared and reported in: `unit`, else the signal's own."""
+        return self.unit or self.si_unit
 
     def factor(self) -> float:
         """Display unit per SI unit of the signal (1 without `unit`)."""
@@ -559,6 +565,14 @@ def check_bench(raw: dict, path: str, controller_fmu: str | None = None) -> Benc
     if not crit_raw:
         raise BenchError(f"{where}: no criteria ([[criteria]])")
     bench.criteria = [_criterion(c, i, bench.columns(), where) for i, c in enumerate(crit_raw, 1)]
+    for i, c in enumerate(bench.criteria):
+        if c.signal is not None and c.unit is None:
+            comp, name = ("controller", c.signal[len("controller."):]) if c.signal.startswith("controller.") \
+                else ("plant", "y_u" if c.signal == "depth" else c.signal)
+            var = variables[comp].get(name)
+            si = _plant_unit(var) if var is not None and var.type == "Real" else None
+            if si is not None:
+                bench.criteria[i] = dataclasses.replace(c, si_unit=si)
     cnames = [c.name for c in bench.criteria]
     dup = {n for n in cnames if cnames.count(n) > 1}
     if dup:

@@ -59,7 +59,7 @@ def _fmt(x: float) -> str:
 
 def evaluate(c: Criterion, scenario: str, trace: dict, facts: RunFacts) -> Outcome:
     """`c` on one scenario's `trace` (column -> array, with "time")."""
-    unit = f" {c.unit}" if c.unit else ""
+    unit = f" {c.shown_unit()}" if c.shown_unit() else ""
 
     def out(passed: bool, measured: str, bound: str, what: str) -> Outcome:
         verdict = "within" if passed else "violates"
