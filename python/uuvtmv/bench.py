@@ -287,7 +287,7 @@ def run_bench(bench: Bench, workers: int = 1) -> list[ScenarioResult]:
 
     from distributed import Client, LocalCluster
     with LocalCluster(n_workers=min(workers, len(bench.scenarios)), threads_per_worker=1, processes=True,
-                      dashboard_address=None, silence_logs=logging.WARNING) as cluster, Client(cluster) as client:
+                      dashboard_address=":0", silence_logs=logging.WARNING) as cluster, Client(cluster) as client:
         futures = [client.submit(run_scenario, bench, sc, pure=False) for sc in bench.scenarios]
         return client.gather(futures)
 
