@@ -107,7 +107,9 @@ def evaluate(c: Criterion, scenario: str, trace: dict, facts: RunFacts) -> Outco
         ts = settling_time(t, x - ref, c.band / f, after)
         bound = f"<= {_fmt(c.max)} s (band ±{_fmt(c.band)}{unit})"
         if math.isnan(ts):
-            return out(False, "never (outside at the end)", bound, f"{c.signal} back inside the band after")
+            measured = "never (outside at the end)"
+            msg = f"{c.name}: {c.signal} still outside the band at the end, violates {bound}"
+            return Outcome(scenario, c.name, c.kind, False, measured, bound, msg)
         return out(ts <= c.max, f"{_fmt(ts)} s", bound, f"{c.signal} back inside the band after")
     if c.kind == "saturation_time":
         h = np.diff(t)
