@@ -287,3 +287,20 @@ def test_a_controller_that_fails_in_do_step_is_reported(fmus, tmp_path, capsys):
     assert "FMU error" in cap.err
     data = np.genfromtxt(tmp_path / "out" / "km5-10m.csv", delimiter=",", names=True, deletechars="")
     assert 0.45 < data["time"][-1] < 0.5 + 1e-9  # the trace up to the failing step
+
+
+def test_a_grid_crosses_its_lists_and_each_case_gets_its_mass_cases_pulse(pid_fmu, tmp_path):
+    from uuvtmv.bench import plant_parameters
+    from uuvtmv.driver import MASS_CASES
+    text = bench_text("pitch_pid.toml") + (
+        "\n[grid]\nk_m = [5, 50]\ndepth = [10.0, 20.0]\nspeed = 1.2\nduration = 1.0\nstep = 0.01\n")
+    b = load_bench(write(tmp_path, text), controller_fmu=pid_fmu)
+    grid = [s for s in b.scenarios if s.name.startswith("k_m=")]
+    assert [s.name for s in grid] == ["k_m=5,depth=10.0", "k_m=5,depth=20.0", "k_m=50,depth=10.0",
+                                      "k_m=50,depth=20.0"]
+    for s in grid:
+        assert s.pulse.force == MASS_CASES[s.k_m]["f"] and s.duration == 1.0
+        p = plant_parameters(b, s)
+        assert p["m_t"] == MASS_CASES[s.k_m]["m_t"] and p["depth0"] == s.depth and p["vx0"] == 1.2
+    r = run_scenario(b, grid[3])
+    assert r.error is None and abs(r.trace["depth"][0] - 20.0) < 1e-12 and r.trace["vx_u"][0] == 1.2
