@@ -123,6 +123,13 @@ def _through(sensor: Sensor | None, factor: float):
     return lambda t, v: sensor(t, v) * factor
 
 
+def _divide_by(factor: float):
+    """The transform of a controller output to the plant: the value / factor (None for 1)."""
+    if factor == 1.0:
+        return None
+    return lambda t, v: v / factor
+
+
 class _Log:
     """The last error messages an FMU logged."""
 
@@ -188,9 +195,7 @@ def run_scenario(bench: Bench, sc: Scenario) -> ScenarioResult:
                 conns.append(Connection(src, out, "controller", p.controller,
                                         _through(sensors.get(p.plant), p.factor)))
             else:
-                f = p.factor
-                conns.append(Connection("controller", p.controller, "plant", p.plant,
-                                        None if f == 1.0 else (lambda t, v, f=f: v / f)))
+                conns.append(Connection("controller", p.controller, "plant", p.plant, _divide_by(p.factor)))
         fmus = {n: c for n, c in comps.items() if isinstance(c, Plant)}
         for name, c in fmus.items():
             c.fmu.setupExperiment(startTime=0.0)

@@ -99,14 +99,14 @@ def plot(bench: Bench, r: ScenarioResult, path: str) -> None:
             ref = c.ref if c.ref is not None else (x[0] if len(x) else 0.0)
             lo_t = c.after if c.after is not None else (t[0] if len(t) else 0.0)
             hi_t = c.before if c.before is not None else (t[-1] if len(t) else 1.0)
-            if c.kind == "peak":
+            if c.kind == "peak" and c.max is not None:
                 ax.fill_between([lo_t, hi_t], ref - c.max, ref + c.max, color=color, alpha=0.12,
                                 label=f"{c.name} (peak)")
             elif c.kind == "band":
                 lo = c.min if c.min is not None else np.nanmin(x)
                 hi = c.max if c.max is not None else np.nanmax(x)
                 ax.fill_between([lo_t, hi_t], lo, hi, color=color, alpha=0.12, label=f"{c.name} (band)")
-            elif c.kind == "settle":
+            elif c.kind == "settle" and c.max is not None and c.band is not None:
                 start = (c.after if c.after is not None else r.fire) + c.max
                 ax.fill_between([start, max(start, hi_t)], ref - c.band, ref + c.band, color=color, alpha=0.25,
                                 label=f"{c.name} (inside from here)")

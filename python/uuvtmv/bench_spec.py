@@ -441,9 +441,11 @@ def _criterion(raw: dict, i: int, columns: list[str], where_file: str) -> Criter
         if a not in flag_names:
             raise BenchError(f"{where}: allow: unknown flag {a!r} (flags: {', '.join(flag_names)})")
     name = raw.get("name") or (f"{kind} {signal}" if signal else kind)
-    num = {k: (float(raw[k]) if k in raw else None) for k in ("min", "max", "band", "ref", "after", "before",
-                                                               "limit")}
-    return Criterion(name=str(name), kind=kind, signal=signal, unit=unit, allow=allow, **num)
+    def num(k: str) -> float | None:
+        return float(raw[k]) if k in raw else None
+    return Criterion(name=str(name), kind=kind, signal=signal, unit=unit, allow=allow, min=num("min"),
+                     max=num("max"), band=num("band"), ref=num("ref"), after=num("after"), before=num("before"),
+                     limit=num("limit"))
 
 
 def load_bench(path: str, controller_fmu: str | None = None) -> Bench:

@@ -243,7 +243,8 @@ def simulate(case: Case, lqr: Lqr | None = None, **kw: Any) -> Result:
         names = ["t", *SERIES, "phase", *AUTOPILOT_SERIES, "saturated"]
         series = {nm: arr[:, i] for i, nm in enumerate(names)}
         res = Result(case, series)
-        res.metrics = metrics(series, cs.eta0, cs.y0, *cs.ap.get("delta_max", "delta_rate_max"), validity)
+        delta_max, rate_max = cs.ap.get("delta_max", "delta_rate_max")
+        res.metrics = metrics(series, cs.eta0, cs.y0, delta_max, rate_max, validity)
         res.metrics["t_exit"] = cs.plant.get("t_exit")[0]
         return res
     finally:

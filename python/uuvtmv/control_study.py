@@ -17,7 +17,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from .closed_loop import CONTROLLERS, Controller, Result, run_study
+from .closed_loop import CONTROLLERS, PAPER_CASES, Controller, Result, run_study
 from .driver import ROOT
 from .metrics import VALIDITY_FLAGS, flags
 
@@ -110,8 +110,8 @@ def main(argv: Sequence[str] | None = None) -> list[Result]:
     ap.add_argument("--recovery", type=float, default=60.0, help="s simulated after the fire")
     ap.add_argument("--quick", action="store_true", help="k_m = 5, 10 m only")
     args = ap.parse_args(argv)
-    kw = dict(cases=[(5, 10.0)]) if args.quick else {}
-    results = run_study(recovery=args.recovery, **kw)
+    cases = [(5, 10.0)] if args.quick else PAPER_CASES
+    results = run_study(cases, recovery=args.recovery)
     for c in CONTROLLERS:
         print(format_table(results, c))
         print()

@@ -84,6 +84,7 @@ def evaluate(c: Criterion, scenario: str, trace: dict, facts: RunFacts) -> Outco
     f = c.factor()
     w = _window(c, t)
     if c.kind == "peak":
+        assert c.max is not None  # bench_spec requires it
         ref = c.ref / f if c.ref is not None else x[0]
         dev = np.abs(x - ref)[w] * f
         i = int(np.argmax(dev))
@@ -102,6 +103,7 @@ def evaluate(c: Criterion, scenario: str, trace: dict, facts: RunFacts) -> Outco
         measured = f"{_fmt(xs[i])}{unit} at t = {ts[i]:.4g} s (first outside at {first:.4g} s)"
         return out(False, measured, bound, f"{c.signal} reaches")
     if c.kind == "settle":
+        assert c.max is not None and c.band is not None  # bench_spec requires them
         after = c.after if c.after is not None else facts.fire
         ref = c.ref / f if c.ref is not None else x[0]
         ts = settling_time(t, x - ref, c.band / f, after)
@@ -112,6 +114,7 @@ def evaluate(c: Criterion, scenario: str, trace: dict, facts: RunFacts) -> Outco
             return Outcome(scenario, c.name, c.kind, False, measured, bound, msg)
         return out(ts <= c.max, f"{_fmt(ts)} s", bound, f"{c.signal} back inside the band after")
     if c.kind == "saturation_time":
+        assert c.max is not None  # bench_spec requires it
         h = np.diff(t)
         if c.limit is not None:
             at = np.abs(x[1:]) * f >= c.limit * (1.0 - 1e-12)

@@ -51,7 +51,7 @@ def run_inputs(plant: Plant, t0: float, inputs: np.ndarray, step: float) -> np.n
     return np.array(xs)
 
 
-def identify(plant: Plant, t0: float, u0: Sequence[float], step: float, n_steps: int = 300, runs: int = 4,
+def identify(plant: Plant, t0: float, u0: Sequence[float] | np.ndarray, step: float, n_steps: int = 300, runs: int = 4,
              amplitude: Sequence[float] = (20.0, 2.0), seed: int = 1) -> LinearModel:
     """Least squares on small random excitations restarted from one saved FMU state.
 
@@ -60,18 +60,18 @@ def identify(plant: Plant, t0: float, u0: Sequence[float], step: float, n_steps:
     0.1 s. With D = [Δx_k; Δu_k] over all runs and steps, [Φ Γ] = ΔX_{k+1} D⁺, the
     least-squares fit; `fit_residual` is its relative residual. The plant is left in
     the state at t0."""
-    u0 = np.asarray(u0, dtype=float)
+    u = np.asarray(u0, dtype=float)
     rng = np.random.default_rng(seed)
     state = plant.fmu.getFMUstate()
     try:
-        nominal = run_inputs(plant, t0, np.tile(u0, (n_steps, 1)), step)
+        nominal = run_inputs(plant, t0, np.tile(u, (n_steps, 1)), step)
         lhs, rhs = [], []
         hold = int(round(0.1 / step))
         for _ in range(runs):
             plant.fmu.setFMUstate(state)
-            levels = rng.choice([-1.0, 1.0], size=(n_steps // hold + 1, len(u0))) * np.asarray(amplitude)
+            levels = rng.choice([-1.0, 1.0], size=(n_steps // hold + 1, len(u))) * np.asarray(amplitude)
             du = np.repeat(levels, hold, axis=0)[:n_steps]
-            dx = run_inputs(plant, t0, u0 + du, step) - nominal
+            dx = run_inputs(plant, t0, u + du, step) - nominal
             lhs.append(dx[1:])
             rhs.append(np.hstack([dx[:-1], du]))
         plant.fmu.setFMUstate(state)
@@ -81,7 +81,7 @@ def identify(plant: Plant, t0: float, u0: Sequence[float], step: float, n_steps:
     sol, *_ = np.linalg.lstsq(a, b, rcond=None)
     resid = float(np.linalg.norm(a @ sol - b) / np.linalg.norm(b))
     n = len(LIN_STATES)
-    return LinearModel(phi=sol[:n].T, gamma=sol[n:].T, x0=nominal[0], u0=u0, fit_residual=resid, step=step)
+    return LinearModel(phi=sol[:n].T, gamma=sol[n:].T, x0=nominal[0], u0=u, fit_residual=resid, step=step)
 
 
 def step_check(plant: Plant, model: LinearModel, t0: float, du: Sequence[float],
