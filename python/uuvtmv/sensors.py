@@ -1,17 +1,19 @@
 """Sensor models a bench puts between a plant output and a controller input: what the
 controller reads instead of the true value, at each communication point t_k.
 
-Applied in this order to the true value x(t_k) (each stage optional):
+Applied in this order to the true value x(t_k) (each stage optional): first what the
+sensor measures, then what reaches the controller.
 
 1. transport delay τ: x(t_k − τ), the latest sample at or before t_k − τ (the first
    sample before any);
-2. sample-and-hold at period T_s: the delayed value taken at t = 0, T_s, 2 T_s, … and held;
-3. dropout window [t_a, t_b): the last value before t_a held through the window;
-4. stuck from t_s on: the value at t_s held for ever after;
-5. bias b: + b;
-6. white noise σ: + σ n_k, n_k standard normal from a generator seeded with `seed`
-   (one draw per communication point);
-7. quantisation q: q round(x / q).
+2. bias b: + b;
+3. white noise σ: + σ n_k, n_k standard normal from a generator seeded with `seed`
+   (one draw per communication point, held samples included);
+4. quantisation q: q round(x / q);
+5. sample-and-hold at period T_s: the measured value taken at t = 0, T_s, 2 T_s, … and
+   held;
+6. dropout window [t_a, t_b): the last value before t_a held through the window;
+7. stuck from t_s on: the value at t_s held for ever after.
 
 Values are in the plant's unit (SI) before any unit conversion of the port map. A model
 is a pure function of the samples it is given and its seed: the same bench gives the
@@ -81,7 +83,11 @@ class Sensor:
         if self.last is not None and abs(self.last[0] - t) < EPS_T:
             return self.last[1]
         s = self.spec
-        v = self._delayed(t, float(x))
+        v = self._delayed(t, float(x)) + s.bias
+        if s.noise > 0.0:
+            v += s.noise * float(self.rng.standard_normal())
+        if s.quantum > 0.0:
+            v = s.quantum * round(v / s.quantum)
         if s.sample > 0.0:
             if self.held is None or t >= self.next_sample - EPS_T:
                 self.held = v
@@ -97,10 +103,5 @@ class Sensor:
             if self.stuck_value is None:
                 self.stuck_value = v
             v = self.stuck_value
-        v += s.bias
-        if s.noise > 0.0:
-            v += s.noise * float(self.rng.standard_normal())
-        if s.quantum > 0.0:
-            v = s.quantum * round(v / s.quantum)
         self.last = (t, v)
         return v

@@ -133,6 +133,14 @@ def test_pythonfmu_pid_controller_passes_its_bench(pid_fmu, tmp_path, capsys):
     before, after = base["time"] <= 2.0, base["time"] > 2.05
     assert np.array_equal(base["y_u"][before], cur["y_u"][before])
     assert np.all(cur["current_y"][after] == 0.2) and np.max(np.abs(base["y_u"][after] - cur["y_u"][after])) > 1e-3
+    # the sensor faults reach the controller: the pitch it reads is held through the dropout
+    # [1.0, 1.2) s (a row holds what was set at the step before), and sampled every 0.02 s
+    faults = traces["km5-10m-sensor-faults"]
+    seen, t = faults["controller.pitch_deg"], faults["time"]
+    window = (t > 1.0 + 1e-9) & (t < 1.2 + 1e-9)
+    assert window.sum() == 20 and np.all(seen[window] == seen[window][0])
+    assert not np.all(seen[(t > 2.0) & (t < 2.2 + 1e-9)] == seen[(t > 2.0) & (t < 2.2 + 1e-9)][0])
+    assert np.all(seen[(t > 3.0) & (t < 3.02 + 1e-9)] == seen[(t > 3.0) & (t < 3.02 + 1e-9)][0])
 
 
 def test_bad_controller_fails_with_measured_value_and_bound(pid_fmu, tmp_path, capsys):
@@ -304,3 +312,17 @@ def test_a_grid_crosses_its_lists_and_each_case_gets_its_mass_cases_pulse(pid_fm
         assert p["m_t"] == MASS_CASES[s.k_m]["m_t"] and p["depth0"] == s.depth and p["vx0"] == 1.2
     r = run_scenario(b, grid[3])
     assert r.error is None and abs(r.trace["depth"][0] - 20.0) < 1e-12 and r.trace["vx_u"][0] == 1.2
+
+
+def test_a_current_profile_is_linear_between_its_points(pid_fmu, tmp_path):
+    text = bench_text("pitch_pid.toml", replace=[(
+        "current = [[0.0, 0.0, 0.0], [2.0, 0.0, 0.2]]", "current_profile = [[0.0, 0.0, 0.0], [1.0, 0.5, -0.2]]")])
+    b = load_bench(write(tmp_path, text), controller_fmu=pid_fmu)
+    sc = dataclasses.replace(b.scenarios[1], duration=1.5)
+    r = run_scenario(b, sc)
+    t, cx, cy = r.trace["time"], r.trace["current_x"], r.trace["current_y"]
+    # row k holds the value set over step k-1, the profile at t_(k-1)
+    inside = (t > 0.0) & (t <= 1.0 + 1e-9)
+    assert np.allclose(cx[inside], 0.5 * (t[inside] - 0.01), atol=1e-12)
+    assert np.allclose(cy[inside], -0.2 * (t[inside] - 0.01), atol=1e-12)
+    assert np.all(cx[t > 1.01 + 1e-9] == 0.5) and np.all(cy[t > 1.01 + 1e-9] == -0.2)
