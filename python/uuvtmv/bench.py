@@ -260,27 +260,27 @@ def _describe(e: Exception, logs: dict) -> str:
 
 
 class _Reader:
-    """One trace row per call: the plant's columns in one getReal / getInteger each, the
-    controller's one by one, depth = −y_u."""
+    """One trace row per call: each component's columns in one getReal, getInteger and
+    getBoolean call per type, depth = −y_u."""
 
     def __init__(self, plant: Plant, ctrl: Plant, columns: list[str]):
-        self.plant, self.ctrl, self.columns = plant, ctrl, columns
-        pcols = [c for c in columns[1:] if c != "depth" and not c.startswith("controller.")]
-        self.reals = [c for c in pcols if plant.types[c] == "Real"]
-        self.ints = [c for c in pcols if plant.types[c] != "Real"]
-        self.real_vr = [plant.vr[c] for c in self.reals]
-        self.int_vr = [plant.vr[c] for c in self.ints]
-        self.ctrl_names = [c[len("controller."):] for c in columns if c.startswith("controller.")]
+        self.columns = columns
+        self.groups = []  # (fmu, getter, value references, column names)
+        for comp, prefix in ((plant, ""), (ctrl, "controller.")):
+            names = [c for c in columns[1:] if c != "depth" and (c.startswith("controller.") == bool(prefix))]
+            for typ, getter in (("Real", comp.fmu.getReal), ("Integer", comp.fmu.getInteger),
+                                ("Enumeration", comp.fmu.getInteger), ("Boolean", comp.fmu.getBoolean)):
+                group = [c for c in names if comp.types[c[len(prefix):]] == typ]
+                if group:
+                    self.groups.append((getter, [comp.vr[c[len(prefix):]] for c in group], group))
 
     def row(self, t: float) -> list[float]:
         """The values at the current communication point t."""
-        vals = dict(zip(self.reals, self.plant.fmu.getReal(self.real_vr)))
-        if self.int_vr:
-            vals.update(zip(self.ints, self.plant.fmu.getInteger(self.int_vr)))
+        vals: dict[str, float] = {}
+        for getter, vrs, names in self.groups:
+            vals.update(zip(names, (float(v) for v in getter(vrs))))
         vals["depth"] = -vals["y_u"]
-        for n in self.ctrl_names:
-            vals[f"controller.{n}"] = float(get_value(self.ctrl, n))
-        return [t] + [float(vals[c]) for c in self.columns[1:]]
+        return [t] + [vals[c] for c in self.columns[1:]]
 
 
 def run_bench(bench: Bench, workers: int = 1) -> list[ScenarioResult]:
