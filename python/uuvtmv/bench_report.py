@@ -94,25 +94,30 @@ def plot(bench: Bench, r: ScenarioResult, path: str) -> None:
         for c in crits:
             if (c.signal, c.unit) != (sig, unit):
                 continue
-            passed = next(o.passed for o in r.outcomes if o.criterion == c.name)
-            color = "tab:green" if passed else "tab:red"
+            o = next(o for o in r.outcomes if o.criterion == c.name)
+            color = "tab:green" if o.passed else "tab:red"
+            label = f"{c.name}: {o.measured} ({'pass' if o.passed else 'FAIL'})"
             ref = c.ref if c.ref is not None else (x[0] if len(x) else 0.0)
             lo_t = c.after if c.after is not None else (t[0] if len(t) else 0.0)
             hi_t = c.before if c.before is not None else (t[-1] if len(t) else 1.0)
             if c.kind == "peak" and c.max is not None:
-                ax.fill_between([lo_t, hi_t], ref - c.max, ref + c.max, color=color, alpha=0.12,
-                                label=f"{c.name} (peak)")
+                ax.fill_between([lo_t, hi_t], ref - c.max, ref + c.max, color=color, alpha=0.12, label=label)
             elif c.kind == "band":
                 lo = c.min if c.min is not None else np.nanmin(x)
                 hi = c.max if c.max is not None else np.nanmax(x)
-                ax.fill_between([lo_t, hi_t], lo, hi, color=color, alpha=0.12, label=f"{c.name} (band)")
+                ax.fill_between([lo_t, hi_t], lo, hi, color=color, alpha=0.12, label=label)
             elif c.kind == "settle" and c.max is not None and c.band is not None:
                 start = (c.after if c.after is not None else r.fire) + c.max
-                ax.fill_between([start, max(start, hi_t)], ref - c.band, ref + c.band, color=color, alpha=0.25,
-                                label=f"{c.name} (inside from here)")
+                if start < hi_t:
+                    ax.fill_between([start, hi_t], ref - c.band, ref + c.band, color=color, alpha=0.25,
+                                    label=label + ", inside from here")
+                else:  # the deadline is after the end of the run
+                    ax.plot([], [], color=color, lw=4, label=label)
             elif c.kind == "saturation_time" and c.limit is not None:
-                for s in (-1, 1):
-                    ax.axhline(s * c.limit, color=color, lw=0.8, ls="--")
+                for k, s in enumerate((-1, 1)):
+                    ax.axhline(s * c.limit, color=color, lw=0.8, ls="--", label=label if k else None)
+            else:
+                ax.plot([], [], color=color, lw=4, label=label)
         if ax.get_legend_handles_labels()[0]:
             ax.legend(fontsize=7, loc="best")
     verdict = "PASS" if r.passed else "FAIL"
