@@ -326,3 +326,17 @@ def test_a_current_profile_is_linear_between_its_points(pid_fmu, tmp_path):
     assert np.allclose(cx[inside], 0.5 * (t[inside] - 0.01), atol=1e-12)
     assert np.allclose(cy[inside], -0.2 * (t[inside] - 0.01), atol=1e-12)
     assert np.all(cx[t > 1.01 + 1e-9] == 0.5) and np.all(cy[t > 1.01 + 1e-9] == -0.2)
+
+
+def test_gauss_seidel_master_reproduces_the_control_studys_cascade_bits(fmus, tmp_path):
+    """bench/autopilot.toml with master = "gauss-seidel" is the control study's cascade with
+    the tank (uuvtmv.closed_loop), on the same master: the same bits."""
+    from uuvtmv import closed_loop
+    text = bench_text("autopilot.toml", replace=[('master = "jacobi"', 'master = "gauss-seidel"')])
+    b = load_bench(write(tmp_path, text))
+    r = run_scenario(b, dataclasses.replace(b.scenarios[0], duration=3.0))
+    study = closed_loop.simulate(closed_loop.Case(recovery=3.0 - closed_loop.FIRE))
+    assert len(study.series["t"]) == len(r.trace["time"]) == 301
+    for mine, theirs in [("eta", "eta"), ("y_u", "y_u"), ("m_ballast", "m_ballast"), ("alpha", "alpha"),
+                         ("controller.delta", "delta"), ("controller.q_ballast", "q_ballast")]:
+        assert np.array_equal(r.trace[mine], study.series[theirs]), mine
