@@ -2,7 +2,8 @@
 with sensor models and pass/fail criteria, JUnit output.
 
 * the shipped bench/autopilot.toml reproduces bench/run_bench.py's FMPy run bit for bit
-  at the same step (5 s at 0.01 s);
+  at the same step (5 s at 0.01 s), libcosim from the generated OSP structure too, and
+  with master = "gauss-seidel" the control study's cascade;
 * a pitch PID controller this project did not write (pythonfmu, its own port names,
   degrees; bench/controllers/pitch_pid.py) passes bench/pitch_pid.toml through the
   command: exit 0, a JUnit file a standard parser reads with one test case per
