@@ -1,6 +1,7 @@
 """`uuvtmv` command line: sweeps of the UuvTmvSeparation FMU on Dask, and their reports.
 
     uuvtmv sweep STUDY.toml --workers N [--scheduler ADDRESS] --out DIR [--fmu PATH] [--batch N] [--dashboard]
+                [--runner compiled|fmpy]
     uuvtmv report DIR
     uuvtmv check STUDY.toml [--fmu PATH]     (validate a study file, print its design size)
 """
@@ -14,11 +15,13 @@ import sys
 
 
 def _sweep(a):
+    from .errors import SweepError
     from .study import StudyError
-    from .sweep import SweepError, sweep
+    from .sweep import sweep
     try:
         r = sweep(a.study, a.out, workers=a.workers, scheduler=a.scheduler, fmu=a.fmu, batch=a.batch,
-                  dashboard=a.dashboard, progress=not a.quiet, report=not a.no_report)
+                  dashboard=a.dashboard, progress=not a.quiet, report=not a.no_report,
+                  runner=a.runner)
     except (StudyError, SweepError) as e:
         print(f"uuvtmv: {e}", file=sys.stderr)
         return 2
@@ -39,8 +42,8 @@ def _sweep(a):
 
 
 def _report(a):
+    from .errors import SweepError
     from .report import report_dir
-    from .sweep import SweepError
     try:
         s = report_dir(a.dir)
     except SweepError as e:
@@ -75,6 +78,9 @@ def main(argv=None):
     s.add_argument("--fmu", help="the FMU (default target/fmu/UuvTmvSeparation.fmu)")
     s.add_argument("--batch", type=int, help="cases per task (default: about 8 tasks per worker, 20..1000)")
     s.add_argument("--dashboard", action="store_true", help="serve the dask dashboard (needs bokeh)")
+    s.add_argument("--runner", choices=("compiled", "fmpy"),
+                   help="case runner: compiled (the FMU's C API from Rust; default when installed) or fmpy "
+                        "(the pure-Python reference); the same results")
     s.add_argument("--quiet", action="store_true", help="no progress bar")
     s.add_argument("--no-report", action="store_true", help="summary only, no plots")
     s.set_defaults(fn=_sweep)

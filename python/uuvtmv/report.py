@@ -1,9 +1,11 @@
-"""Plots and the sensitivity ranking of a finished sweep (matplotlib, Agg).
+"""Plots and the sensitivity ranking of a finished sweep (matplotlib, Agg); the numbers
+they show come from stats.py.
 
     DIR/plots/histograms.png    Monte Carlo histograms of the metrics (display units)
     DIR/plots/exceedance.png    P(metric beyond x) with a 95% Wilson band; the study's limits marked
     DIR/plots/surface.png       a metric over two factors (grid contour, or interpolated scatter)
     DIR/plots/sensitivity.png   standardised regression coefficients, factor x metric, with R²
+    DIR/plots/sobol.png         first- and total-order Sobol indices with 95% intervals (sobol designs)
     DIR/sensitivity.json
 """
 
@@ -12,18 +14,20 @@ from __future__ import annotations
 import json
 import math
 import os
+from typing import Any
 
 import numpy as np
 import pyarrow as pa
 
-from .sweep import numeric, wilson
+from .stats import numeric, numeric_factors, ok_rows, sobol_indices, src, summarize, varies, wilson
+from .store import combine, read_manifest
 
 DEG = {"rad": ("deg", 180.0 / math.pi), "rad/s": ("deg/s", 180.0 / math.pi)}
 # plotted when the study gives no limits: the magnitudes that matter for safety
 DEFAULT_EXCEEDANCE = ("d_eta", "traj_etad_min", "traj_d_depth_max")
 
 
-def _display(manifest, name):
+def _display(manifest: dict[str, Any], name: str) -> tuple[str, float]:
     u = manifest.get("units", {}).get(name, {})
     unit = u.get("unit")
     if name == "traj_etad_min":
@@ -35,58 +39,28 @@ def _display(manifest, name):
     return unit or "", 1.0
 
 
-def _label(manifest, name):
+def _label(manifest: dict[str, Any], name: str) -> str:
     unit, _ = _display(manifest, name)
     return f"{name} [{unit}]" if unit else name
 
 
-def _values(t, manifest, name):
+def _values(t: pa.Table, manifest: dict[str, Any], name: str) -> np.ndarray:
     _, scale = _display(manifest, name)
     return numeric(t, name) * scale
 
 
-def _varies(x):
-    f = x[np.isfinite(x)]
-    return f.size > 1 and np.ptp(f) > 1e-12 * max(1.0, float(np.abs(f).max()))
-
-
-def numeric_factors(t: pa.Table, names):
-    out = []
-    for n in names:
-        try:
-            x = numeric(t, n)
-        except TypeError:
-            continue
-        if np.isfinite(x).all() and np.ptp(x) > 0:
-            out.append(n)
-    return out
-
-
-def src(t: pa.Table, factors, metric):
-    """Standardised regression coefficients of `metric` on `factors` (finite rows), and R²."""
-    y = numeric(t, metric)
-    X = np.column_stack([numeric(t, f) for f in factors]) if factors else np.empty((len(y), 0))
-    m = np.isfinite(y) & np.isfinite(X).all(axis=1)
-    X, y = X[m], y[m]
-    if len(y) < len(factors) + 2 or np.std(y) == 0:
-        return None
-    Xs = (X - X.mean(0)) / X.std(0)
-    ys = (y - y.mean()) / y.std()
-    beta, *_ = np.linalg.lstsq(Xs, ys, rcond=None)
-    r2 = 1.0 - np.sum((ys - Xs @ beta) ** 2) / np.sum(ys ** 2)
-    return {f: float(b) for f, b in zip(factors, beta)}, float(r2)
-
-
-def make_report(out: str, t: pa.Table, manifest: dict) -> dict:
+def make_report(out: str, t: pa.Table, manifest: dict[str, Any]) -> dict[str, Any]:
+    """The plots of results `t` in DIR/plots and DIR/sensitivity.json; returns the plots
+    written and the sensitivity ranking (for the summary)."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     pdir = os.path.join(out, "plots")
     os.makedirs(pdir, exist_ok=True)
-    ok = t.filter(pa.array([s == "ok" for s in t.column("status").to_pylist()]))
+    ok = ok_rows(t)
     metrics = [m for m in manifest["metrics"] + manifest["trajectory_metrics"]
-               if _varies(numeric(ok, m))] if ok.num_rows else []
+               if varies(numeric(ok, m))] if ok.num_rows else []
     written = []
 
     # histograms
@@ -179,6 +153,38 @@ def make_report(out: str, t: pa.Table, manifest: dict) -> dict:
         plt.close(fig)
         written.append("plots/sensitivity.png")
 
+    # Sobol indices (a sobol design): every metric with indices, S1 and ST per factor
+    extra: dict[str, Any] = {}
+    if manifest.get("kind") == "sobol":
+        sob = sobol_indices(t, manifest["factors"], manifest["metrics"] + manifest["trajectory_metrics"])
+        extra["sobol"] = sob
+        shown = [m for m, d in sob.items() if "S1" in d]
+        if shown:
+            fs = manifest["factors"]
+            nc = min(3, len(shown))
+            nr = math.ceil(len(shown) / nc)
+            fig, axs = plt.subplots(nr, nc, figsize=(1.2 + 1.1 * len(fs) * nc, 2.9 * nr), squeeze=False)
+            xs = np.arange(len(fs))
+            for a, m in zip(axs.flat, shown):
+                d = sob[m]
+                a.bar(xs - 0.2, [d["S1"][f] for f in fs], 0.4, yerr=[d["S1_conf"][f] for f in fs],
+                      color="tab:blue", capsize=3, label="first order S1")
+                a.bar(xs + 0.2, [d["ST"][f] for f in fs], 0.4, yerr=[d["ST_conf"][f] for f in fs],
+                      color="tab:orange", capsize=3, label="total order ST")
+                a.set_xticks(xs, fs, rotation=20, fontsize=8)
+                a.set_title(m, fontsize=9)
+                a.set_ylim(min(0.0, a.get_ylim()[0]), max(1.05, a.get_ylim()[1]))
+                a.axhline(0, color="k", lw=0.5)
+                a.grid(True, axis="y", lw=0.3)
+            for a in list(axs.flat)[len(shown):]:
+                a.axis("off")
+            axs.flat[0].legend(fontsize=7)
+            fig.suptitle(f"Sobol indices (Saltelli, {t.num_rows} cases; bars: 95% bootstrap intervals)", fontsize=9)
+            fig.tight_layout()
+            fig.savefig(os.path.join(pdir, "sobol.png"), dpi=90)
+            plt.close(fig)
+            written.append("plots/sobol.png")
+
     # response surface of one metric over two factors
     sm = manifest.get("surface") or ("d_eta" if "d_eta" in metrics else (metrics[0] if metrics else None))
     if sm in metrics and len(factors) >= 2:
@@ -256,25 +262,18 @@ def make_report(out: str, t: pa.Table, manifest: dict) -> dict:
         plt.close(fig)
         written.append("plots/surface.png")
 
-    return {"plots": written, "sensitivity_ranking": ranking}
+    return {"plots": written, "sensitivity_ranking": ranking, **extra}
 
 
-def report_dir(out: str) -> dict:
+def report_dir(out: str) -> dict[str, Any]:
     """`uuvtmv report DIR`: plots and summary again from DIR/results.parquet."""
     import pyarrow.parquet as pq
 
-    from .sweep import summarize
-    mpath = os.path.join(out, "manifest.json")
-    if not os.path.exists(mpath):
-        from .sweep import SweepError
-        raise SweepError(f"{out} is not a sweep's folder (no manifest.json)")
-    with open(mpath) as f:
-        manifest = json.load(f)
+    manifest = read_manifest(out)
     path = os.path.join(out, "results.parquet")
     if os.path.exists(path):
         t = pq.read_table(path)
     else:  # parts only (e.g. the sweep was stopped at the end): combine them, if complete
-        from .sweep import combine
         t = combine(out, manifest["n_cases"])
     extra = make_report(out, t, manifest)
     old = os.path.join(out, "summary.json")

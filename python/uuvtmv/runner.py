@@ -51,7 +51,9 @@ class FmuSource:
             return cls(hashlib.sha256(f.read()).hexdigest(), path)
 
 
-def _unpacked(src: FmuSource, blob: bytes | None):
+def unpacked(src: FmuSource, blob: bytes | None) -> tuple[str, str]:
+    """(FMU path, unzip folder) of `src` in this process: unpacked once, from the path if it
+    holds the FMU with that SHA-256, else from `blob` (its bytes)."""
     with _extract_lock:
         if src.sha256 in _extracted:
             return _extracted[src.sha256]
@@ -81,7 +83,7 @@ class Instance:
     """One FMU instance of a worker thread, its log, and the hot-path C calls."""
 
     def __init__(self, src: FmuSource, blob: bytes | None = None):
-        self.path, self.unzipdir = _unpacked(src, blob)
+        self.path, self.unzipdir = unpacked(src, blob)
         self.log: list = []
         self.instantiations = 0
         self.resets = 0
@@ -211,6 +213,20 @@ def communication_points(step: float, end: float, edges=()) -> list:
     return pts
 
 
+#: Debug only: a worker that is handed this case index dies (SIGKILL) before running its
+#: batch, as a crash of the FMU or the runner would kill it. For testing that a lost batch
+#: is retried once and then recorded as failed; unset in normal use.
+CRASH_ENV = "UUVTMV_DEBUG_CRASH_CASE"
+
+
+def crash_hook(cases) -> None:
+    """Kill this process if CRASH_ENV names one of `cases` (see CRASH_ENV)."""
+    v = os.environ.get(CRASH_ENV)
+    if v is not None and int(v) in {int(c) for c in cases}:
+        import signal
+        os.kill(os.getpid(), signal.SIGKILL)
+
+
 RESULT_FIELDS = ("status", "message", "wall_time", "T_trim", "M_elev_trim", "traj_etad_min", "traj_d_depth_max")
 
 
@@ -302,6 +318,8 @@ def run_batch(src: FmuSource, blob, step: float, end: float, metric_vars, cases)
     """`cases`: [(case index, fmu parameters, scenario values)]. Returns columns:
     case, the RESULT_FIELDS, and one per metric."""
     metric_vars = [tuple(m) for m in metric_vars]
+    cases = list(cases)
+    crash_hook(c[0] for c in cases)
     inst = instance(src, blob)
     cols = {"case": []}
     for k in RESULT_FIELDS:

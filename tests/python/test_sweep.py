@@ -17,7 +17,9 @@ from conftest import ROOT
 from uuvtmv.driver import Plant
 from uuvtmv.runner import FmuSource, communication_points
 from uuvtmv.study import FmuInfo, StudyError, load_study, with_settings
-from uuvtmv.sweep import SweepError, make_plan, serial_results, sweep
+from uuvtmv.errors import SweepError
+from uuvtmv.plan import make_plan
+from uuvtmv.sweep import serial_results, sweep
 
 # The worked example study, at the sizes each test needs.
 EXAMPLE = os.path.join(ROOT, "studies", "mc_depth_pulse.toml")
@@ -188,7 +190,7 @@ def test_bad_factor_tables_are_rejected_naming_the_key(info, factors, key, probl
 
 
 BAD_TOP = [
-    ('[design]\nkind = "sobol"\n', "design.kind", "unknown design"),
+    ('[design]\nkind = "morris"\n', "design.kind", "unknown design"),
     ('[design]\nkind = "mc"\nseed = 1\n', "design.cases", "missing"),
     ('[design]\nkind = "mc"\ncases = "10"\nseed = 1\n', "design.cases", "integer"),
     ('[design]\nkind = "mc"\ncases = 0\nseed = 1\n', "design.cases", ">= 1"),
@@ -502,7 +504,7 @@ min = -0.005
 
 
 def test_wilson_interval():
-    from uuvtmv.sweep import wilson
+    from uuvtmv.stats import wilson
     lo, hi = wilson(0, 100)
     assert lo == 0.0 and abs(hi - 0.03699) < 1e-4
     lo, hi = wilson(50, 100)
