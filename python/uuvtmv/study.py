@@ -3,7 +3,7 @@
 A study is checked as a whole against the FMU's modelDescription before any case runs;
 every problem raises `StudyError` with the key it is about (``factors.depth0.sd``).
 
-    [design]  kind = "grid" | "lhs" | "mc", cases (lhs/mc), seed (lhs/mc)
+    [design]  kind = "grid" | "lhs" | "mc" | "sobol", cases (lhs/mc/sobol), seed (lhs/mc/sobol)
     [run]     step, end, pulse_start (default 0.3 s)
     [parameters]  constants applied to every case (any target, see below)
     [factors.NAME]  one table per factor
@@ -16,9 +16,10 @@ Targets. A factor or a constant sets a *target*: any FMU parameter by its name
 a second FMU (an autopilot, a launcher) is added by registering another component whose
 parameters then resolve the same way (by name, or qualified ``component.name``).
 
-Factors. For "mc" and "lhs" every factor has a distribution, sampled by inverse CDF from
-one uniform per case and factor (Monte Carlo: numpy Generator; LHS: one point per
-stratum):
+Factors. For "mc", "lhs" and "sobol" every factor has a distribution, sampled by inverse
+CDF from one uniform per case and factor (Monte Carlo: numpy Generator; LHS: one point per
+stratum; Sobol: Saltelli's sample from SALib, `cases` base points (a power of 2), N (k + 2)
+cases for k factors, for first- and total-order Sobol indices):
 
     dist = "uniform"      low, high
     dist = "normal"       mean, sd
@@ -314,7 +315,7 @@ FACTOR_KEYS = {
     "choice": ("dist", "values", "weights", "sets"),
 }
 DISTS = tuple(FACTOR_KEYS)
-DESIGNS = ("grid", "lhs", "mc")
+DESIGNS = ("grid", "lhs", "mc", "sobol")
 
 
 def _parse_values(spec, key, target):
@@ -475,6 +476,9 @@ class Study:
         rng = np.random.default_rng(self.seed)
         n = self.cases
         out = {}
+        if self.kind == "sobol":
+            u = self.sobol_unit_sample()
+            return {f.name: _column(list(f.ppf(u[:, j]))) for j, f in enumerate(self.factors)}
         for f in self.factors:
             if self.kind == "mc":
                 u = rng.random(n)
@@ -486,7 +490,22 @@ class Study:
     def n_cases(self):
         if self.kind == "grid":
             return int(np.prod([len(f.levels) for f in self.factors]))
+        if self.kind == "sobol":
+            return self.cases * (len(self.factors) + 2)
         return self.cases
+
+    def sobol_problem(self) -> dict:
+        """SALib's problem of a sobol design: every factor on [0, 1], the uniform that its
+        inverse CDF maps to the factor's value."""
+        return {"num_vars": len(self.factors), "names": self.factor_names, "bounds": [[0.0, 1.0]] * len(self.factors)}
+
+    def sobol_unit_sample(self) -> np.ndarray:
+        """Saltelli's sample (SALib, first and total order: N (k + 2) rows for N = `cases`
+        base points and k factors, scrambled Sobol' sequence seeded by `seed`) in the unit
+        hypercube; case i is row i."""
+        from SALib.sample import sobol as saltelli
+        return saltelli.sample(self.sobol_problem(), self.cases, calc_second_order=False, scramble=True,
+                               seed=self.seed)
 
 
 def _column(vals):
@@ -552,6 +571,9 @@ def parse_study(raw: dict, info: FmuInfo, extra_components=()) -> Study:
     else:
         cases = _int(d, "cases", "design", minimum=1)
         seed = _int(d, "seed", "design", minimum=0)
+        if kind == "sobol" and cases & (cases - 1):
+            raise StudyError("design.cases", f"a sobol design needs a power of 2 base points (got {cases}): "
+                                             f"its Sobol' sequence converges only for N = 2^m")
 
     r = _table(raw, "run", "")
     _only(r, ("step", "end", "pulse_start"), "run")
