@@ -38,6 +38,24 @@ if ! .venv/bin/python -c 'import uuvtmv.sweep' >/dev/null 2>&1 || [ ! -x .venv/b
   .venv/bin/pip install -q --disable-pip-version-check --no-deps -e python
 fi
 
+# The compiled case runner of the sweeps (sweep-runner/, docs/sweeps.md): a PyO3 extension
+# built by maturin (pinned in requirements.txt) from the workspace's Cargo.lock and
+# installed into .venv as the module uuvtmv_sweep_runner, which uuvtmv uses when it is
+# there. Rebuilt only when its sources, the lock file or the interpreter change; cargo
+# works offline once the crates are downloaded.
+if command -v cargo >/dev/null 2>&1; then
+  stamp="$( (cat Cargo.lock sweep-runner/Cargo.toml sweep-runner/pyproject.toml sweep-runner/src/*.rs; .venv/bin/python -VV) | sha256sum | cut -c1-16)"
+  if [ "$(cat .venv/.sweep-runner 2>/dev/null)" != "$stamp" ] || ! .venv/bin/python -c 'import uuvtmv_sweep_runner' >/dev/null 2>&1; then
+    echo "setup: building the compiled sweep runner (sweep-runner/) into .venv"
+    rm -f target/wheels/uuvtmv_sweep_runner-*.whl
+    .venv/bin/maturin build --release --quiet -m sweep-runner/Cargo.toml -i .venv/bin/python --out target/wheels
+    .venv/bin/pip install -q --disable-pip-version-check --no-deps --force-reinstall target/wheels/uuvtmv_sweep_runner-*.whl
+    echo "$stamp" > .venv/.sweep-runner
+  fi
+else
+  echo "setup: cargo not found: sweeps use the FMPy runner (--runner fmpy)" >&2
+fi
+
 # --- Cross platforms (issue #10, docs/platforms.md) -----------------------------------
 # fmu-build packs win64 and darwin64 binaries besides linux64: Rust's standard library for
 # the three cross targets, Debian's mingw-w64 linker (win64), Wine for the win64 test, and
