@@ -1,23 +1,28 @@
-"""Speed of a sweep: the same cases three ways in one run, at a 10-ms communication step.
+"""Speed of a sweep: the same Monte Carlo cases (the worked example, to 0.9 s) several
+ways in one run, side by side, and the ratios the sweeps are held to (docs/sweeps.md).
 
-    .venv/bin/python scripts/bench_sweep.py [--cases 20000] [--fmu PATH]
+    .venv/bin/python scripts/bench_sweep.py [--cases 500000] [--baseline-cases 20000] [--step 0.01]
 
 1. a plain single-process FMPy loop (FMU2Slave's own methods, one instance, fmi2Reset
-   between cases, f_sep set only at the pulse edges, the metrics and the trajectory
-   extrema read once at the end as the sweep does), and the sweep's own case runner in
-   this process without Dask;
-2. the sweep (`uuvtmv.sweep.sweep`, Parquet parts included) on 1 Dask worker;
-3. the same on 2 workers.
+   between cases, f_sep set only at the pulse edges, the metrics read once at the end)
+   over the first --baseline-cases cases (its rate does not depend on how many);
+2. the FMPy case runner (`--runner fmpy`) in this process, over the same baseline cases;
+3. the compiled case runner (`--runner compiled`, sweep-runner/) in this process, every case;
+4. the native plant on every case, in-process Rust with no FMI layer
+   (`cargo build --release -p uuv-tmv-fmu --example native_cases`);
+5. `uuvtmv sweep STUDY --workers 1` and `--workers 2` as a user runs them: the command's
+   wall time from start to exit, with the interpreter's start-up, the Dask LocalCluster,
+   the Parquet parts, results.parquet, the summary and the plots;
+6. the compiled runner at a 1-s step on 2000 cases: the same metrics as at --step.
 
-Prints cases/min, the Dask start-up time (LocalCluster up and every worker connected),
-and the resident memory growth of the loop's process / of each worker over the run. The
-workers are warmed (import, FMU unpacked, instance made) before the clock starts; the
-start-up figure is separate. A figure, not a test: the machine's other load shows in it.
+Prints cases/min, CPU µs per case, the ratios against their targets, and the load average
+at the start and the end. A figure, not a test: the machine's other load shows in it.
 """
 
 import argparse
-import logging
+import json
 import os
+import subprocess
 import sys
 import tempfile
 import time
@@ -29,9 +34,13 @@ ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
 sys.path.insert(0, os.path.join(ROOT, "python"))
 
 from uuvtmv.driver import DEFAULT_FMU, Plant  # noqa: E402
+import pyarrow.parquet as pq  # noqa: E402
+
+from uuvtmv import compiled  # noqa: E402
 from uuvtmv.runner import FmuSource, communication_points, run_batch  # noqa: E402
 from uuvtmv.study import FmuInfo, load_study, with_settings  # noqa: E402
-from uuvtmv.sweep import make_plan, sweep  # noqa: E402
+from uuvtmv.plan import make_plan  # noqa: E402
+from uuvtmv.sweep import run_serial_batch  # noqa: E402
 
 EXAMPLE = os.path.join(ROOT, "studies", "mc_depth_pulse.toml")  # the worked example study
 
@@ -40,14 +49,14 @@ def rss():
     return psutil.Process().memory_info().rss
 
 
-def plain_loop(plan, fmu):
+def plain_loop(plan, fmu, n):
     """FMPy's FMU2Slave methods, nothing else: the baseline."""
     p = Plant(fmu)
     vr = p.vr
     metric_vrs = [vr[m.name] for m in plan.study.info.metrics if m.type == "Real"] + [vr["etad_min"], vr["sink_max"]]
     f_vr = [vr["f_sep"]]
     st = plan.study
-    out = np.empty(plan.n)
+    out = np.empty(n)
 
     def case(i):
         _, params, scen = plan.case(i)
@@ -74,102 +83,191 @@ def plain_loop(plan, fmu):
     case(0)  # warm
     m0 = rss()
     t, c = time.perf_counter(), time.process_time()
-    for i in range(plan.n):
+    for i in range(n):
         out[i] = case(i)
     dt, cpu = time.perf_counter() - t, time.process_time() - c
     return dt, cpu, rss() - m0, out
 
 
-def in_process(plan, src):
+def fmpy_runner(plan, src, n):
+    """The FMPy case runner in this process over the first n cases."""
     st = plan.study
     run_batch(src, None, st.step, st.end, plan.metric_vars, [plan.case(0)])  # warm
-    cases = [plan.case(i) for i in range(plan.n)]
-    m0 = rss()
+    cases = [plan.case(i) for i in range(n)]
     t, c = time.perf_counter(), time.process_time()
     cols = run_batch(src, None, st.step, st.end, plan.metric_vars, cases)
     dt, cpu = time.perf_counter() - t, time.process_time() - c
-    return dt, cpu, rss() - m0, np.array(cols["d_eta"], dtype=float)
+    return dt, cpu, np.array(cols["d_eta"], dtype=float)
 
 
-def dask_run(plan, text, study, src, workers, fmu):
-    from distributed import Client, LocalCluster
+def compiled_runner(plan, src, batch=20000):
+    """The compiled case runner in this process over every case, in batches."""
+    run_serial_batch(plan, src, [0], "compiled")  # warm: FMU unpacked, library loaded, instance made
+    m0 = rss()
+    t, c = time.perf_counter(), time.process_time()
+    parts = [run_serial_batch(plan, src, range(k, min(plan.n, k + batch)), "compiled")
+             for k in range(0, plan.n, batch)]
+    dt, cpu = time.perf_counter() - t, time.process_time() - c
+    d_eta = np.concatenate([p.column("d_eta").to_numpy(zero_copy_only=False) for p in parts])
+    return dt, cpu, rss() - m0, d_eta, parts
+
+
+def native(plan, fmu):
+    """The native plant on every case (examples/native_cases of uuv-tmv-fmu)."""
+    exe = os.path.join(ROOT, "target", "release", "examples", "native_cases")
+    if not os.path.exists(exe):
+        return None
+    from fmpy import extract
+    st = plan.study
+    fmu_cols, scen = plan._target_columns()
+    lines = "\n".join(f"{d!r} {f!r} {s!r} {u!r}" for d, f, s, u in
+                      zip(fmu_cols["depth0"].tolist(), scen["pulse_force"].tolist(), scen["pulse_start"].tolist(),
+                          scen["pulse_duration"].tolist()))
+    with tempfile.TemporaryDirectory() as tmp:
+        unz = extract(fmu, unzipdir=tmp)
+        res = os.path.join(unz, "resources")
+        subprocess.run([exe, res, repr(st.step), repr(st.end)], input="\n".join(lines.splitlines()[:200]),
+                       capture_output=True, text=True, check=True)  # warm
+        r = subprocess.run([exe, res, repr(st.step), repr(st.end)], input=lines, capture_output=True, text=True,
+                           check=True)
+    n, dt, cpu, total = r.stdout.split()
+    return float(dt), float(cpu), float(total)
+
+
+def cli(study_path, fmu, workers, out):
+    """`uuvtmv sweep` as a user types it: wall time from the command's start to its exit."""
+    exe = os.path.join(os.path.dirname(sys.executable), "uuvtmv")
     t = time.perf_counter()
+    r = subprocess.run([exe, "sweep", study_path, "--workers", str(workers), "--out", out, "--fmu", fmu, "--quiet"],
+                       capture_output=True, text=True)
+    dt = time.perf_counter() - t
+    if r.returncode != 0:
+        raise SystemExit(f"uuvtmv sweep failed: {r.stderr}")
+    with open(os.path.join(out, "summary.json")) as f:
+        timing = json.load(f)["timing"]
+    d_eta = pq.read_table(os.path.join(out, "results.parquet"), columns=["d_eta"]).column("d_eta")
+    return dt, timing, d_eta.to_numpy(zero_copy_only=False)
+
+
+def memory(plan, text, study, src, fmu, workers=2):
+    """Worker RSS growth over a whole sweep on a warmed LocalCluster (default batches)."""
+    import logging
+
+    from distributed import Client, LocalCluster
+
+    from uuvtmv.sweep import sweep
     cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
                            silence_logs=logging.ERROR, memory_limit=0)
     client = Client(cluster)
-    client.wait_for_workers(workers)
-    startup = time.perf_counter() - t
     try:
-        st = plan.study
-        addrs = list(client.scheduler_info()["workers"])
-        warm = [client.submit(run_batch, src, None, st.step, st.end, plan.metric_vars, [plan.case(0)],
-                              workers=[a], pure=False) for a in addrs]
-        client.gather(warm)
-        del warm
-
-        def worker_rss():
-            return psutil.Process().memory_info().rss
-
-        def worker_cpu():
-            c = psutil.Process().cpu_times()
-            return c.user + c.system
-        m0 = client.run(worker_rss)
-        c0 = client.run(worker_cpu)
-        with tempfile.TemporaryDirectory() as out:
-            t, cm = time.perf_counter(), time.process_time()
-            r = sweep(None, out, scheduler=cluster.scheduler_address, fmu=fmu, study=study, study_text=text,
-                      progress=False, report=False, batch=max(100, plan.n // (8 * workers)))
-            dt, client_cpu = time.perf_counter() - t, time.process_time() - cm
-        m1 = client.run(worker_rss)
-        c1 = client.run(worker_cpu)
-        growth = [m1[a] - m0[a] for a in m0]
-        cpu = sum(c1[a] - c0[a] for a in c0)
-        d_eta = np.array(r.table.column("d_eta").to_pylist(), dtype=float)
-        return startup, dt, r.timing["run_s"], growth, cpu, client_cpu, d_eta
+        client.wait_for_workers(workers)
+        with tempfile.TemporaryDirectory() as out:  # warm: imports, FMU unpacked, instance made
+            sweep(None, os.path.join(out, "warm"), scheduler=cluster.scheduler_address, fmu=fmu,
+                  study=load_study(with_settings(text, cases=200), study.info, text=True), progress=False,
+                  report=False)
+            m0 = client.run(rss)
+            t = time.perf_counter()
+            r = sweep(None, os.path.join(out, "run"), scheduler=cluster.scheduler_address, fmu=fmu, study=study,
+                      study_text=text, progress=False, report=False)
+            dt = time.perf_counter() - t
+            m1 = client.run(rss)
+        return dt, r.timing["batch"], [m1[a] - m0[a] for a in m0]
     finally:
         client.close()
         cluster.close()
 
 
+def same(a, b):
+    return bool(np.array_equal(np.asarray(a, dtype=float).view(np.int64), np.asarray(b, dtype=float).view(np.int64)))
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--cases", type=int, default=20000)
+    ap.add_argument("--cases", type=int, default=500000)
+    ap.add_argument("--baseline-cases", type=int, default=20000, help="cases of the FMPy loops (1, 2)")
     ap.add_argument("--fmu", default=DEFAULT_FMU)
-    ap.add_argument("--step", type=float, default=0.01,
-                    help="communication step, s (the results do not depend on it; 1.0 steps only at the pulse edges)")
+    ap.add_argument("--step", type=float, default=0.01, help="communication step, s")
+    ap.add_argument("--memory", action="store_true",
+                    help="only the worker memory growth over one sweep of --cases on 2 warmed workers")
     a = ap.parse_args()
+    if not compiled.available():
+        raise SystemExit("the compiled runner is not installed: scripts/setup.sh builds it")
     with open(EXAMPLE) as f:
         text = with_settings(f.read(), cases=a.cases, step=a.step)
     study = load_study(text, FmuInfo.from_fmu(a.fmu), text=True)
     plan = make_plan(study)
     src = FmuSource.of(a.fmu)
-    n = plan.n
-    print(f"{n} cases (Monte Carlo over depth0, pulse_force, pulse_duration), {a.step * 1e3:g}-ms step to 0.9 s, "
-          f"{os.cpu_count()} cores, load average {os.getloadavg()[0]:.2f} at the start")
+    n, nb = plan.n, min(a.baseline_cases, plan.n)
+    load0 = os.getloadavg()
+    print(f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}: {n} cases (Monte Carlo over depth0, pulse_force, "
+          f"pulse_duration), {a.step * 1e3:g}-ms step to 0.9 s, {os.cpu_count()} cores, load average "
+          f"{load0[0]:.2f} {load0[1]:.2f} {load0[2]:.2f} at the start")
     mb = 1 / 2 ** 20
-
-    print(f"{'':<34}{'cases/min':>11}{'CPU µs/case':>13}  (CPU time of the process(es) running cases)")
-    dt, cpu, dm, ref = plain_loop(plan, a.fmu)
-    print(f"{'plain FMPy loop, 1 process':<34}{60 * n / dt:>11.0f}{1e6 * cpu / n:>13.0f}  "
-          f"RSS +{dm * mb:.1f} MiB")
-    dt, cpu, dm, d = in_process(plan, src)
-    print(f"{'sweep case runner, in process':<34}{60 * n / dt:>11.0f}{1e6 * cpu / n:>13.0f}  "
-          f"RSS +{dm * mb:.1f} MiB, same d_eta bits: {np.array_equal(d.view(np.int64), ref.view(np.int64))}")
-    rates, total_cpu = {}, {}
-    for w in (1, 2):
-        startup, dt, run_s, growth, cpu, client_cpu, d = dask_run(plan, text, study, src, w, a.fmu)
-        total_cpu[w] = cpu + client_cpu
-        rates[w] = 60 * n / dt
-        print(f"{f'sweep on Dask, {w} worker' + ('s' if w > 1 else ''):<34}{rates[w]:>11.0f}{1e6 * cpu / n:>13.0f}  "
-              f"wall {dt:.2f} s incl. parts and results.parquet (tasks {run_s:.2f} s); "
-              f"Dask start-up {startup:.2f} s; worker RSS +{', +'.join(f'{g * mb:.1f}' for g in growth)} MiB; "
-              f"same d_eta bits: {np.array_equal(d.view(np.int64), ref.view(np.int64))}; "
-              f"client + scheduler CPU {1e6 * client_cpu / n:.0f} µs/case")
-    ceiling = (os.cpu_count() or 1) * 60.0 * n / total_cpu[2]
-    print(f"\nCPU-bound ceiling on {os.cpu_count()} cores to ourselves (from the 2-worker run's CPU time, workers + "
-          f"client + scheduler): {ceiling:.0f} cases/min -- a projection, not a measurement")
-    print(f"2 workers / 1 worker = {rates[2] / rates[1]:.2f}x (target >= 1.7x); 2 workers "
-          f"{rates[2]:.0f} cases/min (target >= 450000); load average {os.getloadavg()[0]:.2f} at the end")
+    if a.memory:
+        dt, b, growth = memory(plan, text, study, src, a.fmu)
+        print(f"sweep of {n} cases on 2 workers in {dt:.1f} s ({60 * n / dt:.0f} cases/min, batches of {b}): "
+              f"worker RSS +{', +'.join(f'{g * mb:.1f}' for g in growth)} MiB; load average "
+              f"{os.getloadavg()[0]:.2f} at the end")
+        return
+    print(f"{'':<40}{'cases/min':>11}{'CPU µs/case':>13}")
+    dt, cpu, _, ref = plain_loop(plan, a.fmu, nb)
+    plain_rate = 60 * nb / dt
+    print(f"{f'plain FMPy loop, 1 process ({nb})':<40}{plain_rate:>11.0f}{1e6 * cpu / nb:>13.0f}")
+    dt, cpu, d = fmpy_runner(plan, src, nb)
+    print(f"{f'FMPy case runner, 1 process ({nb})':<40}{60 * nb / dt:>11.0f}{1e6 * cpu / nb:>13.0f}  "
+          f"same d_eta bits as the loop: {same(d, ref)}")
+    dt, cpu, dm, d_c, _ = compiled_runner(plan, src)
+    comp_us, comp_cpu = 1e6 * dt / n, 1e6 * cpu / n
+    print(f"{f'compiled case runner, 1 process ({n})':<40}{60 * n / dt:>11.0f}{1e6 * cpu / n:>13.0f}  "
+          f"{comp_us:.1f} µs/case wall; RSS +{dm * mb:.1f} MiB; same d_eta bits as the FMPy loop: "
+          f"{same(d_c[:nb], ref)}")
+    nat = native(plan, a.fmu)
+    if nat is None:
+        print("native plant: not built (cargo build --release -p uuv-tmv-fmu --example native_cases)")
+    else:
+        ndt, ncpu, nsum = nat
+        csum = float(np.nansum(d_c))
+        print(f"{f'native plant, 1 process ({n})':<40}{60 * n / ndt:>11.0f}{1e6 * ncpu / n:>13.0f}  "
+              f"{1e6 * ndt / n:.1f} µs/case wall; sum of d_eta native {nsum:.12g}, compiled {csum:.12g} "
+              f"(rel. diff {abs(nsum - csum) / abs(csum):.1e})")
+    with tempfile.TemporaryDirectory() as tmp:
+        sp = os.path.join(tmp, "study.toml")
+        with open(sp, "w") as f:
+            f.write(text)
+        runs = {}
+        for w in (1, 2):
+            dt, timing, d = cli(sp, a.fmu, w, os.path.join(tmp, f"w{w}"))
+            runs[w] = (dt, timing)
+            print(f"{f'uuvtmv sweep --workers {w} ({n})':<40}{60 * n / dt:>11.0f}{'':>13}  wall {dt:.2f} s "
+                  f"(Dask start-up {timing['startup_s']:.2f} s, cases {timing['run_s']:.2f} s = "
+                  f"{timing['cases_per_min']:.0f} cases/min, batches of {timing['batch']}); "
+                  f"same d_eta bits as in process: {same(d, d_c)}")
+    # results independent of the step
+    m = min(2000, n)
+    t1 = load_study(with_settings(text, step=1.0), study.info, text=True)
+    p1 = make_plan(t1)
+    a1 = run_serial_batch(p1, src, range(m), "compiled")
+    a0 = run_serial_batch(plan, src, range(m), "compiled")
+    cols = ["phase", "t_release", "t_exit", "t_L", "d_eta", "v_s", "traj_etad_min", "traj_d_depth_max"]
+    indep = []
+    for c in cols:
+        x = a0.column(c).to_numpy(zero_copy_only=False).astype(float)
+        y = a1.column(c).to_numpy(zero_copy_only=False).astype(float)
+        diff = x.view(np.int64) != y.view(np.int64)
+        rel = np.nanmax(np.abs(x - y) / np.maximum(np.abs(x), 1e-300)) if diff.any() else 0.0
+        indep.append(f"{c} {'same bits' if not diff.any() else f'{diff.sum()} differ, max rel. {rel:.1e}'}")
+    load1 = os.getloadavg()
+    print()
+    r1 = 60 * n / runs[2][0] / plain_rate
+    print(f"uuvtmv sweep --workers 2 (everything included) / plain FMPy loop = {r1:.2f}x (target >= 4x)")
+    if nat is not None:
+        print(f"compiled runner / native plant, cost per case = {comp_cpu / (1e6 * ncpu / n):.2f}x CPU time, "
+              f"{comp_us / (1e6 * ndt / n):.2f}x wall (target <= 1.5x); "
+              f"{comp_cpu - 1e6 * ncpu / n:.1f} µs/case of CPU between them")
+    print(f"uuvtmv sweep --workers 2 / --workers 1 = {runs[1][0] / runs[2][0]:.2f}x end to end, "
+          f"{runs[1][1]['run_s'] / runs[2][1]['run_s']:.2f}x the cases' phase (target >= 1.8x)")
+    print(f"results at a 1-s step vs {a.step:g} s ({m} cases): {'; '.join(indep)}")
+    print(f"load average {load1[0]:.2f} {load1[1]:.2f} {load1[2]:.2f} at the end")
 
 
 if __name__ == "__main__":

@@ -253,7 +253,8 @@ def make_report(out: str, t: pa.Table, manifest: dict[str, Any]) -> dict[str, An
             a.contour(PX, PY, Zg, levels=14, colors="k", linewidths=0.3)
             title_extra = f" (quadratic fit, R² = {r2:.3f}" + (f"; {', '.join(others)} at median)" if others else ")")
         fig.colorbar(cs, ax=a, label=_label(manifest, sm))
-        a.plot(tx, ty, "k.", ms=2, alpha=0.5)
+        k = slice(0, 5000)  # the cases as dots: the first 5000 (a sample of the design) keep the plot cheap
+        a.plot(tx[k], ty[k], "k.", ms=2, alpha=0.5)
         a.set_xlabel(("log10 " if logx else "") + fx)
         a.set_ylabel(("log10 " if logy else "") + fy)
         a.set_title(f"{_label(manifest, sm)} over {fx}, {fy}" + title_extra, fontsize=9)

@@ -16,8 +16,12 @@ from uuvtmv.runner import CRASH_ENV, FmuSource
 from uuvtmv.study import FmuInfo
 from uuvtmv.sweep import run_serial_batch, serial_results, sweep
 
-pytestmark = pytest.mark.skipif(not compiled.available(),
-                                reason="the compiled runner is not installed (scripts/setup.sh builds it)")
+
+
+@pytest.fixture(autouse=True)
+def installed():
+    if not compiled.available():
+        pytest.fail("the compiled runner (uuvtmv_sweep_runner) is not installed: scripts/setup.sh builds it")
 
 
 @pytest.fixture(scope="module")
