@@ -13,7 +13,7 @@
 //! exactly (the grid of `uuvtmv.runner.communication_points`), `f_sep` = pulse_force on
 //! [pulse_start, pulse_start + pulse_duration). Prints, on one line: cases, seconds for
 //! all of them (wall, after reading the input), the process's CPU seconds for them, and
-//! the sum of Δη over the cases that completed (a check that they are the same cases).
+//! the sum of the finite Δη of the cases that completed (a check that they are the same cases).
 
 use std::io::Read;
 use std::path::Path;
@@ -132,8 +132,9 @@ fn main() -> ExitCode {
                 break;
             }
         }
-        if ok {
-            sum += plant.metrics().d_eta;
+        let d_eta = plant.metrics().d_eta;
+        if ok && d_eta.is_finite() {
+            sum += d_eta;
         }
     }
     let dt = t0.elapsed().as_secs_f64();
