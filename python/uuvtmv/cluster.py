@@ -4,9 +4,10 @@ with a bounded number in flight, each finished batch written as a part as it arr
 A batch whose task fails — its worker died (a crash of the FMU or the runner), or the
 runner raised — is submitted once more; if that fails too its cases are written as
 failed, with the reason, and the sweep goes on. A LocalCluster's scheduler is made with
-`allowed-failures` 0 so that a worker death is reported at once (and retried here once);
-an external scheduler applies its own `distributed.scheduler.allowed-failures` (default
-3) before that.
+`allowed-failures` 0, so that a worker death is reported at once (and retried here once),
+and `worker-saturation` 1.0, so that a worker holds only the batch it runs and a death
+is held against that batch alone. An external scheduler applies its own settings
+(defaults: 3 reschedules, saturation 1.1) before the client's one retry.
 """
 
 from __future__ import annotations
@@ -44,7 +45,10 @@ def local_cluster(workers: int, dashboard: bool) -> Any:
     # shut down by the client, instead of each printing a KeyboardInterrupt traceback
     old = signal.signal(signal.SIGINT, signal.SIG_IGN) if threading.current_thread() is threading.main_thread() else None
     try:
-        with dask.config.set({"distributed.scheduler.allowed-failures": 0}):
+        # a worker holds only the task it runs (worker-saturation 1.0 with one thread), so a
+        # worker's death is held against that batch alone, and reported at once
+        with dask.config.set({"distributed.scheduler.allowed-failures": 0,
+                              "distributed.scheduler.worker-saturation": 1.0}):
             return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                                 dashboard_address=":8787" if dashboard else None, silence_logs=logging.ERROR,
                                 memory_limit=0)
