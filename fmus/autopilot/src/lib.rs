@@ -237,8 +237,11 @@ mod tests {
     /// The reference geometry of the elevator moment is the paper's (data/paper.json).
     #[test]
     fn published_defaults_are_the_papers() {
-        let paper: serde_json::Value =
-            serde_json::from_str(include_str!("../../../data/paper.json")).unwrap();
+        let paper: serde_json::Value = serde_json::from_str(include_str!(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../data/paper.json"
+        )))
+        .unwrap();
         let d = Params::default();
         assert_eq!(Some(d.S_ref), paper["table4"]["S_ref_m2"].as_f64());
         assert_eq!(Some(d.l_ref), paper["table4"]["l_ref_m"].as_f64());

@@ -390,8 +390,11 @@ mod tests {
     /// paper's scenario).
     #[test]
     fn published_defaults_are_the_papers() {
-        let paper: serde_json::Value =
-            serde_json::from_str(include_str!("../../../data/paper.json")).unwrap();
+        let paper: serde_json::Value = serde_json::from_str(include_str!(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../data/paper.json"
+        )))
+        .unwrap();
         let k5 = paper["mass_cases"]
             .as_array()
             .unwrap()
