@@ -1,5 +1,6 @@
 //! Criterion benches of the physics core (issue #2's speed targets):
-//! one right-hand-side evaluation, one 1-ms macro step, and the whole k_m = 5
+//! one right-hand-side evaluation, one 1-ms macro step (answered from the look-ahead
+//! step), one closed-loop 1-ms step (new inputs, 12 evaluations), and the whole k_m = 5
 //! reference scenario (0.83 s simulated) at rtol 1e-9.
 
 // `criterion_group!` generates `pub fn plant()` and takes no attributes, so its function
@@ -62,6 +63,33 @@ fn benches(c: &mut Criterion) {
         b.iter_batched(
             || plant.clone(),
             |mut pl| {
+                let t = pl.time();
+                pl.advance(t + 1e-3).unwrap();
+                pl
+            },
+            criterion::BatchSize::SmallInput,
+        )
+    });
+    // The closed loop: a plant whose last advances all began with new inputs (so its
+    // steps stop at the communication points), given new inputs again and advanced 1 ms.
+    let mut looped = plant.clone();
+    let base = *looped.inputs();
+    let nudge = |m: f64| Inputs {
+        M_elev: base.M_elev + m,
+        ..base
+    };
+    for k in 1..=4 {
+        looped
+            .set_inputs(nudge(if k % 2 == 0 { 5.0 } else { -5.0 }))
+            .unwrap();
+        let t = looped.time();
+        looped.advance(t + 1e-3).unwrap();
+    }
+    c.bench_function("closed_loop_step_1ms_in_tube", |b| {
+        b.iter_batched(
+            || looped.clone(),
+            |mut pl| {
+                pl.set_inputs(nudge(5.0)).unwrap();
                 let t = pl.time();
                 pl.advance(t + 1e-3).unwrap();
                 pl

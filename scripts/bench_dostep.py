@@ -1,12 +1,22 @@
-"""Cost of a 1-ms DoStep of UuvTmvSeparation.fmu through FMPy, beside the same call on a
+"""Cost of a 1-ms DoStep of UuvTmvSeparation.fmu through FMPy, beside the same calls on a
 trivial FMU (benches/trivial_fmu, built here with gcc), in one run on this machine.
 
     .venv/bin/python scripts/bench_dostep.py [--repeat 20]
 
-Prints µs per call for doStep alone, for the master's per-step triple
-setReal(f_sep) + doStep + getReal(outputs) (target ≤ 1.2 × the trivial FMU), and for the
-closed-loop case where an input changes at every communication step, as when a pitch
-controller sets M_elev each step (target ≤ 1.3 ×; the trivial FMU's input changes too).
+Plant and trivial FMU are timed in the same process, one after the other in every repeat,
+over the paper's 830-step scenario at 1 ms; each figure is the best of the repeats
+(time.perf_counter_ns around the whole loop, divided by the steps). Three ratios:
+
+* plain: doStep alone, inputs constant (the plant's f_sep is set at the pulse's two
+  edges, two setReal calls in 830 steps); target <= 1.2;
+* closed loop: setReal(M_elev) + doStep, M_elev new at every step (the trivial FMU's
+  input new at every step too; the plant's f_sep as in plain), no getReal; target <= 1.3;
+* triple: setReal(f_sep) + doStep + getReal(the continuous outputs), inputs constant
+  but for the pulse (the trivial FMU reads as many values).
+
+Then the native figures of `target/release/examples/step_cost` (the plant's advance
+without FMI, per step and in RHS evaluations), if it is built
+(`cargo build --release --example step_cost`).
 """
 
 import argparse
@@ -53,27 +63,30 @@ def slave(path, name):
     return s, {v.name: v.valueReference for v in md.modelVariables}
 
 
-def time_run(s, vr, n_steps, triple, f_vr=None, out_vrs=None, pulse=None, closed_loop=None):
-    """µs per step; `closed_loop` = (vr, base): that input gets base + a new small value
-    at every step (a controller's output), besides the pulse."""
+def time_run(s, n_steps, mode, f_vr=None, m_vr=None, base=0.0, out_vrs=None, pulse=None):
+    """µs per step. mode: "plain" (doStep; f_sep at the pulse edges), "closed" (setReal of
+    one input new at every step + doStep), "triple" (setReal(f_sep) + doStep + getReal)."""
     h = 1e-3
+    k0, k1 = pulse if pulse else (-1, -1)
     t0 = time.perf_counter_ns()
     for k in range(n_steps):
-        if triple:
-            if closed_loop is not None:
-                c_vr, base = closed_loop
-                if f_vr is not None:
-                    s.setReal([f_vr, c_vr], [pulse(k), base + 1e-3 * (k % 7)])
-                else:
-                    s.setReal([c_vr], [base + 1e-3 * (k % 7)])
-            elif f_vr is not None:
-                s.setReal([f_vr], [pulse(k)])
-            else:
-                s.setReal([0], [0.0])
+        if f_vr is not None and mode != "triple" and (k == k0 or k == k1):
+            s.setReal([f_vr], [145600.0 if k == k0 else 0.0])
+        if mode == "closed":
+            s.setReal([m_vr], [base + 1e-3 * (k % 7)])
+        elif mode == "triple":
+            s.setReal([0 if f_vr is None else f_vr], [145600.0 if k0 <= k < k1 else 0.0])
         s.doStep(k * h, h)
-        if triple:
+        if mode == "triple":
             s.getReal(out_vrs)
     return (time.perf_counter_ns() - t0) / n_steps / 1000.0
+
+
+def restart(s):
+    s.reset()
+    s.setupExperiment(startTime=0.0)
+    s.enterInitializationMode()
+    s.exitInitializationMode()
 
 
 def main():
@@ -89,51 +102,40 @@ def main():
         n = 830  # the paper's scenario: cruise, pulse, coast, 0.3 s after the exit
         outs = [pvr[o] for o in OUTPUTS]
 
-        def pulse(k):
-            return 145600.0 if k0 <= k < k1 else 0.0
-
         results = {}
-        for mode in ("doStep", "triple", "closed"):
-            triple = mode != "doStep"
-            closed = mode == "closed"
+        for mode in ("plain", "closed", "triple"):
             tp, tt = [], []
             for _ in range(args.repeat):
-                plant.reset()
-                plant.setupExperiment(startTime=0.0)
-                plant.enterInitializationMode()
-                plant.exitInitializationMode()
+                restart(plant)
                 plant.setReal([pvr["T_thrust"], pvr["M_elev"]], [T, M])
-                if not triple:
-                    # doStep alone still needs the pulse to separate: set it at its two edges.
-                    tp.append(time_run_edges(plant, pvr, n, k0, k1))
-                else:
-                    tp.append(time_run(plant, pvr, n, True, pvr["f_sep"], outs, pulse,
-                                       closed_loop=(pvr["M_elev"], M) if closed else None))
-                trivial.reset()
-                trivial.setupExperiment(startTime=0.0)
-                trivial.enterInitializationMode()
-                trivial.exitInitializationMode()
-                tt.append(time_run(trivial, None, n, triple, None, [0] * len(outs),
-                                   closed_loop=(0, 0.0) if closed else None))
+                tp.append(time_run(plant, n, mode, pvr["f_sep"], pvr["M_elev"], M, outs, (k0, k1)))
+                restart(trivial)
+                tt.append(time_run(trivial, n, mode, None, 0, 0.0, [0] * len(outs)))
             results[mode] = (min(tp), min(tt))
-        print("per 1-ms communication step through FMPy 0.3.32 (best of %d runs of %d steps)" % (args.repeat, n))
-        labels = dict(doStep="doStep", triple="setReal + doStep + getReal(%d)" % len(OUTPUTS),
-                      closed="closed loop: M_elev new every step")
+        print("per 1-ms communication step through FMPy 0.3.32 (best of %d runs of %d steps; %s)"
+              % (args.repeat, n, load()))
+        labels = dict(plain="plain: doStep", closed="closed loop: setReal(M_elev) + doStep",
+                      triple="setReal + doStep + getReal(%d)" % len(OUTPUTS))
+        targets = dict(plain="<= 1.2", closed="<= 1.3", triple="")
         for mode, label in labels.items():
             p, t = results[mode]
-            print(f"  {label:<34} plant {p:7.2f} µs   trivial {t:7.2f} µs   ratio {p / t:5.2f}")
+            print(f"  {label:<40} plant {p:7.2f} µs   trivial {t:7.2f} µs   ratio {p / t:5.2f}  {targets[mode]}")
+    native()
 
 
-def time_run_edges(s, vr, n, k0, k1):
-    h = 1e-3
-    t0 = time.perf_counter_ns()
-    for k in range(n):
-        if k == k0:
-            s.setReal([vr["f_sep"]], [145600.0])
-        elif k == k1:
-            s.setReal([vr["f_sep"]], [0.0])
-        s.doStep(k * h, h)
-    return (time.perf_counter_ns() - t0) / n / 1000.0
+def load():
+    try:
+        return "load average " + open("/proc/loadavg").read().split()[0]
+    except OSError:
+        return "load unknown"
+
+
+def native():
+    host = os.path.join(ROOT, "target", "release", "examples", "step_cost")
+    if not os.path.exists(host):
+        print("native figures: build them with `cargo build --release --example step_cost`")
+        return
+    subprocess.run([host, "both", "20"], check=True)
 
 
 if __name__ == "__main__":

@@ -353,7 +353,7 @@ fn trajectory_extrema_do_not_depend_on_the_communication_step() {
 }
 
 /// A controller in the loop sets new inputs at every communication step: the plant then
-/// stops its steps at the communication points (13 RHS evaluations per step, no dense
+/// stops its steps at the communication points (12 RHS evaluations per step, no dense
 /// output but where a trajectory extremum falls inside a step), and the result agrees
 /// with a reference run of the same inputs at a 100 times tighter tolerance. The inputs
 /// alternate between two values of M_elev around the trim.
@@ -395,10 +395,11 @@ fn inputs_new_at_every_step_stop_the_steps_at_the_communication_points() {
             "state {i}: {a} vs {b}"
         );
     }
-    // 12 stages and one fresh evaluation per step, once the streak has begun (the
-    // separation's events add a few).
+    // 11 stages and one fresh evaluation per step, once the streak has begun: the step's
+    // end derivative f(t1, y1) is not evaluated, since the next advance starts afresh
+    // with its new inputs (the separation's events and the extrema add a few).
     let per_step = closed.controller().n_rhs as f64 / 830.0;
-    assert!(per_step < 13.5, "{per_step} RHS evaluations per step");
+    assert!(per_step < 12.5, "{per_step} RHS evaluations per step");
 }
 
 /// In the closed loop the steps are clipped to the communication point; the clipped step

@@ -11,8 +11,12 @@
 //! ```
 //!
 //! accepted when err ≤ 1; the next step is h·clamp(0.9 err^(−1/8), 0.2, 10).
-//! The dense output costs three more evaluations and is built only when asked for
-//! (the event locator needs it only in steps where an event function changes sign).
+//! A step attempt costs 11 evaluations (k_1 … k_11; the error estimate needs no more).
+//! The last one, k_12 = f(t + h, y_new), is the next step's f0 only when nothing changes
+//! at t + h; it is evaluated when first asked for ([`Step::f1`]), so a step that ends
+//! where the inputs change (a controller's communication point) does not pay for it.
+//! The dense output costs three more evaluations (and k_12) and is built only when asked
+//! for (the event locator needs it only in steps where an event function changes sign).
 
 #[allow(clippy::excessive_precision, clippy::unreadable_literal)]
 #[path = "dop853_tableau.rs"]
@@ -47,6 +51,15 @@ pub enum IntegrationError {
         /// Time of the step's start, s.
         t: f64,
     },
+    /// One more attempt (11 evaluations) would take the controller's count of
+    /// right-hand-side evaluations past the caller's bound.
+    #[error("the bound of {limit} right-hand-side evaluations is reached at t = {t} s")]
+    WorkLimit {
+        /// Time of the step's start, s.
+        t: f64,
+        /// The bound on [`Controller::n_rhs`].
+        limit: u64,
+    },
 }
 
 /// Step-size controller state; carried across calls so that the way a caller chops
@@ -61,7 +74,8 @@ pub struct Controller {
     pub h_next: f64,
     /// Largest step allowed, s.
     pub h_max: f64,
-    /// Right-hand-side evaluations so far (a step attempt costs 12, a dense output 3).
+    /// Right-hand-side evaluations so far (a step attempt costs 11, its end derivative
+    /// [`Step::f1`] 1, a dense output 3).
     pub n_rhs: u64,
     /// Accepted steps so far.
     pub n_accepted: u64,
@@ -99,9 +113,11 @@ pub struct Step<const N: usize> {
     pub y0: [f64; N],
     /// 8th-order state at t0 + h.
     pub y1: [f64; N],
-    /// f(t0 + h, y1), valid as the next step's f0 when nothing switches in between.
-    pub f1: [f64; N],
+    /// The stages k_0 … k_15; k_12 = f(t0 + h, y1) once `has_f1`, k_13 … k_15 are the
+    /// dense output's and stay in [`Step::dense`]'s copy.
     k: [[f64; N]; 16],
+    /// Whether k_12 = f(t0 + h, y1) has been evaluated.
+    has_f1: bool,
 }
 
 /// The 7th-order interpolant over one step: y(t0 + θh) = y0 + Σ rows (Horner in θ, 1−θ).
@@ -259,7 +275,9 @@ where
 }
 
 /// Take one accepted step from (t, y), f0 = f(t, y), no further than `t_end`; the step
-/// lands exactly on `t_end` when it reaches it.
+/// lands exactly on `t_end` when it reaches it. No attempt starts that would take
+/// `ctl.n_rhs` past `rhs_limit` ([`IntegrationError::WorkLimit`]): rejected attempts
+/// count too, so the caller's bound holds whatever the step does.
 pub fn step<const N: usize, F>(
     ctl: &mut Controller,
     f: &mut F,
@@ -267,6 +285,7 @@ pub fn step<const N: usize, F>(
     y: &[f64; N],
     f0: &[f64; N],
     t_end: f64,
+    rhs_limit: u64,
 ) -> Result<Step<N>, IntegrationError>
 where
     F: FnMut(f64, &[f64; N], &mut [f64; N]),
@@ -285,6 +304,12 @@ where
         if h <= 1e-14 * t.abs().max(1.0) {
             return Err(IntegrationError::StepSizeUnderflow { t, h });
         }
+        if ctl.n_rhs + 11 > rhs_limit {
+            return Err(IntegrationError::WorkLimit {
+                t,
+                limit: rhs_limit,
+            });
+        }
         let mut k = [[0.0; N]; 16];
         k[0] = *f0;
         for i in 1..12 {
@@ -292,10 +317,7 @@ where
             f(t + C[i] * h, &yi, &mut k[i]);
         }
         let y1 = combine(y, h, &k, &A[12], 12);
-        let mut f1 = [0.0; N];
-        f(t1, &y1, &mut f1);
-        k[12] = f1;
-        ctl.n_rhs += 12;
+        ctl.n_rhs += 11;
 
         let (mut e5, mut e3) = (0.0, 0.0);
         for i in 0..N {
@@ -311,7 +333,7 @@ where
             e3 += (s3 / sc).powi(2);
         }
         if !e5.is_finite() || !e3.is_finite() {
-            if y1.iter().chain(f1.iter()).any(|v| !v.is_finite()) && h_prop < 1e-10 {
+            if y1.iter().any(|v| !v.is_finite()) && h_prop < 1e-10 {
                 return Err(IntegrationError::NotFinite { t });
             }
             h_prop *= MIN_FACTOR;
@@ -346,8 +368,8 @@ where
                 end: t1,
                 y0: *y,
                 y1,
-                f1,
                 k,
+                has_f1: false,
             });
         }
         h_prop = h * (SAFETY * err.powf(-1.0 / 8.0)).max(MIN_FACTOR);
@@ -365,11 +387,43 @@ impl<const N: usize> Step<N> {
         self.end
     }
 
-    /// Build the dense output (three more evaluations of `f`).
-    pub fn dense<F>(&self, ctl: &mut Controller, f: &mut F) -> Dense<N>
+    /// f(t1, y1), the derivative at the step's end: the next step's f0 when nothing
+    /// switches in between (first same as last). Evaluated on the first call (one
+    /// evaluation of `f`), then kept.
+    pub fn f1<F>(&mut self, ctl: &mut Controller, f: &mut F) -> [f64; N]
     where
         F: FnMut(f64, &[f64; N], &mut [f64; N]),
     {
+        if !self.has_f1 {
+            let (t1, y1) = (self.end, self.y1);
+            f(t1, &y1, &mut self.k[12]);
+            ctl.n_rhs += 1;
+            self.has_f1 = true;
+        }
+        self.k[12]
+    }
+
+    /// f(t1, y1) if it has been evaluated ([`Step::f1`]).
+    pub fn f1_if_known(&self) -> Option<&[f64; N]> {
+        self.has_f1.then_some(&self.k[12])
+    }
+
+    /// The step's last stage k_11 = f(t0 + h, ŷ), ŷ = y0 + h Σ a_11,j k_j (c_11 = 1): the
+    /// derivative at the step's end on a lower-order estimate of y1, already computed.
+    /// It differs from f(t1, y1) by about the local error of ŷ times the Jacobian; good
+    /// enough to decide whether the step may hold a stationary point
+    /// ([`super::extrema`]), not to place it.
+    pub fn last_stage(&self) -> &[f64; N] {
+        &self.k[11]
+    }
+
+    /// Build the dense output (three more evaluations of `f`, and [`Step::f1`] if it has
+    /// not been evaluated yet).
+    pub fn dense<F>(&mut self, ctl: &mut Controller, f: &mut F) -> Dense<N>
+    where
+        F: FnMut(f64, &[f64; N], &mut [f64; N]),
+    {
+        self.f1(ctl, f);
         let mut k = self.k;
         let h = self.h;
         for s in 13..16 {
@@ -419,7 +473,7 @@ mod tests {
         f(t, &y, &mut f0);
         let mut worst_dense: f64 = 0.0;
         while t < 10.0 {
-            let st = step(&mut ctl, &mut f, t, &y, &f0, 10.0).unwrap();
+            let mut st = step(&mut ctl, &mut f, t, &y, &f0, 10.0, u64::MAX).unwrap();
             let d = st.dense(&mut ctl, &mut f);
             for j in 1..5 {
                 let tm = st.t0 + st.h * j as f64 / 5.0;
@@ -427,12 +481,46 @@ mod tests {
             }
             t = st.t1();
             y = st.y1;
-            f0 = st.f1;
+            f0 = st.f1(&mut ctl, &mut f);
         }
         assert_eq!(t, 10.0);
         assert!((y[0] - 10f64.cos()).abs() < 1e-9, "{}", y[0] - 10f64.cos());
         assert!(worst_dense < 1e-9, "dense error {worst_dense}");
         // An 8th-order method needs few steps for this.
         assert!(ctl.n_accepted < 200, "{} steps", ctl.n_accepted);
+    }
+
+    /// A step attempt costs 11 evaluations; f(t1, y1) one more on first demand only,
+    /// equal to a direct evaluation; the last stage approximates it; the dense output
+    /// three more.
+    #[test]
+    fn the_end_derivative_is_evaluated_on_demand() {
+        let mut f = |_t: f64, y: &[f64; 2], dy: &mut [f64; 2]| {
+            dy[0] = y[1];
+            dy[1] = -y[0];
+        };
+        let mut ctl = Controller::new(1e-10, 1e-12);
+        ctl.h_next = 0.1;
+        let y = [1.0, 0.0];
+        let mut f0 = [0.0; 2];
+        f(0.0, &y, &mut f0);
+        let mut st = step(&mut ctl, &mut f, 0.0, &y, &f0, 0.05, u64::MAX).unwrap();
+        assert_eq!(ctl.n_rhs, 11);
+        assert!(st.f1_if_known().is_none());
+        assert_eq!(st.t1(), 0.05);
+        let mut direct = [0.0; 2];
+        f(st.t1(), &st.y1, &mut direct);
+        let stage = *st.last_stage();
+        assert_eq!(st.f1(&mut ctl, &mut f), direct);
+        assert_eq!(st.f1(&mut ctl, &mut f), direct);
+        assert_eq!(ctl.n_rhs, 12);
+        assert_eq!(st.f1_if_known(), Some(&direct));
+        assert!((stage[0] - direct[0]).abs() < 1e-9 && (stage[1] - direct[1]).abs() < 1e-9);
+        st.dense(&mut ctl, &mut f);
+        assert_eq!(ctl.n_rhs, 15);
+        // No attempt past the bound: 15 + 11 > 20.
+        let e = step(&mut ctl, &mut f, 0.05, &st.y1, &direct, 0.1, 20).unwrap_err();
+        assert_eq!(e, IntegrationError::WorkLimit { t: 0.05, limit: 20 });
+        assert_eq!(ctl.n_rhs, 15);
     }
 }

@@ -114,7 +114,9 @@ pub struct Plant {
 
 /// From this many advances in a row with new inputs on (a controller in the loop), steps
 /// stop at the communication point instead of running past it: the look-ahead step and
-/// its dense output would be thrown away at the next change. One change (a pulse edge)
+/// its dense output would be thrown away at the next change. Such a step costs 12
+/// evaluations: the fresh derivative at the new inputs and 11 stages; the step's end
+/// derivative is left unevaluated (see [`Step::f1`]). One change (a pulse edge)
 /// or two in a row (both edges of a pulse shorter than a communication interval) keep
 /// the natural steps.
 pub const CLOSED_LOOP_STREAK: u32 = 3;
@@ -271,6 +273,24 @@ impl Plant {
     /// Integrate to `t_end` with the current inputs, locating and handling events.
     /// Returns the events in time order. Lands exactly on `t_end`.
     pub fn advance(&mut self, t_end: f64) -> Result<Vec<Event>, PlantError> {
+        let mut events = Vec::new();
+        self.advance_into(t_end, &mut events)?;
+        Ok(events)
+    }
+
+    /// [`Plant::advance`] with the events appended to `events` (emptied first), so that a
+    /// caller that keeps one buffer allocates nothing while the events fit its capacity.
+    /// On an error `events` is left empty.
+    pub fn advance_into(&mut self, t_end: f64, events: &mut Vec<Event>) -> Result<(), PlantError> {
+        events.clear();
+        let r = self.advance_events(t_end, events);
+        if r.is_err() {
+            events.clear();
+        }
+        r
+    }
+
+    fn advance_events(&mut self, t_end: f64, events: &mut Vec<Event>) -> Result<(), PlantError> {
         if !t_end.is_finite() || t_end < self.h.t {
             return Err(PlantError::BadTarget {
                 now: self.h.t,
@@ -322,7 +342,7 @@ impl Plant {
                 }
                 self.last_inputs = Some(self.inputs);
                 self.input_change_streak = 0;
-                return Ok(Vec::new());
+                return Ok(());
             }
         }
         // Work on a copy so that a failed advance leaves the plant as it was; a look-ahead
@@ -340,7 +360,6 @@ impl Plant {
                 0
             },
         };
-        let mut events = Vec::new();
         if releasing {
             work.h.release();
             events.push(Event {
@@ -365,9 +384,9 @@ impl Plant {
             });
         }
         let budget = work.ctl.n_rhs + u64::from(work.h.params.max_rhs_per_advance);
-        work.advance_inner(t_end, budget, &mut events)?;
+        work.advance_inner(t_end, budget, events)?;
         *self = work;
-        Ok(events)
+        Ok(())
     }
 
     fn advance_inner(
@@ -448,28 +467,63 @@ impl Plant {
             } else {
                 f64::INFINITY
             };
-            let st =
-                step(&mut self.ctl, &mut f, self.h.t, &self.h.y, &f0, limit).map_err(
-                    |e| match e {
-                        IntegrationError::StepSizeUnderflow { .. } => {
-                            PlantError::StepSizeCollapse {
-                                now,
-                                target: t_end,
-                                source: e,
-                            }
-                        }
-                        e => PlantError::Integration(e),
-                    },
-                )?;
+            let max_rhs = self.h.params.max_rhs_per_advance;
+            let mut st = step(
+                &mut self.ctl,
+                &mut f,
+                self.h.t,
+                &self.h.y,
+                &f0,
+                limit,
+                budget,
+            )
+            .map_err(|e| match e {
+                IntegrationError::StepSizeUnderflow { .. } => PlantError::StepSizeCollapse {
+                    now,
+                    target: t_end,
+                    source: e,
+                },
+                IntegrationError::WorkLimit { .. } => PlantError::WorkLimit {
+                    now,
+                    target: t_end,
+                    limit: max_rhs,
+                },
+                e => PlantError::Integration(e),
+            })?;
             let mut dense = None;
-            let (t_valid, y_valid, event) = match self.locate_event(&st, &mut dense, &mut f) {
+            let (t_valid, y_valid, event) = match self.locate_event(&mut st, &mut dense, &mut f) {
                 Some((kind, t_ev, y_ev)) => (t_ev, y_ev, Some(kind)),
                 None => (st.t1(), st.y1, None),
             };
-            let ends = StepEnds::new(st.t0, st.h, &st.y0, &f0, &st.y1, &st.f1);
             if t_valid <= t_end {
-                // Extrema inside the step need its dense output: build it only then.
-                if let Some(times) = self.stationary(&ends, self.h.t, t_valid) {
+                // Extrema inside the step need its end derivative and its dense output:
+                // evaluate them only then. A step that ends the advance leaves its end
+                // derivative f(t1, y1) unevaluated (the next advance starts afresh, with
+                // the inputs it brings): whether the step may hold an extremum is first
+                // decided on its last stage, which approximates it.
+                let ta = self.h.t;
+                let candidate = match st.f1_if_known() {
+                    Some(f1) => Some(*f1),
+                    None if event.is_none() && t_valid == t_end => None,
+                    None => Some(st.f1(&mut self.ctl, &mut f)),
+                };
+                let times = match candidate {
+                    Some(f1) => {
+                        let ends = StepEnds::new(st.t0, st.h, &st.y0, &f0, &st.y1, &f1);
+                        self.stationary(&ends, ta, t_valid)
+                    }
+                    None => {
+                        let near = StepEnds::new(st.t0, st.h, &st.y0, &f0, &st.y1, st.last_stage());
+                        if self.stationary(&near, ta, t_valid).is_some() {
+                            let f1 = st.f1(&mut self.ctl, &mut f);
+                            let ends = StepEnds::new(st.t0, st.h, &st.y0, &f0, &st.y1, &f1);
+                            self.stationary(&ends, ta, t_valid)
+                        } else {
+                            None
+                        }
+                    }
+                };
+                if let Some(times) = times {
                     let d = match dense.take() {
                         Some(d) => d,
                         None => st.dense(&mut self.ctl, &mut f),
@@ -489,7 +543,8 @@ impl Plant {
                         events.push(Event { kind, t: t_valid });
                         fresh = true;
                     }
-                    None => f0 = st.f1,
+                    None if t_valid < t_end => f0 = st.f1(&mut self.ctl, &mut f),
+                    None => {}
                 }
                 self.h.sync_tmv_body();
                 self.observe()?;
@@ -498,11 +553,13 @@ impl Plant {
                     Some(d) => d,
                     None => st.dense(&mut self.ctl, &mut f),
                 };
+                let f1 = st.f1(&mut self.ctl, &mut f);
+                let ends = StepEnds::new(st.t0, st.h, &st.y0, &f0, &st.y1, &f1);
                 self.lookahead = Some(Lookahead {
                     dense,
                     t_valid,
                     y_valid,
-                    f_valid: st.f1,
+                    f_valid: f1,
                     event,
                     inputs: self.inputs,
                     mode: self.h.mode,
@@ -516,7 +573,7 @@ impl Plant {
     /// The earliest event inside the step, located on the dense output.
     fn locate_event<F>(
         &mut self,
-        st: &Step<N_STATE>,
+        st: &mut Step<N_STATE>,
         dense_out: &mut Option<Dense<N_STATE>>,
         f: &mut F,
     ) -> Option<(EventKind, f64, State)>

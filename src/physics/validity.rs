@@ -60,17 +60,38 @@ pub fn alpha(y: &State, u: &Inputs) -> f64 {
     }
 }
 
+/// Relative margin of the cheap bounds in [`flags`] over the rounding of the exact tests.
+const BOUND_MARGIN: f64 = 1e-9;
+
 /// The flags of one state (bits of [`SURFACE_PROXIMITY`] …).
+///
+/// The plant samples them at every step and communication point, so the two that need
+/// trigonometry are first tried on bounds that need none, and computed exactly only
+/// where the bound cannot rule the flag out (the result is the exact test's):
+/// hull_top ≤ y_u + √((l_ref/2)² + (D/2)²) (Cauchy–Schwarz on l_ref/2 |sin η| + D/2 |cos η|),
+/// and, for a forward relative velocity (v_x > 0), |α| ≤ |η| + |v_y|/v_x
+/// (|atan z| ≤ |z|, and no wrap below π).
 pub fn flags(p: &Params, metrics: &Metrics, y: &State, u: &Inputs) -> u32 {
     let mut f = 0;
-    if hull_top(p, y) > -p.hull_diameter() {
+    let (d, half) = (p.hull_diameter(), p.hull_half_length());
+    let reach = (half * half + 0.25 * d * d).sqrt();
+    let y_u = y[ix::Y];
+    let far_below = y_u + reach + BOUND_MARGIN * (1.0 + y_u.abs() + reach) < -d;
+    if !far_below && hull_top(p, y) > -d {
         f |= SURFACE_PROXIMITY;
     }
-    if y[ix::Y] > 0.0 {
+    if y_u > 0.0 {
         f |= SURFACE_BREACH;
     }
-    if p.hydrodynamics_enabled && alpha(y, u).abs() > p.alpha_fit_max {
-        f |= ALPHA_OUT_OF_RANGE;
+    if p.hydrodynamics_enabled {
+        let (vx, vy) = (y[ix::VX] - u.current_x, y[ix::VY] - u.current_y);
+        let bound = y[ix::ETA].abs() + vy.abs() / vx;
+        let inside = vx > 0.0
+            && bound < std::f64::consts::FRAC_PI_2
+            && bound * (1.0 + BOUND_MARGIN) + BOUND_MARGIN < p.alpha_fit_max;
+        if !inside && alpha(y, u).abs() > p.alpha_fit_max {
+            f |= ALPHA_OUT_OF_RANGE;
+        }
     }
     if metrics.t_broach.is_finite() {
         f |= TMV_BROACHED;
@@ -156,5 +177,65 @@ impl ValidityLog {
                     t.is_nan()
                 }
             })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::physics::equations::N_STATE;
+
+    /// The flags with the exact tests only (no bounds first).
+    fn exact(p: &Params, m: &Metrics, y: &State, u: &Inputs) -> u32 {
+        let mut f = 0;
+        if hull_top(p, y) > -p.hull_diameter() {
+            f |= SURFACE_PROXIMITY;
+        }
+        if y[ix::Y] > 0.0 {
+            f |= SURFACE_BREACH;
+        }
+        if p.hydrodynamics_enabled && alpha(y, u).abs() > p.alpha_fit_max {
+            f |= ALPHA_OUT_OF_RANGE;
+        }
+        if m.t_broach.is_finite() {
+            f |= TMV_BROACHED;
+        }
+        f
+    }
+
+    /// The bounds only skip work: on 200 000 states around both thresholds (depths near
+    /// one hull diameter, angles of attack near alpha_fit_max, velocities of both signs)
+    /// the flags equal the exact tests', and every flag is seen both raised and not.
+    #[test]
+    fn the_bounds_never_change_a_flag() {
+        let p = Params::default();
+        let m = crate::physics::hybrid::Hybrid::initial(p.clone()).metrics;
+        let u = Inputs::default();
+        let mut seed = 7_u64;
+        let mut rand = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (d, reach) = (
+            p.hull_diameter(),
+            p.hull_half_length().hypot(0.5 * p.hull_diameter()),
+        );
+        let mut seen = [0u32; 2];
+        for _ in 0..200_000 {
+            let mut y = [0.0; N_STATE];
+            y[ix::Y] = -d - reach * 2.0 * rand();
+            y[ix::ETA] = (rand() - 0.5) * 4.0 * p.alpha_fit_max;
+            y[ix::VX] = (rand() - 0.2) * 10.0;
+            y[ix::VY] = (rand() - 0.5) * 4.0 * y[ix::VX].abs() * p.alpha_fit_max;
+            let f = flags(&p, &m, &y, &u);
+            assert_eq!(f, exact(&p, &m, &y, &u), "{y:?}");
+            seen[0] |= f;
+            seen[1] |= !f;
+        }
+        for bit in [SURFACE_PROXIMITY, ALPHA_OUT_OF_RANGE] {
+            assert!(seen[0] & bit != 0 && seen[1] & bit != 0, "{bit}");
+        }
     }
 }
