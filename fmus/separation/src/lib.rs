@@ -147,11 +147,17 @@ pub enum Stage {
     },
 }
 
+/// Room for the events of one DoStep kept by the model, so that DoStep allocates nothing
+/// (a 1-ms step holds one or two; a longer one with more grows the buffer once).
+const EVENT_CAPACITY: usize = 16;
+
 /// The FMU's model: the resource defaults (what Reset returns to) and the stage.
 pub struct Separation {
     defaults: Params,
     stage: Stage,
     report: OnceCell<Report>,
+    /// The last DoStep's events (a buffer reused from step to step).
+    events: Vec<uuv_tmv::physics::Event>,
 }
 
 fn build(params: &Params, inputs: &Inputs, exp: &Experiment) -> Result<Stage, String> {
@@ -811,6 +817,7 @@ impl Model for Separation {
             },
             defaults,
             report: OnceCell::new(),
+            events: Vec::with_capacity(EVENT_CAPACITY),
         })
     }
 
@@ -877,14 +884,14 @@ impl Model for Separation {
             return Err(StepError::Error("no plant (initialization failed)".into()));
         };
         let before = plant.validity_log().ever;
-        match plant.advance(t + h) {
-            Ok(events) => {
+        match plant.advance_into(t + h, &mut self.events) {
+            Ok(()) => {
                 let new = plant.validity_log().ever & !before;
-                if new != 0 {
+                if new != 0 && log.enabled(fmi2_export::logging::LOG_STATUS_WARNING) {
                     warn_validity(plant, new, log);
                 }
                 if log.enabled(LOG_EVENTS) {
-                    for e in events {
+                    for e in &self.events {
                         log.log(
                             LOG_EVENTS,
                             fmi2_export::Status::Ok,
