@@ -6,7 +6,8 @@
 //!   in the loop sets it;
 //!
 //! and, per step, the right-hand-side evaluations and the wall time (best of the
-//! repeats, `Instant` around the whole run). For instruction counts run one mode under
+//! repeats, `Instant` around the whole run); with `STEP_COST_STATE=1` also the metrics
+//! and the final state, to compare two builds bit for bit. For instruction counts run one mode under
 //! callgrind with two repeat counts and take the difference (the set-up cancels):
 //!
 //! ```text
