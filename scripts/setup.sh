@@ -52,7 +52,12 @@ if command -v cargo >/dev/null 2>&1; then
   if [ "$(cat .venv/.sweep-runner 2>/dev/null)" != "$stamp" ] || ! .venv/bin/python -c 'import uuvtmv_sweep_runner' >/dev/null 2>&1; then
     echo "setup: building the compiled sweep runner (sweep-runner/) into .venv"
     rm -f target/wheels/uuvtmv_sweep_runner-*.whl
-    .venv/bin/maturin build --release --quiet -m sweep-runner/Cargo.toml -i .venv/bin/python --out target/wheels
+    # maturin's progress goes to a log, shown only if the build fails.
+    log="$(mktemp)"
+    if ! .venv/bin/maturin build --release --quiet -m sweep-runner/Cargo.toml -i .venv/bin/python --out target/wheels >"$log" 2>&1; then
+      cat "$log" >&2; rm -f "$log"; echo "setup: building sweep-runner failed" >&2; exit 1
+    fi
+    rm -f "$log"
     .venv/bin/pip install -q --disable-pip-version-check --no-deps --force-reinstall target/wheels/uuvtmv_sweep_runner-*.whl
     echo "$stamp" > .venv/.sweep-runner
   fi
