@@ -209,7 +209,7 @@ mod tests {
     #[test]
     fn the_bounds_never_change_a_flag() {
         let p = Params::default();
-        let m = crate::physics::hybrid::Hybrid::initial(p.clone()).metrics;
+        let m = Metrics::default();
         let u = Inputs::default();
         let mut seed = 7_u64;
         let mut rand = || {
