@@ -50,8 +50,9 @@ pub struct Conditions {
     pub frequency_hz: Option<f64>,
     /// `straight` only: "quadratic" (default) or "linear".
     pub model: Option<String>,
-    /// PMM only: put the acceleration derivative (Z_wdot from heave, M_qdot from pitch,
-    /// dimensional) into the database's `fmu_parameters`, for the plant's added mass.
+    /// PMM only: put the acceleration derivatives (Z_wdot from heave; M_qdot and the
+    /// coupling Z_qdot, sign turned to the plant's y_B up, from pitch; dimensional) into
+    /// the database's `fmu_parameters`, for the plant's added mass.
     pub apply: bool,
 }
 
@@ -93,7 +94,8 @@ pub struct Outcome {
     /// the fit quality of each response, test conditions and warnings.
     pub fit: Fit,
     /// FMU parameters the run sets: the α sweep's C_Q0 … C_Ma; with
-    /// [`Conditions::apply`], the PMM's Z_wdot or M_qdot (dimensional). Empty otherwise.
+    /// [`Conditions::apply`], the PMM's Z_wdot, or M_qdot and Z_qdot (dimensional). Empty
+    /// otherwise.
     pub fmu_parameters: BTreeMap<String, f64>,
     /// One plot panel per fitted response.
     pub panels: Vec<Panel>,
@@ -685,14 +687,18 @@ fn pmm(
     conds.insert("samples_used".into(), n as f64);
     let mut fmu_parameters = BTreeMap::new();
     if c.apply {
-        // Heave gives the FMU's Z_wdot, pitch its M_qdot.
-        let name = if kind == "pmm-heave" {
-            "Z_wdot"
+        // Heave gives the FMU's Z_wdot; pitch its M_qdot and the coupling Z_qdot. The PMM's
+        // heave axis z points down (SNAME), the plant's y_B up: the diagonal derivatives
+        // keep their sign, the coupling Z_qdot (z force per pitch acceleration) changes it.
+        let names: &[(&str, f64)] = if kind == "pmm-heave" {
+            &[("Z_wdot", 1.0)]
         } else {
-            "M_qdot"
+            &[("M_qdot", 1.0), ("Z_qdot", -1.0)]
         };
-        if let Some(co) = coefficients.iter().find(|co| co.name == name) {
-            fmu_parameters.insert(name.to_string(), co.value);
+        for &(name, sign) in names {
+            if let Some(co) = coefficients.iter().find(|co| co.name == name) {
+                fmu_parameters.insert(name.to_string(), sign * co.value);
+            }
         }
     }
     Ok(Outcome {
@@ -750,7 +756,8 @@ pub fn pmm_heave(t: &Table, c: &Conditions) -> Result<Outcome, FitError> {
 ///
 /// (M_0, M_qdot, M_q likewise from M). Primes Z'_qdot = Z_qdot / (½ρL⁴),
 /// Z'_q = Z_q / (½ρL³U), M'_qdot = M_qdot / (½ρL⁵), M'_q = M_q / (½ρL⁴U).
-/// With [`Conditions::apply`], M_qdot goes into [`Outcome::fmu_parameters`].
+/// With [`Conditions::apply`], M_qdot and −Z_qdot (the plant's y_B points up, the PMM's
+/// z down) go into [`Outcome::fmu_parameters`] as `M_qdot` and `Z_qdot`.
 /// Requires θ0, f and U > 0 and at least four rows.
 pub fn pmm_pitch(t: &Table, c: &Conditions) -> Result<Outcome, FitError> {
     let th = need(c.theta0_deg, "theta0", "pmm-pitch")?.to_radians();

@@ -566,8 +566,18 @@ fn pmm_apply_feeds_the_plants_added_mass() {
     let want_m = MP_QDOT * q(5, 0);
     assert!((db.fmu_parameters["Z_wdot"] - want_z).abs() <= 1e-9 * want_z.abs());
     assert!((db.fmu_parameters["M_qdot"] - want_m).abs() <= 1e-9 * want_m.abs());
+    // The pitch run's Z_qdot, sign turned from the PMM's z down to the plant's y_B up.
+    let fitted = p
+        .fit
+        .coefficients
+        .iter()
+        .find(|co| co.name == "Z_qdot")
+        .unwrap();
+    assert!(fitted.value != 0.0);
+    assert_eq!(db.fmu_parameters["Z_qdot"], -fitted.value);
     let mut params = Params::default();
     db.apply_to(&mut params).unwrap();
+    assert_eq!(params.Z_qdot, -fitted.value);
     assert_eq!(
         (params.Z_wdot, params.M_qdot),
         (db.fmu_parameters["Z_wdot"], db.fmu_parameters["M_qdot"])

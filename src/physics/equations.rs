@@ -38,7 +38,7 @@ use nalgebra::{Matrix3, Matrix4, Vector3, Vector4};
 use super::frames::{cross, dot, omega_cross, Vec2};
 use super::loads::{
     free_tmv_water_load, tmv_in_tube_water_load, uuv_hydrodynamics, uuv_load, AddedMass,
-    ExitedPart, Inputs, UuvHydro, Wrench,
+    ExitedPart, Inputs, StripAddedMass, UuvHydro, Wrench,
 };
 use super::params::Params;
 
@@ -188,6 +188,8 @@ pub struct Coupled {
     pub v_t: Vec2,
     /// The compensating tank's water.
     pub tank: Tank,
+    /// Exited length ℓ of the TMV ([`ExitedPart`]), m, and ℓ′ = dℓ/ds (0 or 1).
+    pub exited: (f64, f64),
 }
 
 impl Coupled {
@@ -211,7 +213,18 @@ impl Coupled {
             c: s + p.x_sp * cs + p.y_sp * ss,
             v_t: [y[ix::VX] + w[0] + sd * e[0], y[ix::VY] + w[1] + sd * e[1]],
             tank: Tank::new(p, y),
+            exited: {
+                let ell = ExitedPart::new(p, s).length;
+                let out = s + p.tmv_nose() - p.tube_length > 0.0;
+                (ell, if out { 1.0 } else { 0.0 })
+            },
         }
+    }
+
+    /// The exited part's strip added mass ([`StripAddedMass`]) at the water-relative
+    /// generalised velocity `qd`; `None` without TMV added mass or exited length.
+    pub fn strip(&self, p: &Params, qd: [f64; 4]) -> Option<StripAddedMass> {
+        StripAddedMass::new(p, self.e, self.exited.0, self.exited.1, qd)
     }
 
     /// TMV CoM position in A, m.
@@ -259,6 +272,13 @@ impl Coupled {
                 }
             }
         }
+        if let Some(strip) = self.strip(p, [0.0; 4]) {
+            for (i, row) in strip.b.iter().enumerate() {
+                for (j, v) in row.iter().enumerate() {
+                    mm[(i, j)] += v;
+                }
+            }
+        }
         if self.tank.m_b != 0.0 {
             self.tank.add_mass(&mut mm);
         }
@@ -280,6 +300,9 @@ pub struct CoupledLoads {
     pub tank: Wrench,
     /// Effective tank flow q the loads were evaluated with, kg/s.
     pub q: f64,
+    /// Velocity terms of the exited TMV part's strip added mass, rows (x, y, η, s)
+    /// ([`StripAddedMass`]; zero without it).
+    pub strip: [f64; 4],
 }
 
 /// The external loads of a coupled phase at the state `y`: the UUV's hydrodynamics
@@ -314,6 +337,9 @@ pub fn coupled_loads(
     } else {
         Wrench::default()
     };
+    let strip = kin
+        .strip(p, [v_rel[0], v_rel[1], y[ix::ETAD], y[ix::SD]])
+        .map_or([0.0; 4], |s| s.q);
     let q = u.q_ballast;
     let tank = if kin.tank.active(q) {
         kin.tank.load(p, q, cur)
@@ -326,6 +352,7 @@ pub fn coupled_loads(
         tmv_water,
         tank,
         q,
+        strip,
     }
 }
 
@@ -361,6 +388,9 @@ pub fn coupled_generalised_forces(
         qf[0] += loads.tank.force[0] + vt[0];
         qf[1] += loads.tank.force[1] + vt[1];
         qf[2] += loads.tank.moment;
+    }
+    if loads.strip != [0.0; 4] {
+        qf += Vector4::from(loads.strip);
     }
     qf
 }
@@ -468,8 +498,9 @@ pub fn separated_loads(p: &Params, y: &State, u: &Inputs) -> SeparatedLoads {
 }
 
 /// dy/dt after separation: (diag(m_u, m_u, J_u) + added mass + tank block) q̈_u =
-/// (F_u + F_b + m_b η̇² r_b, M_u + r_b × F_b); the free TMV m_t r̈_t = F_t + m_t g,
-/// J_t θ̈_t = M_t, integrated while `tmv_free`. `u.q_ballast` is the effective flow.
+/// (F_u + F_b + m_b η̇² r_b, M_u + r_b × F_b); the free TMV (diag(m_t, m_t, J_t) + A_t) q̈_t
+/// = (F_t + m_t g, M_t) + its added mass's velocity wrench ([`AddedMass::tmv`]; without
+/// it m_t r̈_t = F_t + m_t g, J_t θ̈_t = M_t), integrated while `tmv_free`. `u.q_ballast` is the effective flow.
 pub fn separated_rhs(p: &Params, y: &State, u: &Inputs, tmv_free: bool, dy: &mut State) {
     let mut l = separated_loads(p, y, u);
     *dy = [0.0; N_STATE];
@@ -515,9 +546,40 @@ pub fn separated_rhs(p: &Params, y: &State, u: &Inputs, tmv_free: bool, dy: &mut
         dy[ix::XT] = y[ix::VXT];
         dy[ix::YT] = y[ix::VYT];
         dy[ix::PITCH_T] = y[ix::QT];
-        dy[ix::VXT] = l.tmv_water.force[0] / p.m_t;
-        dy[ix::VYT] = l.tmv_water.force[1] / p.m_t - g;
-        dy[ix::QT] = l.tmv_water.moment / p.J_t;
+        let added_t = AddedMass::tmv(p);
+        if added_t.is_zero() {
+            dy[ix::VXT] = l.tmv_water.force[0] / p.m_t;
+            dy[ix::VYT] = l.tmv_water.force[1] / p.m_t - g;
+            dy[ix::QT] = l.tmv_water.moment / p.J_t;
+        } else {
+            // (diag(m_t, m_t, J_t) + A_t(φ)) q̈_t = F_water + m_t g + Kirchhoff's velocity
+            // wrench of the TMV's added mass.
+            let sc = y[ix::PITCH_T].sin_cos();
+            let cur = u.current();
+            let v_rel = [y[ix::VXT] - cur[0], y[ix::VYT] - cur[1]];
+            let a = added_t.matrix_a(sc);
+            let w = added_t.velocity_wrench(sc, v_rel, y[ix::QT]);
+            let mm = Matrix3::from_fn(|i, j| {
+                a[i][j]
+                    + if i == j {
+                        [p.m_t, p.m_t, p.J_t][i]
+                    } else {
+                        0.0
+                    }
+            });
+            let f = Vector3::new(
+                l.tmv_water.force[0] + w.force[0],
+                l.tmv_water.force[1] - p.m_t * g + w.force[1],
+                l.tmv_water.moment + w.moment,
+            );
+            let qdd = mm
+                .try_inverse()
+                .map(|inv| inv * f)
+                .unwrap_or_else(|| Vector3::repeat(f64::NAN));
+            dy[ix::VXT] = qdd[0];
+            dy[ix::VYT] = qdd[1];
+            dy[ix::QT] = qdd[2];
+        }
     }
 }
 
@@ -530,4 +592,85 @@ pub fn coupled_kinetic_energy(p: &Params, y: &State) -> f64 {
         + 0.5 * p.m_t * dot(kin.v_t, kin.v_t)
         + 0.5 * (p.J_u + p.J_t) * y[ix::ETAD].powi(2)
         + 0.5 * kin.tank.m_b * dot(kin.tank.v_b, kin.tank.v_b)
+}
+
+/// The checking quantities of the plant: the total linear impulse, the angular impulse
+/// about the inertial origin and the kinetic energy, each of the bodies, the tank's water
+/// and the fluid's added mass (potential-flow impulse, velocities relative to the water).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Impulse {
+    /// Linear impulse P = Σ m v + Σ P_fluid in A, N s.
+    pub linear: Vec2,
+    /// Angular impulse about the inertial origin L_z = Σ (r × m v + J ω) + Σ (r × P_fluid
+    /// + h_fluid), N m s (positive about b3).
+    pub angular: f64,
+    /// Kinetic energy of the bodies, the tank's water and the added mass, J.
+    pub energy: f64,
+}
+
+impl Impulse {
+    /// A rigid body of mass `m`, inertia `j` at `r` with velocity `v`, rate `w`.
+    fn add_body(&mut self, m: f64, j: f64, r: Vec2, v: Vec2, w: f64) {
+        self.linear[0] += m * v[0];
+        self.linear[1] += m * v[1];
+        self.angular += m * cross(r, v) + j * w;
+        self.energy += 0.5 * (m * dot(v, v) + j * w * w);
+    }
+
+    /// A fluid impulse (`lin`, A; `ang` about the body point `r`) with energy `e`.
+    fn add_fluid(&mut self, r: Vec2, lin: Vec2, ang: f64, e: f64) {
+        self.linear[0] += lin[0];
+        self.linear[1] += lin[1];
+        self.angular += cross(r, lin) + ang;
+        self.energy += e;
+    }
+
+    /// A body's added mass `am` at `r`, pitch sin/cos `sc`, water-relative velocity
+    /// `v_rel` and rate `w` ([`AddedMass::impulse`]).
+    fn add_added_mass(&mut self, am: &AddedMass, sc: (f64, f64), r: Vec2, v_rel: Vec2, w: f64) {
+        if am.is_zero() {
+            return;
+        }
+        let (lin, ang) = am.impulse(sc, v_rel, w);
+        self.add_fluid(r, lin, ang, am.kinetic_energy(sc, v_rel, w));
+    }
+
+    /// The quantities at the state `y`, coupled (`separated` false: the TMV rides the
+    /// tube, its velocity from the kinematics, the exited part's strip added mass
+    /// included) or separated (both bodies free, the free TMV's added mass), with the
+    /// water current `current` (m/s, A).
+    pub fn of(p: &Params, y: &State, separated: bool, current: Vec2) -> Self {
+        let mut out = Self::default();
+        let r_u = [y[ix::X], y[ix::Y]];
+        let v_u = [y[ix::VX], y[ix::VY]];
+        let v_rel = [v_u[0] - current[0], v_u[1] - current[1]];
+        let sc = y[ix::ETA].sin_cos();
+        let tank = Tank::new(p, y);
+        out.add_body(p.m_u, p.J_u, r_u, v_u, y[ix::ETAD]);
+        out.add_body(
+            tank.m_b,
+            0.0,
+            [r_u[0] + tank.r_b[0], r_u[1] + tank.r_b[1]],
+            tank.v_b,
+            0.0,
+        );
+        out.add_added_mass(&AddedMass::of(p), sc, r_u, v_rel, y[ix::ETAD]);
+        if separated {
+            let r_t = [y[ix::XT], y[ix::YT]];
+            let v_t = [y[ix::VXT], y[ix::VYT]];
+            out.add_body(p.m_t, p.J_t, r_t, v_t, y[ix::QT]);
+            let v_rel_t = [v_t[0] - current[0], v_t[1] - current[1]];
+            let sc_t = y[ix::PITCH_T].sin_cos();
+            out.add_added_mass(&AddedMass::tmv(p), sc_t, r_t, v_rel_t, y[ix::QT]);
+        } else {
+            let kin = Coupled::new(p, y);
+            out.add_body(p.m_t, p.J_t, kin.r_t(y), kin.v_t, y[ix::ETAD]);
+            let qd = [v_rel[0], v_rel[1], y[ix::ETAD], y[ix::SD]];
+            if let Some(strip) = kin.strip(p, qd) {
+                let (e, bq) = strip.energy_and_impulse(qd);
+                out.add_fluid(r_u, [bq[0], bq[1]], bq[2], e);
+            }
+        }
+        out
+    }
 }

@@ -15,7 +15,7 @@ use serde::{Deserialize, Serialize};
 
 use super::equations::{coupled_rhs, ix, separated_rhs, Coupled, Slide, State, N_STATE};
 use super::frames::{dot, omega_cross, rotate};
-use super::loads::Inputs;
+use super::loads::{AddedMass, Inputs};
 use super::params::Params;
 use super::validity::ValidityLog;
 
@@ -329,11 +329,31 @@ impl Hybrid {
         }
     }
 
-    /// Reset map of an event located at the current time and state.
-    pub fn handle(&mut self, kind: EventKind) {
+    /// Reset map of an event located at the current time and state, `u` the inputs in
+    /// effect (the exit's reset needs the current).
+    ///
+    /// Exit: the TMV's body state is taken from the coupled kinematics; with the TMV's
+    /// added mass, the axial added mass a11 = k₁ ρ ∇_t (carried by no term while it was in
+    /// the tube) appears, and the total impulse along the TMV's axis is kept:
+    /// m_t u_a = (m_t + a11) u_a′ + a11·0 with u_a the water-relative axial velocity, i.e.
+    /// v_t′ = v_t − a11 u_a /(m_t + a11) e. The cross-flow strip's impulse is continuous
+    /// (the exited part's strip theory at ℓ = L_t is the free TMV's), so the generalised
+    /// momenta — linear and angular, bodies plus fluid — are continuous; the kinetic
+    /// energy drops (without a current) by ½ m_t a11/(m_t + a11) u_a², the water set in
+    /// axial motion.
+    pub fn handle(&mut self, kind: EventKind, u: &Inputs) {
         match kind {
             EventKind::Exit => {
                 self.sync_tmv_body();
+                let a11 = AddedMass::tmv(&self.params).a11;
+                if a11 != 0.0 {
+                    let (sp, cp) = self.y[ix::PITCH_T].sin_cos();
+                    let cur = u.current();
+                    let u_a = (self.y[ix::VXT] - cur[0]) * cp + (self.y[ix::VYT] - cur[1]) * sp;
+                    let dv = -a11 * u_a / (self.params.m_t + a11);
+                    self.y[ix::VXT] += dv * cp;
+                    self.y[ix::VYT] += dv * sp;
+                }
                 let y = &self.y;
                 let m = &mut self.metrics;
                 m.t_exit = self.t;

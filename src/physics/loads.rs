@@ -281,15 +281,20 @@ pub fn free_tmv_water_load(p: &Params, pitch: f64, omega: f64, v_t: Vec2, curren
     w
 }
 
-/// The UUV's added mass (potential flow), diagonal in B: a11 = −X_u̇ along x_B,
-/// a22 = −Z_ẇ along y_B, a33 = −M_q̇ in pitch (coupling terms neglected).
+/// A body's planar added mass (potential flow) in its body axes (x along the body, y
+/// normal to it, pitch about b3 at the body's CoM): the fluid's kinetic energy is
+/// T_A = ½ (a11 u² + a22 w² + 2 a23 w ω + a33 ω²), with (u, w) the water-relative
+/// velocity of the CoM in body axes and ω the pitch rate. For the UUV (a11, a22, a23, a33)
+/// = −(X_u̇, Z_ẇ, Z_q̇, M_q̇), Z_q̇ = M_ẇ (symmetric in potential flow); for the free TMV
+/// [`AddedMass::tmv`].
 ///
-/// Kirchhoff's equations give the fluid's reaction on the body, with (u, w) the
-/// water-relative velocity in B, ω = η̇ and a_B the acceleration in B:
+/// Kirchhoff's equations give the fluid's reaction on the body, with the fluid impulse
+/// p = (a11 u, a22 w + a23 ω), h = a23 w + a33 ω, and a_B the CoM's acceleration in B
+/// (u̇ = a_x + ω w, ẇ = a_y − ω u):
 ///
 /// ```text
-/// F_B = −(a11 a_x, a22 a_y) + (a22 − a11) ω (w, u)
-/// M   = −a33 ω̇ − (a22 − a11) u w                       (the Munk moment)
+/// F_B = −(ṗ + ω b3 × p) = −(a11 a_x, a22 a_y + a23 ω̇) + ((a22 − a11) ω w + a23 ω², (a22 − a11) ω u)
+/// M   = −(ḣ + v × p)    = −(a23 a_y + a33 ω̇) − (a22 − a11) u w        (the Munk moment)
 /// ```
 ///
 /// The acceleration part joins the mass matrix ([`AddedMass::matrix_a`]); the velocity
@@ -297,41 +302,78 @@ pub fn free_tmv_water_load(p: &Params, pitch: f64, omega: f64, v_t: Vec2, curren
 /// is conserved in an ideal fluid (tested).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AddedMass {
-    /// Surge added mass a11 = −X_u̇ along x_B, kg.
+    /// Surge (axial) added mass a11 along the body x axis, kg.
     pub a11: f64,
-    /// Heave added mass a22 = −Z_ẇ along y_B, kg.
+    /// Heave (cross-flow) added mass a22 along the body y axis, kg.
     pub a22: f64,
-    /// Pitch added inertia a33 = −M_q̇, kg m².
+    /// Heave–pitch coupling a23 (force along y per unit ω̇), kg m.
+    pub a23: f64,
+    /// Pitch added inertia a33 about the CoM, kg m².
     pub a33: f64,
 }
 
 impl AddedMass {
-    /// The added mass of the parameters' derivatives: (a11, a22, a33) = −(X_u̇, Z_ẇ, M_q̇).
+    /// The UUV's added mass from the parameters' derivatives:
+    /// (a11, a22, a23, a33) = −(X_u̇, Z_ẇ, Z_q̇, M_q̇).
     pub fn of(p: &Params) -> Self {
         Self {
             a11: -p.X_udot,
             a22: -p.Z_wdot,
+            a23: -p.Z_qdot,
             a33: -p.M_qdot,
         }
     }
 
-    /// Whether all three terms vanish (the paper's model, no added mass).
-    pub fn is_zero(&self) -> bool {
-        self.a11 == 0.0 && self.a22 == 0.0 && self.a33 == 0.0
+    /// The free TMV's added mass about its CoM: axial a11 = k₁ ρ ∇_t (`tmv_k1`), and
+    /// strip theory over its length (tail ξ = −cg to nose ξ = b) with the cross-flow
+    /// added mass a = C_a ρ π d_t²/4 per metre ([`tmv_strip_added_mass`]):
+    /// a22 = a L_t, a23 = a L_t δ, a33 = a (L_t³/12 + L_t δ²), δ = L_t/2 − cg the
+    /// mid-length ahead of the CoM.
+    pub fn tmv(p: &Params) -> Self {
+        if !p.tmv_added_mass {
+            return Self::of_zero();
+        }
+        let a = tmv_strip_added_mass(p);
+        let l = p.tmv_length;
+        let d = 0.5 * l - p.tmv_cg;
+        Self {
+            a11: p.tmv_k1 * p.rho * p.tmv_volume(),
+            a22: a * l,
+            a23: a * l * d,
+            a33: a * (l * l * l / 12.0 + l * d * d),
+        }
     }
 
-    /// The block added to the (x, y, η) rows of the mass matrix in A:
-    /// [R diag(a11, a22) Rᵀ, 0; 0, a33].
+    /// No added mass.
+    pub fn of_zero() -> Self {
+        Self {
+            a11: 0.0,
+            a22: 0.0,
+            a23: 0.0,
+            a33: 0.0,
+        }
+    }
+
+    /// Whether all four terms vanish (the paper's model, no added mass).
+    pub fn is_zero(&self) -> bool {
+        self.a11 == 0.0 && self.a22 == 0.0 && self.a23 == 0.0 && self.a33 == 0.0
+    }
+
+    /// The block added to the (x, y, pitch) rows of the mass matrix in A, `(se, ce)` the
+    /// sine and cosine of the body's pitch: [R diag(a11, a22) Rᵀ, a23 R e_y; a23 (R e_y)ᵀ,
+    /// a33], R e_y = (−sin, cos).
     pub fn matrix_a(&self, (se, ce): (f64, f64)) -> [[f64; 3]; 3] {
         let xy = (self.a11 - self.a22) * ce * se;
+        let (cx, cy) = (-self.a23 * se, self.a23 * ce);
         [
-            [self.a11 * ce * ce + self.a22 * se * se, xy, 0.0],
-            [xy, self.a11 * se * se + self.a22 * ce * ce, 0.0],
-            [0.0, 0.0, self.a33],
+            [self.a11 * ce * ce + self.a22 * se * se, xy, cx],
+            [xy, self.a11 * se * se + self.a22 * ce * ce, cy],
+            [cx, cy, self.a33],
         ]
     }
 
-    /// The velocity part of the reaction, force in A and moment.
+    /// The velocity part of the reaction, force in A and moment: F_B =
+    /// ((a22 − a11) ω w + a23 ω², (a22 − a11) ω u), M = −(a22 − a11) u w.
     pub fn velocity_wrench(&self, (se, ce): (f64, f64), v_rel: Vec2, omega: f64) -> Wrench {
         if self.is_zero() {
             return Wrench::default();
@@ -339,18 +381,141 @@ impl AddedMass {
         let u = ce * v_rel[0] + se * v_rel[1];
         let w = -se * v_rel[0] + ce * v_rel[1];
         let d = self.a22 - self.a11;
-        let (fx, fy) = (d * omega * w, d * omega * u);
+        let (fx, fy) = (d * omega * w + self.a23 * omega * omega, d * omega * u);
         Wrench {
             force: [ce * fx - se * fy, se * fx + ce * fy],
             moment: -d * u * w,
         }
     }
 
-    /// ½ (a11 u² + a22 w² + a33 ω²), J.
+    /// ½ (a11 u² + a22 w² + 2 a23 w ω + a33 ω²), J.
     pub fn kinetic_energy(&self, (se, ce): (f64, f64), v_rel: Vec2, omega: f64) -> f64 {
         let u = ce * v_rel[0] + se * v_rel[1];
         let w = -se * v_rel[0] + ce * v_rel[1];
-        0.5 * (self.a11 * u * u + self.a22 * w * w + self.a33 * omega * omega)
+        0.5 * (self.a11 * u * u
+            + self.a22 * w * w
+            + 2.0 * self.a23 * w * omega
+            + self.a33 * omega * omega)
+    }
+
+    /// The fluid's impulse: linear R (a11 u, a22 w + a23 ω) in A, N s, and angular
+    /// h = a23 w + a33 ω about the body's CoM, N m s (the generalised momentum
+    /// ∂T_A/∂(ẋ, ẏ, ω)).
+    pub fn impulse(&self, (se, ce): (f64, f64), v_rel: Vec2, omega: f64) -> (Vec2, f64) {
+        let u = ce * v_rel[0] + se * v_rel[1];
+        let w = -se * v_rel[0] + ce * v_rel[1];
+        let (pu, pw) = (self.a11 * u, self.a22 * w + self.a23 * omega);
+        (
+            [ce * pu - se * pw, se * pu + ce * pw],
+            self.a23 * w + self.a33 * omega,
+        )
+    }
+}
+
+/// The TMV's cross-flow added mass per metre a = C_a ρ π d_t²/4 (`tmv_Ca`), kg/m; 0 unless
+/// `tmv_added_mass`.
+pub fn tmv_strip_added_mass(p: &Params) -> f64 {
+    if p.tmv_added_mass {
+        p.tmv_Ca * p.rho * p.tmv_area()
+    } else {
+        0.0
+    }
+}
+
+/// The cross-flow added mass of the TMV's exited part while it leaves the tube (strip
+/// theory): a = C_a ρ π d_t²/4 per metre on the exited length ℓ ([`ExitedPart`]), each
+/// strip moving with the normal velocity v⊥(ξ) = A + η̇ ξ of the TMV's axis at ξ beyond the
+/// mouth, A = n·(ṙ_u − v_c) + η̇ c_m, n = b3 × e, c_m = x_sp cos σ + y_sp sin σ + tube_length
+/// (the mouth's distance along e from the UUV CoM's foot). The fluid's kinetic energy
+///
+/// ```text
+/// T_s = ½ a ∫₀^ℓ v⊥(ξ)² dξ = ½ q̇ᵀ B q̇,   B = a [I0 n nᵀ, I1 n; I1 nᵀ, I2]   over (x, y, η)
+/// I0 = ℓ,  I1 = ℓ c_m + ℓ²/2,  I2 = ((c_m + ℓ)³ − c_m³)/3
+/// ```
+///
+/// (q̇ with the water-relative velocity; no ṡ: the slide moves the TMV along its own
+/// axis) joins the coupled mass matrix, and Lagrange's velocity terms
+/// Q = −Ḃ q̇ + ½ q̇ᵀ ∂B/∂q q̇ the generalised forces: ∂B/∂η from ∂n/∂η = −e, and
+/// ∂B/∂s = a ℓ′ m mᵀ, m = (n, c_m + ℓ), so the slide row gets ∂T_s/∂s = ½ a ℓ′ v⊥(ℓ)²,
+/// the force of the growing added mass (ℓ′ = 1 once the nose is out).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StripAddedMass {
+    /// The block B over (x, y, η), A components.
+    pub b: [[f64; 3]; 3],
+    /// The generalised forces of the velocity terms, rows (x, y, η, s).
+    pub q: [f64; 4],
+}
+
+impl StripAddedMass {
+    /// B and the velocity terms at tube angle φ = η + σ (`e` = (cos φ, sin φ)), exited
+    /// length `ell` with ℓ′ = `d_ell` (0 or 1), and the water-relative generalised velocity
+    /// `qd` = (ẋ − v_cx, ẏ − v_cy, η̇, ṡ). `None` when a = 0 or ℓ = 0 and ℓ′ = 0.
+    pub fn new(p: &Params, e: Vec2, ell: f64, d_ell: f64, qd: [f64; 4]) -> Option<Self> {
+        let a = tmv_strip_added_mass(p);
+        if a == 0.0 || (ell == 0.0 && d_ell == 0.0) {
+            return None;
+        }
+        let (ss, cs) = p.sigma.sin_cos();
+        let cm = p.x_sp * cs + p.y_sp * ss + p.tube_length;
+        let n = [-e[1], e[0]];
+        let i0 = ell;
+        let i1 = ell * cm + 0.5 * ell * ell;
+        let i2 = ((cm + ell).powi(3) - cm.powi(3)) / 3.0;
+        let blk = |i0: f64, i1: f64, i2: f64, n: Vec2| {
+            [
+                [a * i0 * n[0] * n[0], a * i0 * n[0] * n[1], a * i1 * n[0]],
+                [a * i0 * n[1] * n[0], a * i0 * n[1] * n[1], a * i1 * n[1]],
+                [a * i1 * n[0], a * i1 * n[1], a * i2],
+            ]
+        };
+        let b = blk(i0, i1, i2, n);
+        // ∂B/∂η: n nᵀ → −(e nᵀ + n eᵀ), n → −e.
+        let db_eta = [
+            [
+                -a * i0 * 2.0 * e[0] * n[0],
+                -a * i0 * (e[0] * n[1] + n[0] * e[1]),
+                -a * i1 * e[0],
+            ],
+            [
+                -a * i0 * (e[1] * n[0] + n[1] * e[0]),
+                -a * i0 * 2.0 * e[1] * n[1],
+                -a * i1 * e[1],
+            ],
+            [-a * i1 * e[0], -a * i1 * e[1], 0.0],
+        ];
+        // ∂B/∂s = a ℓ′ m mᵀ.
+        let m = [n[0], n[1], cm + ell];
+        let v = [qd[0], qd[1], qd[2]];
+        let v_tip = m[0] * v[0] + m[1] * v[1] + m[2] * v[2];
+        let (etad, sd) = (qd[2], qd[3]);
+        let mut q = [0.0; 4];
+        for i in 0..3 {
+            let mut bdot_v = 0.0;
+            for j in 0..3 {
+                bdot_v += db_eta[i][j] * etad * v[j];
+            }
+            bdot_v += a * d_ell * m[i] * v_tip * sd;
+            q[i] = -bdot_v;
+        }
+        let mut vt_db_v = 0.0;
+        for i in 0..3 {
+            for j in 0..3 {
+                vt_db_v += v[i] * db_eta[i][j] * v[j];
+            }
+        }
+        q[2] += 0.5 * vt_db_v;
+        q[3] = 0.5 * a * d_ell * v_tip * v_tip;
+        Some(Self { b, q })
+    }
+
+    /// ½ q̇ᵀ B q̇ (J) and the impulse B q̇ over (x, y, η): linear in A (N s) and angular
+    /// about the UUV CoM (N m s), for `qd` as in [`StripAddedMass::new`].
+    pub fn energy_and_impulse(&self, qd: [f64; 4]) -> (f64, [f64; 3]) {
+        let mut bq = [0.0; 3];
+        for (i, row) in self.b.iter().enumerate() {
+            bq[i] = row[0] * qd[0] + row[1] * qd[1] + row[2] * qd[2];
+        }
+        (0.5 * (bq[0] * qd[0] + bq[1] * qd[1] + bq[2] * qd[2]), bq)
     }
 }
 

@@ -188,6 +188,19 @@ crate::record! {
         Z_wdot: f64 = 0.0, unit "kg", range Range::closed(-1e8, 0.0);
         /// UUV pitch added-mass derivative M_qdot (≤ 0).
         M_qdot: f64 = 0.0, unit "kg.m2", range Range::closed(-1e10, 0.0);
+        /// UUV heave–pitch added-mass coupling Z_qdot = M_wdot (force along y_B per unit
+        /// pitch acceleration; symmetric in potential flow; 0: none, as in the paper;
+        /// `hydro-fit --apply` fills it from a PMM test).
+        Z_qdot: f64 = 0.0, unit "kg.m", range Range::closed(-1e9, 1e9);
+        /// TMV added mass on: cross-flow strip theory on its exited length while it leaves
+        /// the tube, and its free-body added mass after the exit (off: none, as in the paper).
+        tmv_added_mass: bool = false;
+        /// TMV cross-flow added-mass coefficient C_a of a = C_a ρ π d_t²/4 per metre
+        /// [slender-body theory: 1 for a circular section; used when `tmv_added_mass`].
+        tmv_Ca: f64 = 1.0, unit "1", range Range::closed(0.0, 10.0);
+        /// TMV axial added-mass coefficient k₁ of ρ ∇_t [Lamb's k₁ of a prolate spheroid of
+        /// the default TMV's slenderness L_t/d_t = 12.85; used when `tmv_added_mass`].
+        tmv_k1: f64 = 0.013935, unit "1", range Range::closed(0.0, 1.0);
         /// TMV axial drag coefficient on its cross-section [assumed].
         C_Dt: f64 = 0.3, unit "1", range Range::closed(0.0, 1e2);
         /// TMV cross-flow drag coefficient per unit length on its diameter [assumed].

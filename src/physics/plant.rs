@@ -401,7 +401,7 @@ impl Plant {
                     self.track(times.map(|t| (t, &la.dense)));
                     match la.event {
                         Some(kind) => {
-                            self.h.handle(kind);
+                            self.h.handle(kind, &self.inputs);
                             self.track(None);
                             events.push(Event {
                                 kind,
@@ -484,7 +484,7 @@ impl Plant {
                 }
                 match event {
                     Some(kind) => {
-                        self.h.handle(kind);
+                        self.h.handle(kind, &self.inputs);
                         self.track(None);
                         events.push(Event { kind, t: t_valid });
                         fresh = true;
@@ -675,6 +675,14 @@ impl Plant {
             + p.m_t * cr([y[ix::XT], y[ix::YT]], [y[ix::VXT], y[ix::VYT]])
             + p.J_t * y[ix::QT]
             + tank.m_b * cr(r_b, tank.v_b)
+    }
+
+    /// The checking quantities P_x, P_y, L_z and E_kin of the bodies, the tank's water and
+    /// the fluid's added mass ([`super::equations::Impulse`]), with the current inputs'
+    /// water current.
+    pub fn impulse(&self) -> super::equations::Impulse {
+        let separated = self.h.mode.phase == super::hybrid::Phase::Separated;
+        super::equations::Impulse::of(&self.h.params, &self.h.y, separated, self.inputs.current())
     }
 
     /// Total kinetic energy, J (the tank's water included).

@@ -57,6 +57,14 @@ pub struct Report {
     pub ballast_mass: f64,
     /// Effective compensating-tank flow (clipped), kg/s.
     pub ballast_flow: f64,
+    /// Total linear impulse (P_x, P_y) of the bodies, the tank's water and the fluid's
+    /// added mass, A, N s ([`super::equations::Impulse`]).
+    pub linear_impulse: Vec2,
+    /// Total angular impulse L_z about the inertial origin (bodies, water, added mass),
+    /// N m s.
+    pub angular_impulse: f64,
+    /// Total kinetic energy E_kin (bodies, water, added mass), J.
+    pub kinetic_energy: f64,
     /// The inputs in effect.
     pub inputs: Inputs,
     /// Metrics latched so far.
@@ -96,6 +104,7 @@ impl Plant {
                 (l.hydro, l.tmv_water, kin.phi)
             }
         };
+        let totals = self.impulse();
         Report {
             time: self.time(),
             phase: mode.phase,
@@ -122,6 +131,9 @@ impl Plant {
             impulse: y[ix::IMPULSE],
             ballast_mass: y[ix::MB],
             ballast_flow: self.ballast_flow(),
+            linear_impulse: totals.linear,
+            angular_impulse: totals.angular,
+            kinetic_energy: totals.energy,
             inputs: *u,
             metrics: *self.metrics(),
             validity: self.validity_now(),

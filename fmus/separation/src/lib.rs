@@ -13,7 +13,7 @@ use std::path::Path;
 
 use fmi2_export::{
     Causality, DefaultExperiment, Experiment, InstantiateContext, Logger, Model, ModelError,
-    ModelInfo, StepError, VarType, Variability, Variable,
+    ModelInfo, StepError, UnitDef, VarType, Variability, Variable,
 };
 use serde::{Deserialize, Serialize};
 use uuv_tmv::hydro_db::{self, HydroDatabase};
@@ -80,6 +80,10 @@ pub const PARAMETER_VRS: &[(u32, &str)] = &[
     (90, "q_max"),
     (94, "validity_action"),
     (95, "alpha_fit_max"),
+    (110, "Z_qdot"),
+    (111, "tmv_added_mass"),
+    (112, "tmv_Ca"),
+    (113, "tmv_k1"),
 ];
 
 /// Value references of the inputs, by field name.
@@ -90,6 +94,25 @@ pub const INPUT_VRS: &[(u32, &str)] = &[
     (44, "current_x"),
     (45, "current_y"),
     (91, "q_ballast"),
+];
+
+/// Units of the plant's variables beyond the layer's SI table.
+const UNITS: &[UnitDef] = &[
+    UnitDef {
+        name: "kg.m",
+        base: r#"kg="1" m="1""#,
+        display: &[],
+    },
+    UnitDef {
+        name: "N.m.s",
+        base: r#"kg="1" m="2" s="-1""#,
+        display: &[],
+    },
+    UnitDef {
+        name: "J",
+        base: r#"kg="1" m="2" s="-2""#,
+        display: &[],
+    },
 ];
 
 /// The trim of the stowed plant at the initial pitch and speed (calculated parameters).
@@ -728,6 +751,38 @@ pub fn variables() -> Vec<Variable<Separation>> {
             "Deepest sinking of the UUV below its height at the release, max(y_release - y_u) >= 0 (NaN before)",
             |r| r.metrics.sink_max,
         ),
+        output(
+            120,
+            "P_x",
+            "N.s",
+            "",
+            "Total linear impulse x in A: bodies, the tank's water and the fluid's added mass (water-relative velocities); conserved in an ideal fluid with the ejection force internal",
+            |r| r.linear_impulse[0],
+        ),
+        output(
+            121,
+            "P_y",
+            "N.s",
+            "",
+            "Total linear impulse y in A: bodies, the tank's water and the fluid's added mass",
+            |r| r.linear_impulse[1],
+        ),
+        output(
+            122,
+            "L_z",
+            "N.m.s",
+            "",
+            "Total angular impulse about the inertial origin (positive nose up): bodies, the tank's water and the fluid's added mass",
+            |r| r.angular_impulse,
+        ),
+        output(
+            123,
+            "E_kin",
+            "J",
+            "",
+            "Total kinetic energy: bodies, the tank's water and the fluid's added mass; in an ideal fluid it changes by the ejection work",
+            |r| r.kinetic_energy,
+        ),
     ]);
     v
 }
@@ -783,6 +838,7 @@ impl Model for Separation {
                 step_size: 0.001,
             }),
             log_categories: &[(LOG_EVENTS, "Phase changes: release, bottom stop, exit, broach")],
+            units: UNITS,
             ..ModelInfo::new(
                 "UuvTmvSeparation",
                 "Coupled planar dynamics of a UUV ejecting a trans-medium vehicle through a launch tube (Chen et al., Drones 2024, 8, 533)",
