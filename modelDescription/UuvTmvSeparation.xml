@@ -1,7 +1,16 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="UuvTmvSeparation" guid="{3596b76e-4fc4-1e7b-2cf0-74fd6246b4fa}" description="Coupled planar dynamics of a UUV ejecting a trans-medium vehicle through a launch tube (Chen et al., Drones 2024, 8, 533)" generationTool="uuv-tmv-fmu 0.2.0 on fmi2-export" version="0.2.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="UuvTmvSeparation" guid="{44d57697-050f-ca32-0691-a7742dd2db67}" description="Coupled planar dynamics of a UUV ejecting a trans-medium vehicle through a launch tube (Chen et al., Drones 2024, 8, 533)" generationTool="uuv-tmv-fmu 0.2.0 on fmi2-export" version="0.2.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="UuvTmvSeparation" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
+    <Unit name="kg.m">
+      <BaseUnit kg="1" m="1"/>
+    </Unit>
+    <Unit name="N.m.s">
+      <BaseUnit kg="1" m="2" s="-1"/>
+    </Unit>
+    <Unit name="J">
+      <BaseUnit kg="1" m="2" s="-2"/>
+    </Unit>
     <Unit name="1">
       <BaseUnit />
     </Unit>
@@ -217,6 +226,24 @@
     <ScalarVariable name="alpha_fit_max" valueReference="95" description="Largest |α| of the UUV's hydrodynamic polynomials: beyond it the CFD fit is extrapolated and the flag `alpha_out_of_range` is raised [paper: the CFD α-sweep that C_Q, C_Y, C_M were fitted to spans ±15°; docs/physics.md]." causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad" displayUnit="deg" min="0.0" max="3.141592653589793" start="0.2617993877991494"/>
     </ScalarVariable>
+    <ScalarVariable name="Z_qdot" valueReference="110" description="UUV heave–pitch added-mass coupling Z_qdot = M_wdot (force along y_B per unit pitch acceleration; symmetric in potential flow; 0: none, as in the paper; `hydro-fit --apply` fills it from a PMM test)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg.m" min="-1000000000.0" max="1000000000.0" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="tmv_added_mass" valueReference="111" description="TMV added mass on: cross-flow strip theory on its exited length while it leaves the tube, and its free-body added mass after the exit (off: none, as in the paper)." causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="false"/>
+    </ScalarVariable>
+    <ScalarVariable name="tmv_Ca" valueReference="112" description="TMV cross-flow added-mass coefficient C_a of a = C_a ρ π d_t²/4 per metre [slender-body theory: 1 for a circular section; used when `tmv_added_mass`]." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0.0" max="10.0" start="1.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="tmv_k1" valueReference="113" description="TMV axial added-mass coefficient k₁ of ρ ∇_t [Lamb's k₁ of a prolate spheroid of the default TMV's slenderness L_t/d_t = 12.85; used when `tmv_added_mass`]." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0.0" max="1.0" start="0.013935"/>
+    </ScalarVariable>
+    <ScalarVariable name="hull_length" valueReference="114" description="UUV hull length, the envelope the tube, its mouth and the tank must lie in and the validity checks use (a cylinder centred on the CoM); `l_ref` is only the coefficients' reference length [paper Table 4: l = 5 m]." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0.0" max="1000.0" start="5.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="hull_diameter" valueReference="115" description="UUV hull diameter D of that envelope; `S_ref` is only the coefficients' reference area [paper Table 4: S = 1.7671 m² is the frontal area π D²/4 of D = 1.5 m]." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0.0" max="100.0" start="1.5"/>
+    </ScalarVariable>
     <ScalarVariable name="f_sep" valueReference="41" description="Separation force f on the TMV along the tube axis (reaction on the UUV); the latch releases when it first turns positive." causality="input" variability="continuous">
       <Real unit="N" min="-100000000.0" max="100000000.0" start="0.0"/>
     </ScalarVariable>
@@ -358,7 +385,7 @@
     <ScalarVariable name="q_ballast_eff" valueReference="93" description="Effective compensating-tank flow (q_ballast clipped to q_max, zero at empty or full)" causality="output" variability="continuous">
       <Real unit="kg/s"/>
     </ScalarVariable>
-    <ScalarVariable name="surface_proximity" valueReference="96" description="Validity: the UUV hull top (|x_B| &lt;= l_ref/2, |y_B| &lt;= D/2, D = 2 sqrt(S_ref/pi)) is less than one hull diameter D below the free surface (validity bit 0)" causality="output" variability="discrete">
+    <ScalarVariable name="surface_proximity" valueReference="96" description="Validity: the UUV hull top (|x_B| &lt;= hull_length/2, |y_B| &lt;= D/2, D = hull_diameter) is less than one hull diameter D below the free surface (validity bit 0)" causality="output" variability="discrete">
       <Boolean/>
     </ScalarVariable>
     <ScalarVariable name="surface_breach" valueReference="97" description="Validity: the UUV CoM is above the free surface, y_u &gt; 0; the model has no free surface for the UUV (validity bit 1)" causality="output" variability="discrete">
@@ -382,15 +409,21 @@
     <ScalarVariable name="sink_max" valueReference="103" description="Deepest sinking of the UUV below its height at the release, max(y_release - y_u) &gt;= 0 (NaN before)" causality="output" variability="continuous">
       <Real unit="m"/>
     </ScalarVariable>
+    <ScalarVariable name="P_x" valueReference="120" description="Total linear impulse x in A: bodies, the tank's water and the fluid's added mass (water-relative velocities); conserved in an ideal fluid with the ejection force internal" causality="output" variability="continuous">
+      <Real unit="N.s"/>
+    </ScalarVariable>
+    <ScalarVariable name="P_y" valueReference="121" description="Total linear impulse y in A: bodies, the tank's water and the fluid's added mass" causality="output" variability="continuous">
+      <Real unit="N.s"/>
+    </ScalarVariable>
+    <ScalarVariable name="L_z" valueReference="122" description="Total angular impulse about the inertial origin (positive nose up): bodies, the tank's water and the fluid's added mass" causality="output" variability="continuous">
+      <Real unit="N.m.s"/>
+    </ScalarVariable>
+    <ScalarVariable name="E_kin" valueReference="123" description="Total kinetic energy: bodies, the tank's water and the fluid's added mass; in an ideal fluid it changes by the ejection work" causality="output" variability="continuous">
+      <Real unit="J"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="56"/>
-      <Unknown index="57"/>
-      <Unknown index="58"/>
-      <Unknown index="59"/>
-      <Unknown index="60"/>
-      <Unknown index="61"/>
       <Unknown index="62"/>
       <Unknown index="63"/>
       <Unknown index="64"/>
@@ -420,24 +453,28 @@
       <Unknown index="88"/>
       <Unknown index="89"/>
       <Unknown index="90"/>
+      <Unknown index="91"/>
+      <Unknown index="92"/>
+      <Unknown index="93"/>
+      <Unknown index="94"/>
       <Unknown index="95"/>
       <Unknown index="96"/>
-      <Unknown index="97"/>
-      <Unknown index="98"/>
-      <Unknown index="99"/>
-      <Unknown index="100"/>
       <Unknown index="101"/>
       <Unknown index="102"/>
       <Unknown index="103"/>
       <Unknown index="104"/>
+      <Unknown index="105"/>
+      <Unknown index="106"/>
+      <Unknown index="107"/>
+      <Unknown index="108"/>
+      <Unknown index="109"/>
+      <Unknown index="110"/>
+      <Unknown index="111"/>
+      <Unknown index="112"/>
+      <Unknown index="113"/>
+      <Unknown index="114"/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="56"/>
-      <Unknown index="57"/>
-      <Unknown index="58"/>
-      <Unknown index="59"/>
-      <Unknown index="60"/>
-      <Unknown index="61"/>
       <Unknown index="62"/>
       <Unknown index="63"/>
       <Unknown index="64"/>
@@ -481,6 +518,16 @@
       <Unknown index="102"/>
       <Unknown index="103"/>
       <Unknown index="104"/>
+      <Unknown index="105"/>
+      <Unknown index="106"/>
+      <Unknown index="107"/>
+      <Unknown index="108"/>
+      <Unknown index="109"/>
+      <Unknown index="110"/>
+      <Unknown index="111"/>
+      <Unknown index="112"/>
+      <Unknown index="113"/>
+      <Unknown index="114"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

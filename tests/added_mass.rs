@@ -6,7 +6,7 @@ use uuv_tmv::physics::equations::{
     coupled_generalised_forces, coupled_loads, ix, Coupled, Impulse, Slide, State, N_STATE,
 };
 use uuv_tmv::physics::hybrid::{Hybrid, Mode};
-use uuv_tmv::physics::loads::AddedMass;
+use uuv_tmv::physics::loads::{lamb_k1, slender_body_added_mass, AddedMass};
 use uuv_tmv::physics::{EventKind, Inputs, Params, Phase, Plant};
 
 /// Every load off but added mass: an ideal fluid, the ejection force internal. The UUV's
@@ -354,13 +354,46 @@ fn the_free_tmv_added_mass_is_the_exited_strip_at_the_exit() {
         rel(e_strip, e_free, e_free) < 1e-12,
         "{e_strip} vs {e_free}"
     );
-    // Lamb's k₁ of a prolate spheroid of the default slenderness is the default tmv_k1.
+    // Lamb's k₁ of a prolate spheroid of the default slenderness is the default tmv_k1;
+    // a sphere's is ½, a long body's tends to 0.
     let d = Params::default();
-    let ratio = d.tmv_length / d.tmv_diameter;
-    let ecc = (1.0 - 1.0 / (ratio * ratio)).sqrt();
-    let alpha0 =
-        2.0 * (1.0 - ecc * ecc) / ecc.powi(3) * (0.5 * ((1.0 + ecc) / (1.0 - ecc)).ln() - ecc);
-    assert!((alpha0 / (2.0 - alpha0) - d.tmv_k1).abs() < 1e-6);
+    assert!((lamb_k1(d.tmv_length / d.tmv_diameter) - d.tmv_k1).abs() < 1e-6);
+    assert!((lamb_k1(1.0 + 1e-7) - 0.5).abs() < 1e-3 && lamb_k1(1e3) < 1e-4);
+}
+
+/// The preset file is the slender-body values of the paper's geometry: a 5 m × 1.5 m hull
+/// gives a heave added mass ρ π r² L = 8.84 t (more than the 7.17-t system) and a pitch
+/// added inertia ρ π r² L³/12 = 18.4 t m².
+#[test]
+fn the_slender_body_preset_is_the_paper_geometry() {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/resources/added_mass_slender_body.json"
+    ))
+    .unwrap();
+    let file = Params::from_json(&text).unwrap();
+    let want = slender_body_added_mass(&Params::default());
+    for (got, want) in [
+        (file.X_udot, want.X_udot),
+        (file.Z_wdot, want.Z_wdot),
+        (file.Z_qdot, want.Z_qdot),
+        (file.M_qdot, want.M_qdot),
+    ] {
+        assert!(
+            (got - want).abs() <= 1e-9 * want.abs().max(1.0),
+            "{got} vs {want}"
+        );
+    }
+    // Nothing else differs from the defaults.
+    let same = Params {
+        X_udot: want.X_udot,
+        Z_wdot: want.Z_wdot,
+        Z_qdot: want.Z_qdot,
+        M_qdot: want.M_qdot,
+        ..file
+    };
+    assert_eq!(same, want);
+    assert!((want.Z_wdot + 8835.73).abs() < 0.01 && (want.M_qdot + 18407.77).abs() < 0.01);
 }
 
 /// Defaults (the paper's): no added mass anywhere, and the checking quantities are the
@@ -385,4 +418,44 @@ fn the_defaults_carry_no_added_mass() {
     let h = plant.angular_momentum();
     assert!(rel(i.angular, h, h.abs()) < 1e-12);
     assert!(rel(i.energy, plant.kinetic_energy(), i.energy) < 1e-12);
+}
+
+/// The paper's scenario (trimmed cruise to 0.3 s, the k_m = 5 pulse to 0.36 s, coast to
+/// 0.83 s) with the slender-body added mass, in advances of `chunk` s.
+fn run_preset_chunked(chunk: f64) -> Plant {
+    let p = slender_body_added_mass(&Params::default());
+    let trim = uuv_tmv::physics::trim::trim_at(&p, p.eta0).unwrap();
+    let mut plant = Plant::new(p).unwrap();
+    let base = trim.inputs();
+    for (t_end, f) in [(0.3, 0.0), (0.36, 145_600.0), (0.83, 0.0)] {
+        plant.set_inputs(Inputs { f_sep: f, ..base }).unwrap();
+        while plant.time() < t_end {
+            let t = (plant.time() + chunk).min(t_end);
+            let t = if t_end - t < 1e-12 { t_end } else { t };
+            plant.advance(t).unwrap();
+        }
+    }
+    plant
+}
+
+/// With the added mass of both bodies on, communication chunks of 1e-4, 1e-3 and 1e-2 s
+/// give the same exit and the same final state (the exit's reset included).
+#[test]
+fn results_with_added_mass_do_not_depend_on_the_communication_step() {
+    let runs: Vec<Plant> = [1e-4, 1e-3, 1e-2]
+        .iter()
+        .map(|&c| run_preset_chunked(c))
+        .collect();
+    let r0 = &runs[0];
+    assert_eq!(r0.phase(), Phase::Separated);
+    for r in &runs[1..] {
+        assert!((r.metrics().t_exit - r0.metrics().t_exit).abs() < 1e-7);
+        for i in 0..N_STATE {
+            let (a, b) = (r.state()[i], r0.state()[i]);
+            assert!(
+                (a - b).abs() < 1e-7 * (1.0 + b.abs()),
+                "state {i}: {a} vs {b}"
+            );
+        }
+    }
 }

@@ -412,6 +412,34 @@ impl AddedMass {
     }
 }
 
+/// Lamb's axial added-mass coefficient k₁ of a prolate spheroid of length/diameter
+/// `ratio` > 1: with e = √(1 − 1/ratio²), α₀ = 2(1 − e²)/e³ (½ ln((1 + e)/(1 − e)) − e)
+/// and k₁ = α₀/(2 − α₀) (Lamb, Hydrodynamics, §373).
+pub fn lamb_k1(ratio: f64) -> f64 {
+    let e = (1.0 - 1.0 / (ratio * ratio)).sqrt();
+    let a0 = 2.0 * (1.0 - e * e) / e.powi(3) * (0.5 * ((1.0 + e) / (1.0 - e)).ln() - e);
+    a0 / (2.0 - a0)
+}
+
+/// The slender-body added mass of the plant's hull and TMV (the preset of
+/// `resources/added_mass_slender_body.json`): the parameters `p` with the UUV's
+/// X_u̇ = −k₁ ρ V_u (Lamb's k₁ of the hull's `hull_length`/`hull_diameter`),
+/// Z_ẇ = −ρ π D²/4 L and M_q̇ = −ρ π D²/4 L³/12 (strip theory, C_a = 1, over a cylinder of
+/// the hull's length L and diameter D centred on the CoM, so Z_q̇ = 0), and the TMV's
+/// added mass on.
+pub fn slender_body_added_mass(p: &Params) -> Params {
+    let (l, d) = (p.hull_length, p.hull_diameter);
+    let a = p.rho * std::f64::consts::PI * d * d / 4.0;
+    Params {
+        X_udot: -lamb_k1(l / d) * p.rho * p.V_u,
+        Z_wdot: -a * l,
+        Z_qdot: 0.0,
+        M_qdot: -a * l.powi(3) / 12.0,
+        tmv_added_mass: true,
+        ..p.clone()
+    }
+}
+
 /// The TMV's cross-flow added mass per metre a = C_a ρ π d_t²/4 (`tmv_Ca`), kg/m; 0 unless
 /// `tmv_added_mass`.
 pub fn tmv_strip_added_mass(p: &Params) -> f64 {

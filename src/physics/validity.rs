@@ -44,10 +44,11 @@ pub fn first_name(bits: u32) -> &'static str {
 }
 
 /// Height of the UUV's hull top above the free surface (negative: below), m: the
-/// highest point of the hull envelope (|x_B| ≤ l_ref/2, |y_B| ≤ D/2) at pitch η.
+/// highest point of the hull envelope (|x_B| ≤ hull_length/2, |y_B| ≤ D/2,
+/// D = hull_diameter) at pitch η.
 pub fn hull_top(p: &Params, y: &State) -> f64 {
     let (se, ce) = y[ix::ETA].sin_cos();
-    y[ix::Y] + p.hull_half_length() * se.abs() + 0.5 * p.hull_diameter() * ce.abs()
+    y[ix::Y] + p.hull_half_length() * se.abs() + 0.5 * p.hull_diameter * ce.abs()
 }
 
 /// The UUV's angle of attack α from the state and the current, rad (0 at rest).
@@ -63,7 +64,7 @@ pub fn alpha(y: &State, u: &Inputs) -> f64 {
 /// The flags of one state (bits of [`SURFACE_PROXIMITY`] …).
 pub fn flags(p: &Params, metrics: &Metrics, y: &State, u: &Inputs) -> u32 {
     let mut f = 0;
-    if hull_top(p, y) > -p.hull_diameter() {
+    if hull_top(p, y) > -p.hull_diameter {
         f |= SURFACE_PROXIMITY;
     }
     if y[ix::Y] > 0.0 {
@@ -83,7 +84,7 @@ pub fn explain(bit: u32, p: &Params) -> String {
     match bit {
         SURFACE_PROXIMITY => format!(
             "the UUV's hull top came within one hull diameter (D = {:.4} m) of the free surface; the model has no free-surface effects",
-            p.hull_diameter()
+            p.hull_diameter
         ),
         SURFACE_BREACH => "the UUV's CoM rose above the free surface y = 0; the model has no free surface for the UUV (its buoyancy and hydrodynamics stay those of a submerged body)".into(),
         ALPHA_OUT_OF_RANGE => format!(
@@ -101,7 +102,7 @@ pub fn measure(bit: u32, p: &Params, metrics: &Metrics, y: &State, u: &Inputs) -
         SURFACE_PROXIMITY => format!(
             "hull top {:.4} m below the surface, less than D = {:.4} m",
             -hull_top(p, y),
-            p.hull_diameter()
+            p.hull_diameter
         ),
         SURFACE_BREACH => format!("UUV CoM at y_u = {:.4} m > 0", y[ix::Y]),
         ALPHA_OUT_OF_RANGE => format!(

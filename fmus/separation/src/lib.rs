@@ -84,6 +84,8 @@ pub const PARAMETER_VRS: &[(u32, &str)] = &[
     (111, "tmv_added_mass"),
     (112, "tmv_Ca"),
     (113, "tmv_k1"),
+    (114, "hull_length"),
+    (115, "hull_diameter"),
 ];
 
 /// Value references of the inputs, by field name.
@@ -698,7 +700,7 @@ pub fn variables() -> Vec<Variable<Separation>> {
         flag(
             96,
             validity::SURFACE_PROXIMITY,
-            "Validity: the UUV hull top (|x_B| <= l_ref/2, |y_B| <= D/2, D = 2 sqrt(S_ref/pi)) is less than one hull diameter D below the free surface (validity bit 0)",
+            "Validity: the UUV hull top (|x_B| <= hull_length/2, |y_B| <= D/2, D = hull_diameter) is less than one hull diameter D below the free surface (validity bit 0)",
         ),
         flag(
             97,

@@ -74,6 +74,33 @@ fn tank_value_references_hold() {
     }
 }
 
+/// The added-mass, hull and checking variables (issue #20) keep their value references,
+/// all in 110–129.
+#[test]
+fn added_mass_value_references_hold() {
+    let vars = variables();
+    let expect = [
+        (110, "Z_qdot", Causality::Parameter),
+        (111, "tmv_added_mass", Causality::Parameter),
+        (112, "tmv_Ca", Causality::Parameter),
+        (113, "tmv_k1", Causality::Parameter),
+        (114, "hull_length", Causality::Parameter),
+        (115, "hull_diameter", Causality::Parameter),
+        (120, "P_x", Causality::Output),
+        (121, "P_y", Causality::Output),
+        (122, "L_z", Causality::Output),
+        (123, "E_kin", Causality::Output),
+    ];
+    for (vr, name, causality) in expect {
+        let v = vars
+            .iter()
+            .find(|v| v.value_reference == vr)
+            .unwrap_or_else(|| panic!("value reference {vr} ({name}) is gone"));
+        assert_eq!(v.name, name, "value reference {vr}");
+        assert!(v.causality == causality, "{name}");
+    }
+}
+
 /// The serde keys of the parameters are exactly the FMU's parameter names.
 #[test]
 fn serde_keys_equal_the_fmu_parameter_names_both_ways() {

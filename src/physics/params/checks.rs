@@ -54,8 +54,15 @@ impl Params {
         self.check_masses()
     }
 
-    /// The tube (bottom and mouth) and the tank inside the hull envelope.
+    /// The TMV narrower than the hull; the tube (bottom and mouth) and the tank inside the
+    /// hull envelope.
     fn check_hull(&self) -> Result<(), ParamError> {
+        if self.tmv_diameter >= self.hull_diameter {
+            return Err(ParamError::Inconsistent(format!(
+                "`tmv_diameter` = {} m is not less than `hull_diameter` = {} m: the TMV is carried in a tube inside the hull",
+                self.tmv_diameter, self.hull_diameter
+            )));
+        }
         if !self.inside_hull(self.x_sp, self.y_sp) {
             return Err(ParamError::Inconsistent(format!(
                 "the tube bottom (`x_sp`, `y_sp`) = ({}, {}) m lies outside {}: the tube must be inside the UUV",
@@ -93,7 +100,13 @@ impl Params {
         // J = k m L²: k = 1/12 for a uniform rod, 1/4 with all the mass at its ends.
         let (lo, hi) = (INERTIA_RATIO_MIN, INERTIA_RATIO_MAX);
         for (name, j, m, l, what) in [
-            ("J_u", self.J_u, self.m_u, self.l_ref, "m_u l_ref²"),
+            (
+                "J_u",
+                self.J_u,
+                self.m_u,
+                self.hull_length,
+                "m_u hull_length²",
+            ),
             (
                 "J_t",
                 self.J_t,
@@ -181,14 +194,16 @@ mod tests {
     }
 
     #[test]
-    fn the_hull_envelope_comes_from_s_ref_and_l_ref() {
+    fn the_hull_envelope_is_the_explicit_hull() {
         let p = Params::default();
-        assert!(
-            (p.hull_diameter() - 1.5).abs() < 1e-4,
-            "{}",
-            p.hull_diameter()
-        );
+        assert_eq!((p.hull_length, p.hull_diameter), (5.0, 1.5));
         assert_eq!(p.hull_half_length(), 2.5);
+        // S_ref (1.7671 m², the paper's π D²/4 of D = 1.5 m) no longer sizes the hull.
+        let q = Params {
+            S_ref: 0.5,
+            ..Params::default()
+        };
+        assert!(q.validate().is_ok() && q.inside_hull(p.tube_mouth()[0], p.tube_mouth()[1]));
         let [mx, my] = p.tube_mouth();
         assert!(
             (mx - 0.42577).abs() < 1e-4 && (my - 0.71598).abs() < 1e-4,
@@ -222,12 +237,27 @@ mod tests {
             ..Params::default()
         });
         assert!(e.contains("tube mouth") && e.contains("sigma"), "{e}");
-        // A smaller hull (S_ref for D = 1.4 m) no longer holds the default tube.
+        // A smaller hull (D = 1.4 m) no longer holds the default tube.
         let e = rejection(Params {
-            S_ref: std::f64::consts::PI * 1.4 * 1.4 / 4.0,
+            hull_diameter: 1.4,
             ..Params::default()
         });
-        assert!(e.contains("tube mouth") && e.contains("S_ref"), "{e}");
+        assert!(
+            e.contains("tube mouth") && e.contains("hull_diameter"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn the_tmv_must_be_narrower_than_the_hull() {
+        let e = rejection(Params {
+            tmv_diameter: 2.0,
+            ..Params::default()
+        });
+        assert!(
+            e.contains("tmv_diameter") && e.contains("hull_diameter"),
+            "{e}"
+        );
     }
 
     #[test]

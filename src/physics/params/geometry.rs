@@ -25,24 +25,17 @@ impl Params {
         self.tmv_cg
     }
 
-    /// UUV hull diameter D = 2 √(S_ref / π), m: the reference area S_ref is the hull's
-    /// frontal area π D² / 4 (paper Table 4: 1.7671 m², D = 1.5 m).
-    pub fn hull_diameter(&self) -> f64 {
-        2.0 * (self.S_ref / std::f64::consts::PI).sqrt()
-    }
-
-    /// UUV hull half-length l_ref / 2, m: the reference length is the hull length
-    /// (paper Table 4: 5 m).
+    /// UUV hull half-length `hull_length` / 2, m.
     pub fn hull_half_length(&self) -> f64 {
-        0.5 * self.l_ref
+        0.5 * self.hull_length
     }
 
     /// Whether the point (x, y) of the UUV body frame B lies inside the hull envelope,
-    /// the rectangle |x| ≤ l_ref / 2, |y| ≤ D / 2 about the UUV CoM (the side view of a
-    /// cylinder of length l_ref and diameter D centred on the CoM).
+    /// the rectangle |x| ≤ hull_length / 2, |y| ≤ hull_diameter / 2 about the UUV CoM (the
+    /// side view of a cylinder of that length and diameter centred on the CoM).
     pub fn inside_hull(&self, x: f64, y: f64) -> bool {
-        let slack = 1e-9 * self.l_ref.max(1.0);
-        x.abs() <= self.hull_half_length() + slack && y.abs() <= 0.5 * self.hull_diameter() + slack
+        let slack = 1e-9 * self.hull_length.max(1.0);
+        x.abs() <= self.hull_half_length() + slack && y.abs() <= 0.5 * self.hull_diameter + slack
     }
 
     /// The tube mouth o_C + tube_length (cos σ, sin σ) in B, m.
@@ -57,9 +50,9 @@ impl Params {
     /// The hull envelope as text, for messages.
     pub(super) fn hull_text(&self) -> String {
         format!(
-            "the hull envelope |x_B| <= l_ref/2 = {:.4} m, |y_B| <= D/2 = {:.4} m (D = 2 sqrt(S_ref/pi) from `S_ref`, length `l_ref`)",
+            "the hull envelope |x_B| <= `hull_length`/2 = {:.4} m, |y_B| <= `hull_diameter`/2 = {:.4} m",
             self.hull_half_length(),
-            0.5 * self.hull_diameter()
+            0.5 * self.hull_diameter
         )
     }
 }

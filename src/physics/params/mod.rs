@@ -85,6 +85,14 @@ records::record! {
         tmv_diameter: f64 = 0.1131, unit "m", range Range::open_closed(0.0, 1e2);
         /// UUV hydrodynamic reference area S [paper Table 4].
         S_ref: f64 = 1.7671, unit "m2", range Range::POSITIVE;
+        /// UUV hull length, the envelope the tube, its mouth and the tank must lie in and
+        /// the validity checks use (a cylinder centred on the CoM); `l_ref` is only the
+        /// coefficients' reference length [paper Table 4: l = 5 m].
+        hull_length: f64 = 5.0, unit "m", range Range::open_closed(0.0, 1e3);
+        /// UUV hull diameter D of that envelope; `S_ref` is only the coefficients'
+        /// reference area [paper Table 4: S = 1.7671 m² is the frontal area π D²/4 of
+        /// D = 1.5 m].
+        hull_diameter: f64 = 1.5, unit "m", range Range::open_closed(0.0, 1e2);
         /// UUV hydrodynamic reference length l [paper Table 4].
         l_ref: f64 = 5.0, unit "m", range Range::POSITIVE;
         /// UUV displaced volume V_u [paper Table 4].
