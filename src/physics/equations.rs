@@ -318,7 +318,12 @@ pub fn coupled_loads(
     u: &Inputs,
 ) -> CoupledLoads {
     let cur = u.current();
-    let hydro = uuv_hydrodynamics(p, y[ix::ETA], [y[ix::VX] - cur[0], y[ix::VY] - cur[1]]);
+    let hydro = uuv_hydrodynamics(
+        p,
+        y[ix::ETA],
+        y[ix::ETAD],
+        [y[ix::VX] - cur[0], y[ix::VY] - cur[1]],
+    );
     let v_rel = [y[ix::VX] - cur[0], y[ix::VY] - cur[1]];
     let uuv = uuv_load(p, kin.eta_sc, &hydro, u)
         + AddedMass::of(p).velocity_wrench(kin.eta_sc, v_rel, y[ix::ETAD]);
@@ -483,7 +488,12 @@ pub struct SeparatedLoads {
 /// from its pitch, pitch rate and CoM velocity.
 pub fn separated_loads(p: &Params, y: &State, u: &Inputs) -> SeparatedLoads {
     let cur = u.current();
-    let hydro = uuv_hydrodynamics(p, y[ix::ETA], [y[ix::VX] - cur[0], y[ix::VY] - cur[1]]);
+    let hydro = uuv_hydrodynamics(
+        p,
+        y[ix::ETA],
+        y[ix::ETAD],
+        [y[ix::VX] - cur[0], y[ix::VY] - cur[1]],
+    );
     let eta_sc = y[ix::ETA].sin_cos();
     let v_rel = [y[ix::VX] - cur[0], y[ix::VY] - cur[1]];
     let uuv = uuv_load(p, eta_sc, &hydro, u)

@@ -52,10 +52,23 @@ pub struct UuvHydro {
     pub moment: f64,
 }
 
+/// The UUV's hydrodynamic load at pitch `eta`, pitch rate `omega` and water-relative
+/// velocity `v_rel` (A), at any angle of attack.
+///
+/// Inside the fitted range |α| ≤ `alpha_fit_max`, the paper's polynomials:
 /// Q = q S C_Q(α), Y = q S C_Y(α), M = q S l C_M(α), q = ½ρ|v_rel|²; the force in D is
 /// (−Q, Y), rotated to A by θ (so in B it is (−Q cos α + Y sin α, Q sin α + Y cos α)).
 /// cos θ and sin θ are v_rel/|v_rel|: no trigonometry beyond the one atan2 for α.
-pub fn uuv_hydrodynamics(p: &Params, eta: f64, v_rel: Vec2) -> UuvHydro {
+///
+/// Beyond it, with `alpha_crossflow` (off by default: the paper's polynomials extrapolated,
+/// which the reference separation needs for Table 5 — its |α| reaches 85° in the pulse),
+/// the polynomials blend into the slender-body cross-flow model
+/// ([`crossflow_hull_load`]) over |α| ∈ [α_fit, α_fit + `alpha_blend`] with the weight
+/// w = 3t² − 2t³, t = (|α| − α_fit)/alpha_blend: the load (1 − w) P + w C is continuous in
+/// value and slope (w′ = 0 at both ends), the cross-flow model alone beyond the band, to
+/// ±180°. Drag and lift are then the blended force's components against and across the
+/// velocity.
+pub fn uuv_hydrodynamics(p: &Params, eta: f64, omega: f64, v_rel: Vec2) -> UuvHydro {
     let v2 = dot(v_rel, v_rel);
     let theta = if v2 > 0.0 {
         v_rel[1].atan2(v_rel[0])
@@ -71,21 +84,69 @@ pub fn uuv_hydrodynamics(p: &Params, eta: f64, v_rel: Vec2) -> UuvHydro {
     if !p.hydrodynamics_enabled || v2 == 0.0 {
         return out;
     }
-    let q_s = 0.5 * p.rho * v2 * p.S_ref;
-    let c_q = p.C_Q0 + alpha * (p.C_Qa + alpha * p.C_Qa2);
-    let c_y = alpha * (p.C_Ya + alpha * (p.C_Ya2 + alpha * p.C_Ya3));
-    let c_m = p.C_M0 + p.C_Ma * alpha;
-    out.drag = q_s * c_q;
-    out.lift = q_s * c_y;
-    out.moment = q_s * p.l_ref * c_m;
     let v = v2.sqrt();
     let (ct, st) = (v_rel[0] / v, v_rel[1] / v);
-    // R(θ)(−Q, Y)
+    let over = alpha.abs() - p.alpha_fit_max;
+    let weight = if over <= 0.0 || !p.alpha_crossflow {
+        0.0
+    } else {
+        let t = (over / p.alpha_blend).min(1.0);
+        t * t * (3.0 - 2.0 * t)
+    };
+    if weight < 1.0 {
+        let q_s = 0.5 * p.rho * v2 * p.S_ref;
+        let c_q = p.C_Q0 + alpha * (p.C_Qa + alpha * p.C_Qa2);
+        let c_y = alpha * (p.C_Ya + alpha * (p.C_Ya2 + alpha * p.C_Ya3));
+        let c_m = p.C_M0 + p.C_Ma * alpha;
+        out.drag = q_s * c_q;
+        out.lift = q_s * c_y;
+        out.moment = q_s * p.l_ref * c_m;
+        // R(θ)(−Q, Y)
+        out.force_a = [
+            -out.drag * ct - out.lift * st,
+            -out.drag * st + out.lift * ct,
+        ];
+        if weight == 0.0 {
+            return out;
+        }
+    }
+    let cf = crossflow_hull_load(p, eta.sin_cos(), omega, v_rel);
+    let k = 1.0 - weight;
     out.force_a = [
-        -out.drag * ct - out.lift * st,
-        -out.drag * st + out.lift * ct,
+        k * out.force_a[0] + weight * cf.force[0],
+        k * out.force_a[1] + weight * cf.force[1],
     ];
+    out.moment = k * out.moment + weight * cf.moment;
+    out.drag = -(out.force_a[0] * ct + out.force_a[1] * st);
+    out.lift = -out.force_a[0] * st + out.force_a[1] * ct;
     out
+}
+
+/// The slender-body cross-flow load on the UUV's hull, valid at any angle of attack (the
+/// model marine manoeuvring simulators use for large sway and heave): with (u, w) the
+/// water-relative velocity in B and ω the pitch rate, axial drag −½ρ S C_Q0 |u| u along
+/// x_B and, along the hull (x from −L/2 to L/2 about the CoM, L = `hull_length`,
+/// D = `hull_diameter`), the cross-flow drag of each strip on its normal velocity
+/// w + ω x:
+///
+/// ```text
+/// F_yB = −½ρ C_dc D ∫ (w + ωx)|w + ωx| dx,   M = −½ρ C_dc D ∫ x (w + ωx)|w + ωx| dx
+/// ```
+///
+/// (exact piecewise-polynomial integrals, [`crossflow_integrals`]). Force in A, moment
+/// about the CoM; `(se, ce)` = (sin η, cos η).
+pub fn crossflow_hull_load(p: &Params, (se, ce): (f64, f64), omega: f64, v_rel: Vec2) -> Wrench {
+    let u = ce * v_rel[0] + se * v_rel[1];
+    let w = -se * v_rel[0] + ce * v_rel[1];
+    let fx = -0.5 * p.rho * p.S_ref * p.C_Q0 * u.abs() * u;
+    let half = 0.5 * p.hull_length;
+    let (i_f, i_m) = crossflow_integrals(w, omega, -half, half);
+    let k = -0.5 * p.rho * p.C_dc * p.hull_diameter;
+    let fy = k * i_f;
+    Wrench {
+        force: [ce * fx - se * fy, se * fx + ce * fy],
+        moment: k * i_m,
+    }
 }
 
 /// A force in A and a moment about the CoM of the body it acts on.
@@ -607,7 +668,7 @@ mod tests {
         let p = Params::default();
         let eta = 0.2;
         let v = [0.8, -0.1];
-        let h = uuv_hydrodynamics(&p, eta, v);
+        let h = uuv_hydrodynamics(&p, eta, 0.0, v);
         let f_b = uuv_hydraulic_b(&p, eta, &h);
         let b = p.rho * p.g * p.V_u;
         let (sa, ca) = h.alpha.sin_cos();

@@ -21,7 +21,8 @@ use super::params::Params;
 pub const SURFACE_PROXIMITY: u32 = 1 << 0;
 /// Bit 1 (2): the UUV's CoM is above the free surface y = 0.
 pub const SURFACE_BREACH: u32 = 1 << 1;
-/// Bit 2 (4): the UUV's |α| exceeds `alpha_fit_max` (hydrodynamics on).
+/// Bit 2 (4): the UUV's |α| exceeds `alpha_fit_max` (hydrodynamics on): beyond the fitted
+/// data: its loads extrapolated, or with `alpha_crossflow` from the cross-flow model.
 pub const ALPHA_OUT_OF_RANGE: u32 = 1 << 2;
 /// Bit 3 (8): the free TMV has broached (its CoM reached y = 0).
 pub const TMV_BROACHED: u32 = 1 << 3;
@@ -88,8 +89,13 @@ pub fn explain(bit: u32, p: &Params) -> String {
         ),
         SURFACE_BREACH => "the UUV's CoM rose above the free surface y = 0; the model has no free surface for the UUV (its buoyancy and hydrodynamics stay those of a submerged body)".into(),
         ALPHA_OUT_OF_RANGE => format!(
-            "|alpha| of the UUV exceeded alpha_fit_max = {:.4} deg, the range the hydrodynamic polynomials were fitted over; beyond it they are extrapolated",
-            p.alpha_fit_max.to_degrees()
+            "|alpha| of the UUV exceeded alpha_fit_max = {:.4} deg, the range the hydrodynamic polynomials were fitted over; {}",
+            p.alpha_fit_max.to_degrees(),
+            if p.alpha_crossflow {
+                format!("beyond it the loads blend (over alpha_blend = {:.4} deg) into the slender-body cross-flow model, beyond the fitted data", p.alpha_blend.to_degrees())
+            } else {
+                "beyond it they are extrapolated (alpha_crossflow = false)".to_string()
+            }
         ),
         TMV_BROACHED => "the TMV's CoM reached the free surface; the model has no air phase: the TMV's outputs stay frozen at the broach".into(),
         _ => "unknown flag".into(),

@@ -86,6 +86,9 @@ pub const PARAMETER_VRS: &[(u32, &str)] = &[
     (113, "tmv_k1"),
     (114, "hull_length"),
     (115, "hull_diameter"),
+    (116, "alpha_blend"),
+    (117, "C_dc"),
+    (118, "alpha_crossflow"),
 ];
 
 /// Value references of the inputs, by field name.

@@ -183,10 +183,23 @@ records::record! {
         /// (the FMU returns fmi2Discard). A bound on work, not on the clock; the whole
         /// reference scenario takes about 400.
         max_rhs_per_advance: u32 = 1_000_000, range Range::closed(100.0, 1e9);
-        /// Largest |α| of the UUV's hydrodynamic polynomials: beyond it the CFD fit is
-        /// extrapolated and the flag `alpha_out_of_range` is raised [paper: the CFD
+        /// Largest |α| of the UUV's hydrodynamic polynomials: beyond it the loads blend
+        /// into the cross-flow model (`alpha_blend`, `C_dc`) and the flag
+        /// `alpha_out_of_range` is raised (beyond the fitted data) [paper: the CFD
         /// α-sweep that C_Q, C_Y, C_M were fitted to spans ±15°; docs/physics.md].
         alpha_fit_max: f64 = 15f64.to_radians(), unit "rad", display "deg", range Range::open_closed(0.0, std::f64::consts::PI);
+        /// Loads beyond the fitted α range from the slender-body cross-flow model (blended
+        /// in over `alpha_blend`, valid to ±180°); off: the polynomials extrapolated, as in
+        /// the paper (its Table 5 separation reaches |α| = 85°, so the default keeps them).
+        alpha_crossflow: bool = false;
+        /// Width of the band beyond `alpha_fit_max` over which the UUV's polynomials blend
+        /// (value and slope continuous) into the slender-body cross-flow model valid to
+        /// ±180° [assumed: a short extrapolation of the fit; docs/physics.md].
+        alpha_blend: f64 = 5f64.to_radians(), unit "rad", display "deg", range Range::open_closed(0.0, std::f64::consts::PI);
+        /// Cross-flow drag coefficient C_dc of the UUV's hull section (on its diameter,
+        /// per metre of `hull_length`) in the large-α model [Hoerner, Fluid-Dynamic Drag
+        /// (1965), circular cylinder, subcritical: 1.2; assumed].
+        C_dc: f64 = 1.2, unit "1", range Range::closed(0.0, 1e2);
         /// What the plant does when a validity flag is first raised: warn (record it,
         /// log one warning, go on) or stop (the step ends with an error naming the flag).
         validity_action: ValidityAction = ValidityAction::Warn;
