@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="UuvTmvSeparation" guid="{44d57697-050f-ca32-0691-a7742dd2db67}" description="Coupled planar dynamics of a UUV ejecting a trans-medium vehicle through a launch tube (Chen et al., Drones 2024, 8, 533)" generationTool="uuv-tmv-fmu 0.2.0 on fmi2-export" version="0.2.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="UuvTmvSeparation" guid="{3ed2ae2e-095d-050f-7ff3-5331be6a3b98}" description="Coupled planar dynamics of a UUV ejecting a trans-medium vehicle through a launch tube (Chen et al., Drones 2024, 8, 533)" generationTool="uuv-tmv-fmu 0.2.0 on fmi2-export" version="0.2.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="UuvTmvSeparation" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="kg.m">
@@ -223,7 +223,7 @@
     <ScalarVariable name="validity_action" valueReference="94" description="What the plant does when a validity flag is first raised: warn (record it, log one warning, go on) or stop (the step ends with an error naming the flag). (0 warn, 1 stop)" causality="parameter" variability="fixed" initial="exact">
       <Integer min="0" max="1" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="alpha_fit_max" valueReference="95" description="Largest |α| of the UUV's hydrodynamic polynomials: beyond it the CFD fit is extrapolated and the flag `alpha_out_of_range` is raised [paper: the CFD α-sweep that C_Q, C_Y, C_M were fitted to spans ±15°; docs/physics.md]." causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="alpha_fit_max" valueReference="95" description="Largest |α| of the UUV's hydrodynamic polynomials: beyond it the loads blend into the cross-flow model (`alpha_blend`, `C_dc`) and the flag `alpha_out_of_range` is raised (beyond the fitted data) [paper: the CFD α-sweep that C_Q, C_Y, C_M were fitted to spans ±15°; docs/physics.md]." causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad" displayUnit="deg" min="0.0" max="3.141592653589793" start="0.2617993877991494"/>
     </ScalarVariable>
     <ScalarVariable name="Z_qdot" valueReference="110" description="UUV heave–pitch added-mass coupling Z_qdot = M_wdot (force along y_B per unit pitch acceleration; symmetric in potential flow; 0: none, as in the paper; `hydro-fit --apply` fills it from a PMM test)." causality="parameter" variability="fixed" initial="exact">
@@ -243,6 +243,15 @@
     </ScalarVariable>
     <ScalarVariable name="hull_diameter" valueReference="115" description="UUV hull diameter D of that envelope; `S_ref` is only the coefficients' reference area [paper Table 4: S = 1.7671 m² is the frontal area π D²/4 of D = 1.5 m]." causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0.0" max="100.0" start="1.5"/>
+    </ScalarVariable>
+    <ScalarVariable name="alpha_blend" valueReference="116" description="Width of the band beyond `alpha_fit_max` over which the UUV's polynomials blend (value and slope continuous) into the slender-body cross-flow model valid to ±180° [assumed: a short extrapolation of the fit; docs/physics.md]." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad" displayUnit="deg" min="0.0" max="3.141592653589793" start="0.08726646259971647"/>
+    </ScalarVariable>
+    <ScalarVariable name="C_dc" valueReference="117" description="Cross-flow drag coefficient C_dc of the UUV's hull section (on its diameter, per metre of `hull_length`) in the large-α model [Hoerner, Fluid-Dynamic Drag (1965), circular cylinder, subcritical: 1.2; assumed]." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0.0" max="100.0" start="1.2"/>
+    </ScalarVariable>
+    <ScalarVariable name="alpha_crossflow" valueReference="118" description="Loads beyond the fitted α range from the slender-body cross-flow model (blended in over `alpha_blend`, valid to ±180°); off: the polynomials extrapolated, as in the paper (its Table 5 separation reaches |α| = 85°, so the default keeps them)." causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="false"/>
     </ScalarVariable>
     <ScalarVariable name="f_sep" valueReference="41" description="Separation force f on the TMV along the tube axis (reaction on the UUV); the latch releases when it first turns positive." causality="input" variability="continuous">
       <Real unit="N" min="-100000000.0" max="100000000.0" start="0.0"/>
@@ -424,9 +433,6 @@
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="62"/>
-      <Unknown index="63"/>
-      <Unknown index="64"/>
       <Unknown index="65"/>
       <Unknown index="66"/>
       <Unknown index="67"/>
@@ -459,9 +465,9 @@
       <Unknown index="94"/>
       <Unknown index="95"/>
       <Unknown index="96"/>
-      <Unknown index="101"/>
-      <Unknown index="102"/>
-      <Unknown index="103"/>
+      <Unknown index="97"/>
+      <Unknown index="98"/>
+      <Unknown index="99"/>
       <Unknown index="104"/>
       <Unknown index="105"/>
       <Unknown index="106"/>
@@ -473,11 +479,11 @@
       <Unknown index="112"/>
       <Unknown index="113"/>
       <Unknown index="114"/>
+      <Unknown index="115"/>
+      <Unknown index="116"/>
+      <Unknown index="117"/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="62"/>
-      <Unknown index="63"/>
-      <Unknown index="64"/>
       <Unknown index="65"/>
       <Unknown index="66"/>
       <Unknown index="67"/>
@@ -528,6 +534,9 @@
       <Unknown index="112"/>
       <Unknown index="113"/>
       <Unknown index="114"/>
+      <Unknown index="115"/>
+      <Unknown index="116"/>
+      <Unknown index="117"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

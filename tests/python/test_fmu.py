@@ -59,6 +59,8 @@ NATIVE = {
     "Ft_yC": ("tmv_force_c", 1), "Mt": ("tmv_moment",),
     "m_ballast": ("ballast_mass",), "q_ballast_eff": ("ballast_flow",),
     "etad_min": ("metrics", "etad_min"), "sink_max": ("metrics", "sink_max"),
+    "P_x": ("linear_impulse", 0), "P_y": ("linear_impulse", 1), "L_z": ("angular_impulse",),
+    "E_kin": ("kinetic_energy",),
 }
 NATIVE_METRICS = {"t_release": "t_release", "t_exit": "t_exit", "t_L": "t_L", "d_eta": "d_eta", "v_s": "v_s",
                   "v_t_exit": "tmv_speed_exit", "impulse_sep": "impulse"}
