@@ -459,3 +459,26 @@ fn results_with_added_mass_do_not_depend_on_the_communication_step() {
         }
     }
 }
+
+/// `munk_in_fit`: with the hydrodynamics on, the UUV's added-mass velocity wrench leaves
+/// out the Munk moment (the fitted C_M holds it) and keeps its forces; in an ideal fluid
+/// (hydrodynamics off) the full Kirchhoff wrench stands.
+#[test]
+fn munk_in_fit_leaves_the_steady_moment_to_the_fit() {
+    let preset = slender_body_added_mass(&Params::default());
+    let sc = 0.3f64.sin_cos();
+    let (v, w) = ([0.8, -0.3], 0.2);
+    let full = AddedMass::of(&preset).velocity_wrench(sc, v, w);
+    let fit = Params {
+        munk_in_fit: true,
+        ..preset.clone()
+    };
+    let cut = AddedMass::of(&fit).velocity_wrench(sc, v, w);
+    assert!(full.moment != 0.0 && cut.moment == 0.0);
+    assert_eq!(full.force, cut.force);
+    let ideal = Params {
+        hydrodynamics_enabled: false,
+        ..fit
+    };
+    assert_eq!(AddedMass::of(&ideal).velocity_wrench(sc, v, w), full);
+}

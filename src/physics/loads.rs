@@ -371,6 +371,9 @@ pub struct AddedMass {
     pub a23: f64,
     /// Pitch added inertia a33 about the CoM, kg m².
     pub a33: f64,
+    /// Whether the velocity wrench carries the Munk moment −(a22 − a11) u w (false: the
+    /// body's fitted steady moment already holds it, `munk_in_fit`).
+    pub munk: bool,
 }
 
 impl AddedMass {
@@ -382,6 +385,7 @@ impl AddedMass {
             a22: -p.Z_wdot,
             a23: -p.Z_qdot,
             a33: -p.M_qdot,
+            munk: !(p.munk_in_fit && p.hydrodynamics_enabled),
         }
     }
 
@@ -402,6 +406,7 @@ impl AddedMass {
             a22: a * l,
             a23: a * l * d,
             a33: a * (l * l * l / 12.0 + l * d * d),
+            munk: true,
         }
     }
 
@@ -412,6 +417,7 @@ impl AddedMass {
             a22: 0.0,
             a23: 0.0,
             a33: 0.0,
+            munk: true,
         }
     }
 
@@ -434,7 +440,8 @@ impl AddedMass {
     }
 
     /// The velocity part of the reaction, force in A and moment: F_B =
-    /// ((a22 − a11) ω w + a23 ω², (a22 − a11) ω u), M = −(a22 − a11) u w.
+    /// ((a22 − a11) ω w + a23 ω², (a22 − a11) ω u), M = −(a22 − a11) u w (0 without
+    /// [`AddedMass::munk`]: the steady moment is then the fitted C_M's alone).
     pub fn velocity_wrench(&self, (se, ce): (f64, f64), v_rel: Vec2, omega: f64) -> Wrench {
         if self.is_zero() {
             return Wrench::default();
@@ -445,7 +452,7 @@ impl AddedMass {
         let (fx, fy) = (d * omega * w + self.a23 * omega * omega, d * omega * u);
         Wrench {
             force: [ce * fx - se * fy, se * fx + ce * fy],
-            moment: -d * u * w,
+            moment: if self.munk { -d * u * w } else { 0.0 },
         }
     }
 

@@ -89,6 +89,7 @@ pub const PARAMETER_VRS: &[(u32, &str)] = &[
     (116, "alpha_blend"),
     (117, "C_dc"),
     (118, "alpha_crossflow"),
+    (119, "munk_in_fit"),
 ];
 
 /// Value references of the inputs, by field name.

@@ -89,6 +89,7 @@ fn added_mass_value_references_hold() {
         (116, "alpha_blend", Causality::Parameter),
         (117, "C_dc", Causality::Parameter),
         (118, "alpha_crossflow", Causality::Parameter),
+        (119, "munk_in_fit", Causality::Parameter),
         (120, "P_x", Causality::Output),
         (121, "P_y", Causality::Output),
         (122, "L_z", Causality::Output),

@@ -125,6 +125,11 @@ records::record! {
         /// pitch acceleration; symmetric in potential flow; 0: none, as in the paper;
         /// `hydro-fit --apply` fills it from a PMM test).
         Z_qdot: f64 = 0.0, unit "kg.m", range Range::closed(-1e9, 1e9);
+        /// The UUV's fitted C_M(α) already holds the steady Munk moment (steady CFD): the
+        /// added mass's velocity wrench leaves out −(a22 − a11) u w while the hydrodynamics
+        /// are on (off: the full Kirchhoff wrench, which counts it twice with steady-CFD
+        /// coefficients; docs/physics.md).
+        munk_in_fit: bool = false;
         /// TMV added mass on: cross-flow strip theory on its exited length while it leaves
         /// the tube, and its free-body added mass after the exit (off: none, as in the paper).
         tmv_added_mass: bool = false;
