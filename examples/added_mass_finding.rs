@@ -41,6 +41,13 @@ fn main() {
         ("UUV Z_wdot only", only(&|p| p.Z_wdot = full.Z_wdot)),
         ("UUV M_qdot only", only(&|p| p.M_qdot = full.M_qdot)),
         (
+            "preset, Munk moment in the fit",
+            Params {
+                munk_in_fit: true,
+                ..full.clone()
+            },
+        ),
+        (
             "paper + cross-flow beyond 15°",
             Params {
                 alpha_crossflow: true,

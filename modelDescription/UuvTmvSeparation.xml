@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="UuvTmvSeparation" guid="{3ed2ae2e-095d-050f-7ff3-5331be6a3b98}" description="Coupled planar dynamics of a UUV ejecting a trans-medium vehicle through a launch tube (Chen et al., Drones 2024, 8, 533)" generationTool="uuv-tmv-fmu 0.2.0 on fmi2-export" version="0.2.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="UuvTmvSeparation" guid="{1c3962d3-0a1d-5548-7720-e90636569263}" description="Coupled planar dynamics of a UUV ejecting a trans-medium vehicle through a launch tube (Chen et al., Drones 2024, 8, 533)" generationTool="uuv-tmv-fmu 0.2.0 on fmi2-export" version="0.2.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="UuvTmvSeparation" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="kg.m">
@@ -253,6 +253,9 @@
     <ScalarVariable name="alpha_crossflow" valueReference="118" description="Loads beyond the fitted α range from the slender-body cross-flow model (blended in over `alpha_blend`, valid to ±180°); off: the polynomials extrapolated, as in the paper (its Table 5 separation reaches |α| = 85°, so the default keeps them)." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
+    <ScalarVariable name="munk_in_fit" valueReference="119" description="The UUV's fitted C_M(α) already holds the steady Munk moment (steady CFD): the added mass's velocity wrench leaves out −(a22 − a11) u w while the hydrodynamics are on (off: the full Kirchhoff wrench, which counts it twice with steady-CFD coefficients; docs/physics.md)." causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="false"/>
+    </ScalarVariable>
     <ScalarVariable name="f_sep" valueReference="41" description="Separation force f on the TMV along the tube axis (reaction on the UUV); the latch releases when it first turns positive." causality="input" variability="continuous">
       <Real unit="N" min="-100000000.0" max="100000000.0" start="0.0"/>
     </ScalarVariable>
@@ -433,7 +436,6 @@
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="65"/>
       <Unknown index="66"/>
       <Unknown index="67"/>
       <Unknown index="68"/>
@@ -468,7 +470,7 @@
       <Unknown index="97"/>
       <Unknown index="98"/>
       <Unknown index="99"/>
-      <Unknown index="104"/>
+      <Unknown index="100"/>
       <Unknown index="105"/>
       <Unknown index="106"/>
       <Unknown index="107"/>
@@ -482,9 +484,9 @@
       <Unknown index="115"/>
       <Unknown index="116"/>
       <Unknown index="117"/>
+      <Unknown index="118"/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="65"/>
       <Unknown index="66"/>
       <Unknown index="67"/>
       <Unknown index="68"/>
@@ -537,6 +539,7 @@
       <Unknown index="115"/>
       <Unknown index="116"/>
       <Unknown index="117"/>
+      <Unknown index="118"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>
