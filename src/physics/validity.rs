@@ -21,7 +21,8 @@ use super::params::Params;
 pub const SURFACE_PROXIMITY: u32 = 1 << 0;
 /// Bit 1 (2): the UUV's CoM is above the free surface y = 0.
 pub const SURFACE_BREACH: u32 = 1 << 1;
-/// Bit 2 (4): the UUV's |α| exceeds `alpha_fit_max` (hydrodynamics on).
+/// Bit 2 (4): the UUV's |α| exceeds `alpha_fit_max` (hydrodynamics on): beyond the fitted
+/// data: its loads extrapolated, or with `alpha_crossflow` from the cross-flow model.
 pub const ALPHA_OUT_OF_RANGE: u32 = 1 << 2;
 /// Bit 3 (8): the free TMV has broached (its CoM reached y = 0).
 pub const TMV_BROACHED: u32 = 1 << 3;
@@ -44,10 +45,11 @@ pub fn first_name(bits: u32) -> &'static str {
 }
 
 /// Height of the UUV's hull top above the free surface (negative: below), m: the
-/// highest point of the hull envelope (|x_B| ≤ l_ref/2, |y_B| ≤ D/2) at pitch η.
+/// highest point of the hull envelope (|x_B| ≤ hull_length/2, |y_B| ≤ D/2,
+/// D = hull_diameter) at pitch η.
 pub fn hull_top(p: &Params, y: &State) -> f64 {
     let (se, ce) = y[ix::ETA].sin_cos();
-    y[ix::Y] + p.hull_half_length() * se.abs() + 0.5 * p.hull_diameter() * ce.abs()
+    y[ix::Y] + p.hull_half_length() * se.abs() + 0.5 * p.hull_diameter * ce.abs()
 }
 
 /// The UUV's angle of attack α from the state and the current, rad (0 at rest).
@@ -73,7 +75,7 @@ const BOUND_MARGIN: f64 = 1e-9;
 /// (|atan z| ≤ |z|, and no wrap below π).
 pub fn flags(p: &Params, metrics: &Metrics, y: &State, u: &Inputs) -> u32 {
     let mut f = 0;
-    let (d, half) = (p.hull_diameter(), p.hull_half_length());
+    let (d, half) = (p.hull_diameter, p.hull_half_length());
     let reach = (half * half + 0.25 * d * d).sqrt();
     let y_u = y[ix::Y];
     let far_below = y_u + reach + BOUND_MARGIN * (1.0 + y_u.abs() + reach) < -d;
@@ -104,12 +106,17 @@ pub fn explain(bit: u32, p: &Params) -> String {
     match bit {
         SURFACE_PROXIMITY => format!(
             "the UUV's hull top came within one hull diameter (D = {:.4} m) of the free surface; the model has no free-surface effects",
-            p.hull_diameter()
+            p.hull_diameter
         ),
         SURFACE_BREACH => "the UUV's CoM rose above the free surface y = 0; the model has no free surface for the UUV (its buoyancy and hydrodynamics stay those of a submerged body)".into(),
         ALPHA_OUT_OF_RANGE => format!(
-            "|alpha| of the UUV exceeded alpha_fit_max = {:.4} deg, the range the hydrodynamic polynomials were fitted over; beyond it they are extrapolated",
-            p.alpha_fit_max.to_degrees()
+            "|alpha| of the UUV exceeded alpha_fit_max = {:.4} deg, the range the hydrodynamic polynomials were fitted over; {}",
+            p.alpha_fit_max.to_degrees(),
+            if p.alpha_crossflow {
+                format!("beyond it the loads blend (over alpha_blend = {:.4} deg) into the slender-body cross-flow model, beyond the fitted data", p.alpha_blend.to_degrees())
+            } else {
+                "beyond it they are extrapolated (alpha_crossflow = false)".to_string()
+            }
         ),
         TMV_BROACHED => "the TMV's CoM reached the free surface; the model has no air phase: the TMV's outputs stay frozen at the broach".into(),
         _ => "unknown flag".into(),
@@ -122,7 +129,7 @@ pub fn measure(bit: u32, p: &Params, metrics: &Metrics, y: &State, u: &Inputs) -
         SURFACE_PROXIMITY => format!(
             "hull top {:.4} m below the surface, less than D = {:.4} m",
             -hull_top(p, y),
-            p.hull_diameter()
+            p.hull_diameter
         ),
         SURFACE_BREACH => format!("UUV CoM at y_u = {:.4} m > 0", y[ix::Y]),
         ALPHA_OUT_OF_RANGE => format!(
@@ -188,7 +195,7 @@ mod tests {
     /// The flags with the exact tests only (no bounds first).
     fn exact(p: &Params, m: &Metrics, y: &State, u: &Inputs) -> u32 {
         let mut f = 0;
-        if hull_top(p, y) > -p.hull_diameter() {
+        if hull_top(p, y) > -p.hull_diameter {
             f |= SURFACE_PROXIMITY;
         }
         if y[ix::Y] > 0.0 {
@@ -219,8 +226,8 @@ mod tests {
             (seed >> 11) as f64 / (1u64 << 53) as f64
         };
         let (d, reach) = (
-            p.hull_diameter(),
-            p.hull_half_length().hypot(0.5 * p.hull_diameter()),
+            p.hull_diameter,
+            p.hull_half_length().hypot(0.5 * p.hull_diameter),
         );
         let mut seen = [0u32; 2];
         for _ in 0..200_000 {

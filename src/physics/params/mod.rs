@@ -85,6 +85,14 @@ records::record! {
         tmv_diameter: f64 = 0.1131, unit "m", range Range::open_closed(0.0, 1e2);
         /// UUV hydrodynamic reference area S [paper Table 4].
         S_ref: f64 = 1.7671, unit "m2", range Range::POSITIVE;
+        /// UUV hull length, the envelope the tube, its mouth and the tank must lie in and
+        /// the validity checks use (a cylinder centred on the CoM); `l_ref` is only the
+        /// coefficients' reference length [paper Table 4: l = 5 m].
+        hull_length: f64 = 5.0, unit "m", range Range::open_closed(0.0, 1e3);
+        /// UUV hull diameter D of that envelope; `S_ref` is only the coefficients'
+        /// reference area [paper Table 4: S = 1.7671 m² is the frontal area π D²/4 of
+        /// D = 1.5 m].
+        hull_diameter: f64 = 1.5, unit "m", range Range::open_closed(0.0, 1e2);
         /// UUV hydrodynamic reference length l [paper Table 4].
         l_ref: f64 = 5.0, unit "m", range Range::POSITIVE;
         /// UUV displaced volume V_u [paper Table 4].
@@ -113,6 +121,24 @@ records::record! {
         Z_wdot: f64 = 0.0, unit "kg", range Range::closed(-1e8, 0.0);
         /// UUV pitch added-mass derivative M_qdot (≤ 0).
         M_qdot: f64 = 0.0, unit "kg.m2", range Range::closed(-1e10, 0.0);
+        /// UUV heave–pitch added-mass coupling Z_qdot = M_wdot (force along y_B per unit
+        /// pitch acceleration; symmetric in potential flow; 0: none, as in the paper;
+        /// `hydro-fit --apply` fills it from a PMM test).
+        Z_qdot: f64 = 0.0, unit "kg.m", range Range::closed(-1e9, 1e9);
+        /// The UUV's fitted C_M(α) already holds the steady Munk moment (steady CFD): the
+        /// added mass's velocity wrench leaves out −(a22 − a11) u w while the hydrodynamics
+        /// are on (off: the full Kirchhoff wrench, which counts it twice with steady-CFD
+        /// coefficients; docs/physics.md).
+        munk_in_fit: bool = false;
+        /// TMV added mass on: cross-flow strip theory on its exited length while it leaves
+        /// the tube, and its free-body added mass after the exit (off: none, as in the paper).
+        tmv_added_mass: bool = false;
+        /// TMV cross-flow added-mass coefficient C_a of a = C_a ρ π d_t²/4 per metre
+        /// [slender-body theory: 1 for a circular section; used when `tmv_added_mass`].
+        tmv_Ca: f64 = 1.0, unit "1", range Range::closed(0.0, 10.0);
+        /// TMV axial added-mass coefficient k₁ of ρ ∇_t [Lamb's k₁ of a prolate spheroid of
+        /// the default TMV's slenderness L_t/d_t = 12.85; used when `tmv_added_mass`].
+        tmv_k1: f64 = 0.013935, unit "1", range Range::closed(0.0, 1.0);
         /// TMV axial drag coefficient on its cross-section [assumed].
         C_Dt: f64 = 0.3, unit "1", range Range::closed(0.0, 1e2);
         /// TMV cross-flow drag coefficient per unit length on its diameter [assumed].
@@ -162,10 +188,23 @@ records::record! {
         /// (the FMU returns fmi2Discard). A bound on work, not on the clock; the whole
         /// reference scenario takes a few hundred (docs/performance.md).
         max_rhs_per_advance: u32 = 1_000_000, range Range::closed(100.0, 1e9);
-        /// Largest |α| of the UUV's hydrodynamic polynomials: beyond it the CFD fit is
-        /// extrapolated and the flag `alpha_out_of_range` is raised [paper: the CFD
+        /// Largest |α| of the UUV's hydrodynamic polynomials: beyond it the loads blend
+        /// into the cross-flow model (`alpha_blend`, `C_dc`) and the flag
+        /// `alpha_out_of_range` is raised (beyond the fitted data) [paper: the CFD
         /// α-sweep that C_Q, C_Y, C_M were fitted to spans ±15°; docs/physics.md].
         alpha_fit_max: f64 = 15f64.to_radians(), unit "rad", display "deg", range Range::open_closed(0.0, std::f64::consts::PI);
+        /// Loads beyond the fitted α range from the slender-body cross-flow model (blended
+        /// in over `alpha_blend`, valid to ±180°); off: the polynomials extrapolated, as in
+        /// the paper (its Table 5 separation reaches |α| = 85°, so the default keeps them).
+        alpha_crossflow: bool = false;
+        /// Width of the band beyond `alpha_fit_max` over which the UUV's polynomials blend
+        /// (value and slope continuous) into the slender-body cross-flow model valid to
+        /// ±180° [assumed: a short extrapolation of the fit; docs/physics.md].
+        alpha_blend: f64 = 5f64.to_radians(), unit "rad", display "deg", range Range::open_closed(0.0, std::f64::consts::PI);
+        /// Cross-flow drag coefficient C_dc of the UUV's hull section (on its diameter,
+        /// per metre of `hull_length`) in the large-α model [Hoerner, Fluid-Dynamic Drag
+        /// (1965), circular cylinder, subcritical: 1.2; assumed].
+        C_dc: f64 = 1.2, unit "1", range Range::closed(0.0, 1e2);
         /// What the plant does when a validity flag is first raised: warn (record it,
         /// log one warning, go on) or stop (the step ends with an error naming the flag).
         validity_action: ValidityAction = ValidityAction::Warn;
