@@ -1,5 +1,9 @@
-//! One FMU instance: the FMI 2.0 co-simulation state machine (FMI 2.0 §4.2.4) over a
-//! [`Model`], value access through its variable table, DoStep, FMU states and logging.
+//! One FMU instance: the co-simulation state machine of FMI 2.0 (§4.2.4) and of FMI 3.0
+//! (§4.2, with Event Mode) over a [`Model`], value access through its variable table,
+//! DoStep, FMU states and logging. One machine serves both ABIs: FMI 3.0's Step Mode is
+//! FMI 2.0's StepComplete, its StepDiscarded is StepFailed, and
+//! [`ModelState::EventMode`] exists only for an instance made by
+//! `fmi3InstantiateCoSimulation`, so an FMI 2.0 instance never sees it.
 //!
 //! Safe Rust throughout except the FMU-state registry: the states handed to the
 //! master are boxes whose addresses the instance records, and a pointer coming back is
@@ -12,7 +16,7 @@ use serde::{Deserialize, Serialize};
 use crate::logging::{
     LogFilter, LogSink, Logger, Status, LOG_STATUS_DISCARD, LOG_STATUS_ERROR, LOG_STATUS_WARNING,
 };
-use crate::model::{Experiment, Model, StepError};
+use crate::model::{Experiment, Model, StepEnd, StepError};
 use crate::state_blob;
 use crate::variable::{Causality, VarType, Variable};
 
@@ -31,6 +35,9 @@ pub enum ModelState {
     Terminated,
     /// A call returned fmi2Error: only Reset, FreeInstance, state and get calls remain.
     Error,
+    /// FMI 3.0 only: Event Mode (after fmi3ExitInitializationMode with `eventModeUsed`,
+    /// or fmi3EnterEventMode), until fmi3EnterStepMode.
+    EventMode,
 }
 
 use ModelState as S;
@@ -46,6 +53,7 @@ pub mod allowed {
         StepFailed,
         Terminated,
         Error,
+        EventMode,
     ];
     /// fmi2SetupExperiment.
     pub const SETUP: &[ModelState] = &[Instantiated];
@@ -53,18 +61,25 @@ pub mod allowed {
     pub const ENTER_INIT: &[ModelState] = &[Instantiated];
     /// fmi2ExitInitializationMode.
     pub const EXIT_INIT: &[ModelState] = &[InitializationMode];
-    /// fmi2Terminate.
-    pub const TERMINATE: &[ModelState] = &[StepComplete, StepFailed];
-    /// fmi2Get*.
+    /// fmi2Terminate, fmi3Terminate.
+    pub const TERMINATE: &[ModelState] = &[StepComplete, StepFailed, EventMode];
+    /// fmi2Get*, fmi3Get*.
     pub const GET: &[ModelState] = &[
         InitializationMode,
         StepComplete,
         StepFailed,
         Terminated,
         Error,
+        EventMode,
     ];
-    /// fmi2Set*.
-    pub const SET: &[ModelState] = &[Instantiated, InitializationMode, StepComplete];
+    /// fmi2Set*, fmi3Set*.
+    pub const SET: &[ModelState] = &[Instantiated, InitializationMode, StepComplete, EventMode];
+    /// fmi3EnterEventMode.
+    pub const ENTER_EVENT_MODE: &[ModelState] = &[StepComplete];
+    /// fmi3EnterStepMode.
+    pub const ENTER_STEP_MODE: &[ModelState] = &[EventMode];
+    /// fmi3UpdateDiscreteStates.
+    pub const UPDATE_DISCRETE_STATES: &[ModelState] = &[EventMode];
     /// fmi2DoStep.
     pub const DO_STEP: &[ModelState] = &[StepComplete];
     /// fmi2Get*Status.
@@ -83,6 +98,29 @@ pub struct Snapshot<S> {
     model: S,
 }
 
+/// How an FMI 3.0 instance was instantiated (fmi3InstantiateCoSimulation).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Fmi3Options {
+    /// `eventModeUsed`: fmi3ExitInitializationMode enters Event Mode, and the master
+    /// handles the events fmi3DoStep reports.
+    pub event_mode_used: bool,
+    /// `earlyReturnAllowed`: fmi3DoStep may stop before the end of the step.
+    pub early_return_allowed: bool,
+}
+
+/// What fmi3DoStep reports besides its status.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct StepReport {
+    /// `eventHandlingNeeded`.
+    pub event_handling_needed: bool,
+    /// `terminateSimulation`.
+    pub terminate_simulation: bool,
+    /// `earlyReturn`.
+    pub early_return: bool,
+    /// `lastSuccessfulTime`, s.
+    pub last_successful_time: f64,
+}
+
 /// An FMU instance of model `M`.
 pub struct Instance<M: Model> {
     name: String,
@@ -99,10 +137,20 @@ pub struct Instance<M: Model> {
     model: M,
     /// FMU states handed out by this instance and not yet freed.
     snapshots: HashSet<usize>,
+    /// `Some` for an FMI 3.0 instance.
+    fmi3: Option<Fmi3Options>,
 }
 
-/// Largest value reference the layer indexes directly.
+/// Largest value reference the layer indexes directly: every model variable's is below.
 pub const MAX_VALUE_REFERENCE: u32 = 1 << 20;
+
+/// FMI 3.0: the value reference of the `independent` variable `time`. It is
+/// [`MAX_VALUE_REFERENCE`], which no model variable may have
+/// ([`check_table`](crate::variable::check_table) enforces it), so it collides with none.
+pub const TIME_VALUE_REFERENCE: u32 = MAX_VALUE_REFERENCE;
+
+/// FMI 3.0: the name of the `independent` variable, reserved in every table.
+pub const TIME_NAME: &str = "time";
 
 fn index_table<M>(vars: &[Variable<M>]) -> Result<Vec<u32>, String> {
     let max = vars.iter().map(|v| v.value_reference).max().unwrap_or(0);
@@ -142,7 +190,34 @@ impl<M: Model> Instance<M> {
             by_vr,
             model,
             snapshots: HashSet::new(),
+            fmi3: None,
         })
+    }
+
+    /// Make this an FMI 3.0 instance (fmi3InstantiateCoSimulation); `guid` given to
+    /// [`new`](Self::new) is then the instantiationToken.
+    pub fn with_fmi3(mut self, options: Fmi3Options) -> Self {
+        self.fmi3 = Some(options);
+        self
+    }
+
+    /// The FMI 3.0 options, `None` for an FMI 2.0 instance.
+    pub fn fmi3_options(&self) -> Option<Fmi3Options> {
+        self.fmi3
+    }
+
+    /// The name of a function in this instance's ABI: `names` is (FMI 2.0, FMI 3.0).
+    fn abi_name(&self, names: (&'static str, &'static str)) -> &'static str {
+        if self.fmi3.is_some() {
+            names.1
+        } else {
+            names.0
+        }
+    }
+
+    /// Whether `vr` of type `ty` is FMI 3.0's `time`.
+    fn is_time(&self, vr: u32, ty: VarType) -> bool {
+        vr == TIME_VALUE_REFERENCE && ty == VarType::Real && self.fmi3.is_some()
     }
 
     /// The instance name.
@@ -200,9 +275,10 @@ impl<M: Model> Instance<M> {
 
     /// fmi2SetDebugLogging.
     pub fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> Res<()> {
-        self.filter
-            .set(on, categories)
-            .map_err(|e| self.error(format!("fmi2SetDebugLogging: {e}")))
+        self.filter.set(on, categories).map_err(|e| {
+            let f = self.abi_name(("fmi2SetDebugLogging", "fmi3SetDebugLogging"));
+            self.error(format!("{f}: {e}"))
+        })
     }
 
     /// fmi2SetupExperiment.
@@ -214,20 +290,52 @@ impl<M: Model> Instance<M> {
     ) -> Res<()> {
         const F: &str = "fmi2SetupExperiment";
         self.check(F, allowed::SETUP)?;
+        self.set_experiment(F, tolerance, start, stop)
+    }
+
+    fn set_experiment(
+        &mut self,
+        func: &str,
+        tolerance: Option<f64>,
+        start: f64,
+        stop: Option<f64>,
+    ) -> Res<()> {
         let e = Experiment {
             tolerance,
             start_time: start,
             stop_time: stop,
         };
-        check_experiment(&e).map_err(|m| self.error(format!("{F}: {m}")))?;
+        check_experiment(&e).map_err(|m| self.error(format!("{func}: {m}")))?;
         self.experiment = e;
         self.time = start;
         Ok(())
     }
 
+    /// fmi3EnterInitializationMode: fmi2SetupExperiment and
+    /// fmi2EnterInitializationMode in one call; a refused call changes nothing.
+    pub fn enter_initialization_mode3(
+        &mut self,
+        tolerance: Option<f64>,
+        start: f64,
+        stop: Option<f64>,
+    ) -> Res<()> {
+        const F: &str = "fmi3EnterInitializationMode";
+        self.check(F, allowed::ENTER_INIT)?;
+        let (exp, time) = (self.experiment, self.time);
+        self.set_experiment(F, tolerance, start, stop)?;
+        self.enter_initialization_mode_as(F).inspect_err(|_| {
+            (self.experiment, self.time) = (exp, time);
+        })
+    }
+
     /// fmi2EnterInitializationMode.
     pub fn enter_initialization_mode(&mut self) -> Res<()> {
-        const F: &str = "fmi2EnterInitializationMode";
+        self.enter_initialization_mode_as("fmi2EnterInitializationMode")
+    }
+
+    fn enter_initialization_mode_as(&mut self, f: &'static str) -> Res<()> {
+        #[allow(non_snake_case)]
+        let F = f;
         self.check(F, allowed::ENTER_INIT)?;
         let exp = self.experiment;
         let log = Logger::new(self.sink.as_ref(), &self.filter);
@@ -241,27 +349,68 @@ impl<M: Model> Instance<M> {
 
     /// fmi2ExitInitializationMode.
     pub fn exit_initialization_mode(&mut self) -> Res<()> {
-        const F: &str = "fmi2ExitInitializationMode";
+        #[allow(non_snake_case)]
+        let F = self.abi_name(("fmi2ExitInitializationMode", "fmi3ExitInitializationMode"));
         self.check(F, allowed::EXIT_INIT)?;
         let exp = self.experiment;
         let log = Logger::new(self.sink.as_ref(), &self.filter);
         if let Err(e) = self.model.exit_initialization_mode(&exp, &log) {
             return Err(self.error(format!("{F}: {e}")));
         }
-        self.machine = S::StepComplete;
+        self.machine = match self.fmi3 {
+            Some(o) if o.event_mode_used => S::EventMode,
+            _ => S::StepComplete,
+        };
         Ok(())
     }
 
-    /// fmi2Terminate.
+    /// fmi2Terminate, fmi3Terminate.
     pub fn terminate(&mut self) -> Res<()> {
-        self.check("fmi2Terminate", allowed::TERMINATE)?;
+        self.check(
+            self.abi_name(("fmi2Terminate", "fmi3Terminate")),
+            allowed::TERMINATE,
+        )?;
         self.machine = S::Terminated;
         Ok(())
     }
 
-    /// fmi2Reset: back to Instantiated with the model's start values.
+    /// fmi3EnterEventMode: only for an instance with `eventModeUsed`.
+    pub fn enter_event_mode(&mut self) -> Res<()> {
+        const F: &str = "fmi3EnterEventMode";
+        self.check(F, allowed::ENTER_EVENT_MODE)?;
+        if !self.fmi3.is_some_and(|o| o.event_mode_used) {
+            return Err(self.error(format!(
+                "{F}: the instance was instantiated with eventModeUsed = false"
+            )));
+        }
+        self.machine = S::EventMode;
+        Ok(())
+    }
+
+    /// fmi3EnterStepMode.
+    pub fn enter_step_mode(&mut self) -> Res<()> {
+        self.check("fmi3EnterStepMode", allowed::ENTER_STEP_MODE)?;
+        self.machine = S::StepComplete;
+        Ok(())
+    }
+
+    /// fmi3UpdateDiscreteStates.
+    pub fn update_discrete_states(&mut self) -> Res<crate::model::DiscreteStates> {
+        const F: &str = "fmi3UpdateDiscreteStates";
+        self.check(F, allowed::UPDATE_DISCRETE_STATES)?;
+        let log = Logger::new(self.sink.as_ref(), &self.filter);
+        match self.model.update_discrete_states(&log) {
+            Ok(d) => Ok(d),
+            Err(e) => {
+                self.machine = S::Error;
+                Err(self.error(format!("{F}: {e}")))
+            }
+        }
+    }
+
+    /// fmi2Reset, fmi3Reset: back to Instantiated with the model's start values.
     pub fn reset(&mut self) -> Res<()> {
-        self.check("fmi2Reset", allowed::ANY)?;
+        self.check(self.abi_name(("fmi2Reset", "fmi3Reset")), allowed::ANY)?;
         self.model.reset();
         self.machine = S::Instantiated;
         self.time = 0.0;
@@ -292,9 +441,15 @@ impl<M: Model> Instance<M> {
     ) -> Res<()> {
         self.check(func, allowed::GET)?;
         for &vr in vrs {
-            self.variable(func, vr, ty)?;
+            if !self.is_time(vr, ty) {
+                self.variable(func, vr, ty)?;
+            }
         }
         for (i, &vr) in vrs.iter().enumerate() {
+            if self.is_time(vr, ty) {
+                put(i, self.time);
+                continue;
+            }
             let k = self.by_vr[vr as usize] as usize;
             put(i, (self.vars[k].get)(&self.model));
         }
@@ -307,6 +462,11 @@ impl<M: Model> Instance<M> {
         self.check(func, allowed::SET)?;
         let before_init = matches!(self.machine, S::Instantiated | S::InitializationMode);
         for (&vr, &value) in vrs.iter().zip(values) {
+            if self.is_time(vr, ty) {
+                return Err(self.error(format!(
+                    "{func}: `{TIME_NAME}` is the independent variable and cannot be set; nothing was set"
+                )));
+            }
             let v = self.variable(func, vr, ty)?;
             match v.causality {
                 Causality::Parameter if !before_init => {
@@ -350,6 +510,63 @@ impl<M: Model> Instance<M> {
     /// fmi2DoStep from `t` to `t + h`.
     pub fn do_step(&mut self, t: f64, h: f64) -> Res<()> {
         const F: &str = "fmi2DoStep";
+        let t_end = self.step_checks(F, t, h)?;
+        let log = Logger::new(self.sink.as_ref(), &self.filter);
+        match self.model.do_step(t, h, &log) {
+            Ok(()) => {
+                self.time = t_end;
+                Ok(())
+            }
+            Err(e) => Err(self.step_error(F, t, t_end, e)),
+        }
+    }
+
+    /// fmi3DoStep from `t` to `t + h`: with `eventModeUsed` and `earlyReturnAllowed`
+    /// the model may stop at an internal event, reported as an early return that
+    /// needs event handling; otherwise the step runs to its end as under FMI 2.0.
+    pub fn do_step3(&mut self, t: f64, h: f64) -> Res<StepReport> {
+        const F: &str = "fmi3DoStep";
+        let t_end = self.step_checks(F, t, h)?;
+        let log = Logger::new(self.sink.as_ref(), &self.filter);
+        let early = self
+            .fmi3
+            .is_some_and(|o| o.event_mode_used && o.early_return_allowed);
+        let r = if early {
+            self.model.do_step_until_event(t, h, &log)
+        } else {
+            self.model.do_step(t, h, &log).map(|()| StepEnd::Complete)
+        };
+        match r {
+            Ok(StepEnd::Complete) => {
+                self.time = t_end;
+                Ok(StepReport {
+                    last_successful_time: t_end,
+                    ..StepReport::default()
+                })
+            }
+            Ok(StepEnd::Event { time }) => {
+                if !(time > t && time <= t_end) {
+                    self.machine = S::Error;
+                    return Err(self.error(format!(
+                        "{F}: the model stopped at {time} s, outside the step ({t} s, {t_end} s]"
+                    )));
+                }
+                self.time = time;
+                Ok(StepReport {
+                    event_handling_needed: true,
+                    terminate_simulation: false,
+                    early_return: time < t_end,
+                    last_successful_time: time,
+                })
+            }
+            Err(e) => Err(self.step_error(F, t, t_end, e)),
+        }
+    }
+
+    /// DoStep's checks of the call; the end of the step.
+    fn step_checks(&self, func: &'static str, t: f64, h: f64) -> Res<f64> {
+        #[allow(non_snake_case)]
+        let F = func;
         self.check(F, allowed::DO_STEP)?;
         if !(h > 0.0 && h.is_finite()) {
             return Err(self.error(format!(
@@ -375,13 +592,16 @@ impl<M: Model> Instance<M> {
                 );
             }
         }
-        let log = Logger::new(self.sink.as_ref(), &self.filter);
-        match self.model.do_step(t, h, &log) {
-            Ok(()) => {
-                self.time = t_end;
-                Ok(())
-            }
-            Err(StepError::Discard { reached, message }) => {
+        Ok(t_end)
+    }
+
+    /// A failed step: Discard or Error, logged; the status to return.
+    fn step_error(&mut self, func: &'static str, t: f64, t_end: f64, e: StepError) -> Status {
+        #[allow(non_snake_case)]
+        let F = func;
+        let now = self.time;
+        match e {
+            StepError::Discard { reached, message } => {
                 self.time = if reached.is_finite() { reached } else { now };
                 self.machine = S::StepFailed;
                 self.log(
@@ -392,13 +612,13 @@ impl<M: Model> Instance<M> {
                         self.time
                     ),
                 );
-                Err(Status::Discard)
+                Status::Discard
             }
-            Err(StepError::Error(message)) => {
+            StepError::Error(message) => {
                 self.machine = S::Error;
-                Err(self.error(format!(
+                self.error(format!(
                     "{F}: step from {t} s to {t_end} s failed: {message}"
-                )))
+                ))
             }
         }
     }
@@ -447,7 +667,10 @@ impl<M: Model> Instance<M> {
         &mut self,
         into: Option<*mut Snapshot<M::State>>,
     ) -> Res<*mut Snapshot<M::State>> {
-        self.check("fmi2GetFMUstate", allowed::ANY)?;
+        self.check(
+            self.abi_name(("fmi2GetFMUstate", "fmi3GetFMUState")),
+            allowed::ANY,
+        )?;
         let snap = self.snapshot_now();
         match into {
             Some(ptr) if !ptr.is_null() && self.snapshots.contains(&(ptr as usize)) => {
@@ -461,8 +684,9 @@ impl<M: Model> Instance<M> {
 
     /// fmi2SetFMUstate.
     pub fn set_fmu_state(&mut self, ptr: *mut Snapshot<M::State>) -> Res<()> {
-        self.check("fmi2SetFMUstate", allowed::ANY)?;
-        let snap = self.snapshot("fmi2SetFMUstate", ptr)?.clone();
+        let f = self.abi_name(("fmi2SetFMUstate", "fmi3SetFMUState"));
+        self.check(f, allowed::ANY)?;
+        let snap = self.snapshot(f, ptr)?.clone();
         self.machine = snap.machine;
         self.time = snap.time;
         self.experiment = snap.experiment;
@@ -474,12 +698,13 @@ impl<M: Model> Instance<M> {
     // The pointer is dereferenced only once it has been found in the registry.
     #[allow(clippy::not_unsafe_ptr_arg_deref)]
     pub fn free_fmu_state(&mut self, ptr: *mut Snapshot<M::State>) -> Res<()> {
-        self.check("fmi2FreeFMUstate", allowed::ANY)?;
+        let f = self.abi_name(("fmi2FreeFMUstate", "fmi3FreeFMUState"));
+        self.check(f, allowed::ANY)?;
         if ptr.is_null() {
             return Ok(());
         }
         if !self.snapshots.remove(&(ptr as usize)) {
-            return Err(self.error("fmi2FreeFMUstate: FMUstate was not created by this instance"));
+            return Err(self.error(format!("{f}: FMUstate was not created by this instance")));
         }
         // SAFETY: the pointer came from Box::into_raw in `register` and is removed now.
         drop(unsafe { Box::from_raw(ptr) });
@@ -496,12 +721,16 @@ impl<M: Model> Instance<M> {
 
     /// fmi2DeSerializeFMUstate: decode, validate the content, register.
     pub fn deserialize_fmu_state(&mut self, bytes: &[u8]) -> Res<*mut Snapshot<M::State>> {
-        const F: &str = "fmi2DeSerializeFMUstate";
+        #[allow(non_snake_case)]
+        let F = self.abi_name(("fmi2DeSerializeFMUstate", "fmi3DeserializeFMUState"));
         self.check(F, allowed::ANY)?;
         let snap: Snapshot<M::State> = state_blob::decode(bytes, &self.guid, M::STATE_VERSION)
             .map_err(|e| self.error(format!("{F}: {e}")))?;
+        let event_mode_used = self.fmi3.is_some_and(|o| o.event_mode_used);
         let content = check_experiment(&snap.experiment).and_then(|_| {
-            if snap.time.is_finite() {
+            if snap.machine == S::EventMode && !event_mode_used {
+                Err("it is in Event Mode, which this instance does not use".into())
+            } else if snap.time.is_finite() {
                 M::validate_state(&snap.model)
             } else {
                 Err(format!("time {} is not finite", snap.time))

@@ -25,6 +25,7 @@
 #![deny(missing_docs)]
 
 pub mod ffi;
+pub mod fmi3;
 pub mod instance;
 pub mod logging;
 pub mod model;
@@ -37,7 +38,8 @@ pub use fmi_sys;
 pub use instance::{Instance, ModelState};
 pub use logging::{Logger, Status};
 pub use model::{
-    DefaultExperiment, Experiment, InstantiateContext, Model, ModelError, ModelInfo, StepError,
+    DefaultExperiment, DiscreteStates, Experiment, InstantiateContext, Model, ModelError,
+    ModelInfo, StepEnd, StepError,
 };
 pub use model_description::{guid, model_description};
 pub use variable::{Causality, UnitDef, VarType, Variability, Variable, SI_UNITS};
@@ -337,5 +339,6 @@ macro_rules! export_fmu {
                 unsafe { ffi::model_description_into::<M>(buf, size) }
             }
         };
+        $crate::__export_fmi3!($model);
     };
 }

@@ -35,6 +35,9 @@ pub struct ModelInfo {
     pub units: &'static [UnitDef],
     /// `canGetAndSetFMUstate` and `canSerializeFMUstate`.
     pub can_get_and_set_state: bool,
+    /// FMI 3.0 only: `mightReturnEarlyFromDoStep`, true when
+    /// [`Model::do_step_until_event`] may stop a step at an internal event.
+    pub might_return_early: bool,
 }
 
 impl ModelInfo {
@@ -58,6 +61,7 @@ impl ModelInfo {
             log_categories: &[],
             units: &[],
             can_get_and_set_state: true,
+            might_return_early: false,
         }
     }
 }
@@ -135,6 +139,30 @@ pub enum StepError {
     Error(String),
 }
 
+/// How an FMI 3.0 step that may return early ended ([`Model::do_step_until_event`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum StepEnd {
+    /// The step reached `t + h`.
+    Complete,
+    /// The model stopped at an internal event at `time` (s, `t < time <= t + h`),
+    /// with the event already handled: the values it reports are the post-event ones.
+    Event {
+        /// The event's time, s.
+        time: f64,
+    },
+}
+
+/// What fmi3UpdateDiscreteStates reports (FMI 3.0 §3.2.5).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct DiscreteStates {
+    /// `discreteStatesNeedUpdate`: call again.
+    pub need_update: bool,
+    /// `terminateSimulation`.
+    pub terminate_simulation: bool,
+    /// `valuesOfContinuousStatesChanged`.
+    pub continuous_states_changed: bool,
+}
+
 /// A model exported as an FMI 2.0 co-simulation FMU by [`export_fmu!`](crate::export_fmu).
 ///
 /// The layer owns every FMI rule — the state machine, value-reference checks,
@@ -180,6 +208,26 @@ pub trait Model: Sized + Send + 'static {
     /// fmi2DoStep: advance from `t` (s, the current communication point, checked by
     /// the layer) to exactly `t + h`.
     fn do_step(&mut self, t: f64, h: f64, log: &Logger<'_>) -> Result<(), StepError>;
+
+    /// FMI 3.0 only, fmi3DoStep of an instance made with `eventModeUsed` and
+    /// `earlyReturnAllowed`: like [`do_step`](Self::do_step) but the model may stop at
+    /// its first internal event inside the step. The default never stops early, so a
+    /// model without this hook steps as under FMI 2.
+    fn do_step_until_event(
+        &mut self,
+        t: f64,
+        h: f64,
+        log: &Logger<'_>,
+    ) -> Result<StepEnd, StepError> {
+        self.do_step(t, h, log).map(|()| StepEnd::Complete)
+    }
+
+    /// FMI 3.0 only, fmi3UpdateDiscreteStates in Event Mode: settle what the event and
+    /// the inputs set in Event Mode changed. The default has nothing to update.
+    fn update_discrete_states(&mut self, log: &Logger<'_>) -> Result<DiscreteStates, ModelError> {
+        let _ = log;
+        Ok(DiscreteStates::default())
+    }
 
     /// fmi2Reset: back to the state right after [`instantiate`](Self::instantiate).
     fn reset(&mut self);

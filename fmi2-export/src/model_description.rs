@@ -13,7 +13,7 @@ use crate::variable::{Causality, UnitDef, VarType, Variability, Variable, SI_UNI
 
 const GUID_PLACEHOLDER: &str = "@GUID@";
 
-fn escape(s: &str) -> String {
+pub(crate) fn escape(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")
@@ -21,7 +21,7 @@ fn escape(s: &str) -> String {
 }
 
 /// A Real as the shortest string that round-trips.
-fn fmt_real(v: f64) -> String {
+pub(crate) fn fmt_real(v: f64) -> String {
     format!("{v:?}")
 }
 

@@ -369,12 +369,28 @@ pub const SI_UNITS: &[UnitDef] = &[
     },
 ];
 
-/// Check a variable table: unique value references and names, settable variables
+/// Check a variable table: unique value references below
+/// [`MAX_VALUE_REFERENCE`](crate::instance::MAX_VALUE_REFERENCE) and unique names other
+/// than `time` (both kept free for FMI 3.0's independent variable), settable variables
 /// have setters, start values within range, known units. Returns the first problem.
 pub fn check_table<M>(vars: &[Variable<M>], units: &[UnitDef]) -> Result<(), String> {
     let mut vrs = std::collections::HashSet::new();
     let mut names = std::collections::HashSet::new();
     for v in vars {
+        if v.value_reference >= crate::instance::MAX_VALUE_REFERENCE {
+            return Err(format!(
+                "`{}`: value reference {} is not below the layer's limit {} (FMI 3.0's `time` has that one)",
+                v.name,
+                v.value_reference,
+                crate::instance::MAX_VALUE_REFERENCE
+            ));
+        }
+        if v.name == crate::instance::TIME_NAME {
+            return Err(format!(
+                "variable name `{}` is reserved for FMI 3.0's independent variable",
+                v.name
+            ));
+        }
         if !vrs.insert(v.value_reference) {
             return Err(format!(
                 "value reference {} is used twice",

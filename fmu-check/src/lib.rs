@@ -1,10 +1,14 @@
 //! Read an FMU's shared libraries from their own headers and symbol tables (ELF dynamic
 //! symbols, the PE export table, each slice of a universal Mach-O) and check them
-//! against FMI 2.0 co-simulation and the platform's rules:
+//! against FMI 2.0 or FMI 3.0 co-simulation and the platform's rules:
 //!
-//! * all 34 `fmi2*` functions of the standard's `fmi2Functions.h` are exported;
+//! * all 34 `fmi2*` functions of the standard's `fmi2Functions.h` are exported (FMI 2.0
+//!   folders), or all 64 common and co-simulation `fmi3*` functions of `fmi3Functions.h`
+//!   (FMI 3.0 platform tuples);
 //! * the CPU and format fit the FMI folder (`linux64`: ELF x86_64; `win64`: PE32+
-//!   x86_64; `darwin64`: a universal Mach-O with exactly an x86_64 and an arm64 slice);
+//!   x86_64; `darwin64`: a universal Mach-O with exactly an x86_64 and an arm64 slice;
+//!   FMI 3.0's `x86_64-linux`, `x86_64-windows`: as linux64 and win64; `x86_64-darwin`,
+//!   `aarch64-darwin`: a thin Mach-O of that CPU, as FMI 3.0 has no universal folder);
 //! * the library needs only what every such system has: glibc's libraries on Linux,
 //!   Windows system DLLs (no `libgcc_s_seh-1.dll`, `libwinpthread-1.dll`, …), and on
 //!   macOS `/usr/lib/libSystem.B.dylib` alone, every undefined symbol bound to it;
@@ -54,6 +58,76 @@ pub const FMI2_CS_FUNCTIONS: [&str; 34] = [
     "fmi2GetIntegerStatus",
     "fmi2GetBooleanStatus",
     "fmi2GetStringStatus",
+];
+
+/// The 64 functions an FMI 3.0 co-simulation FMU exports (fmi3Functions.h: the common
+/// functions and those for co-simulation; not those of Model Exchange or Scheduled
+/// Execution).
+pub const FMI3_CS_FUNCTIONS: [&str; 64] = [
+    "fmi3GetVersion",
+    "fmi3SetDebugLogging",
+    "fmi3InstantiateModelExchange",
+    "fmi3InstantiateCoSimulation",
+    "fmi3InstantiateScheduledExecution",
+    "fmi3FreeInstance",
+    "fmi3EnterInitializationMode",
+    "fmi3ExitInitializationMode",
+    "fmi3EnterEventMode",
+    "fmi3Terminate",
+    "fmi3Reset",
+    "fmi3GetFloat32",
+    "fmi3GetFloat64",
+    "fmi3GetInt8",
+    "fmi3GetUInt8",
+    "fmi3GetInt16",
+    "fmi3GetUInt16",
+    "fmi3GetInt32",
+    "fmi3GetUInt32",
+    "fmi3GetInt64",
+    "fmi3GetUInt64",
+    "fmi3GetBoolean",
+    "fmi3GetString",
+    "fmi3GetBinary",
+    "fmi3GetClock",
+    "fmi3SetFloat32",
+    "fmi3SetFloat64",
+    "fmi3SetInt8",
+    "fmi3SetUInt8",
+    "fmi3SetInt16",
+    "fmi3SetUInt16",
+    "fmi3SetInt32",
+    "fmi3SetUInt32",
+    "fmi3SetInt64",
+    "fmi3SetUInt64",
+    "fmi3SetBoolean",
+    "fmi3SetString",
+    "fmi3SetBinary",
+    "fmi3SetClock",
+    "fmi3GetNumberOfVariableDependencies",
+    "fmi3GetVariableDependencies",
+    "fmi3GetFMUState",
+    "fmi3SetFMUState",
+    "fmi3FreeFMUState",
+    "fmi3SerializedFMUStateSize",
+    "fmi3SerializeFMUState",
+    "fmi3DeserializeFMUState",
+    "fmi3GetDirectionalDerivative",
+    "fmi3GetAdjointDerivative",
+    "fmi3EnterConfigurationMode",
+    "fmi3ExitConfigurationMode",
+    "fmi3GetIntervalDecimal",
+    "fmi3GetIntervalFraction",
+    "fmi3GetShiftDecimal",
+    "fmi3GetShiftFraction",
+    "fmi3SetIntervalDecimal",
+    "fmi3SetIntervalFraction",
+    "fmi3SetShiftDecimal",
+    "fmi3SetShiftFraction",
+    "fmi3EvaluateDiscreteStates",
+    "fmi3UpdateDiscreteStates",
+    "fmi3EnterStepMode",
+    "fmi3GetOutputDerivatives",
+    "fmi3DoStep",
 ];
 
 /// What one (slice of a) library declares.
@@ -272,7 +346,23 @@ pub fn problems(folder: &str, lib: &Library) -> Vec<String> {
         "linux64" => ("ELF", &["x86_64"]),
         "win64" => ("PE32+", &["x86_64"]),
         "darwin64" => ("universal Mach-O", &["x86_64", "arm64"]),
+        "x86_64-linux" => ("ELF", &["x86_64"]),
+        "x86_64-windows" => ("PE32+", &["x86_64"]),
+        "x86_64-darwin" => ("Mach-O", &["x86_64"]),
+        "aarch64-darwin" => ("Mach-O", &["arm64"]),
         other => return vec![format!("unknown FMI platform folder `{other}`")],
+    };
+    let fmi3 = folder.contains('-');
+    let (functions, abi): (&[&str], &str) = if fmi3 {
+        (&FMI3_CS_FUNCTIONS, "fmi3")
+    } else {
+        (&FMI2_CS_FUNCTIONS, "fmi2")
+    };
+    // The platform's rules, by system.
+    let system = match folder {
+        "linux64" | "x86_64-linux" => "linux",
+        "win64" | "x86_64-windows" => "windows",
+        _ => "darwin",
     };
     if lib.format != format {
         p.push(format!(
@@ -289,23 +379,24 @@ pub fn problems(folder: &str, lib: &Library) -> Vec<String> {
         p.push(format!("{folder}: architectures {have:?}, want {archs:?}"));
     }
     for s in &lib.slices {
-        let missing: Vec<&str> = FMI2_CS_FUNCTIONS
+        let missing: Vec<&str> = functions
             .iter()
             .copied()
             .filter(|f| !s.exports.contains(*f))
             .collect();
         if !missing.is_empty() {
             p.push(format!(
-                "{folder} {}: {} of the 34 fmi2 functions not exported: {}",
+                "{folder} {}: {} of the {} {abi} functions not exported: {}",
                 s.arch,
                 missing.len(),
+                functions.len(),
                 missing.join(", ")
             ));
         }
         for l in &s.libraries {
-            let ok = match folder {
-                "linux64" => LINUX_LIBS.contains(&l.as_str()),
-                "win64" => {
+            let ok = match system {
+                "linux" => LINUX_LIBS.contains(&l.as_str()),
+                "windows" => {
                     let l = l.to_ascii_lowercase();
                     WINDOWS_DLLS.contains(&l.as_str()) || l.starts_with("api-ms-win-")
                 }
@@ -318,7 +409,7 @@ pub fn problems(folder: &str, lib: &Library) -> Vec<String> {
                 ));
             }
         }
-        if folder == "darwin64" {
+        if system == "darwin" {
             if s.arch == "arm64" && !s.signed {
                 p.push(format!(
                     "{folder} arm64: no code signature (LC_CODE_SIGNATURE): macOS on arm64 refuses unsigned code"
@@ -354,6 +445,7 @@ pub fn to_json(folder: &str, lib: &Library) -> serde_json::Value {
         "slices": lib.slices.iter().map(|s| serde_json::json!({
             "arch": s.arch,
             "fmi2_exports": s.exports.iter().filter(|e| e.starts_with("fmi2")).collect::<Vec<_>>(),
+            "fmi3_exports": s.exports.iter().filter(|e| e.starts_with("fmi3")).collect::<Vec<_>>(),
             "libraries": s.libraries,
             "undefined": s.undefined.len(),
             "signed": s.signed,

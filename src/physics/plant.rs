@@ -271,6 +271,23 @@ impl Plant {
     /// Integrate to `t_end` with the current inputs, locating and handling events.
     /// Returns the events in time order. Lands exactly on `t_end`.
     pub fn advance(&mut self, t_end: f64) -> Result<Vec<Event>, PlantError> {
+        self.advance_with(t_end, false).map(|(events, _)| events)
+    }
+
+    /// Like [`advance`](Self::advance), but stop at the first event located inside the
+    /// advance (bottom stop, nose at the mouth, exit, broach, tank empty or full), once
+    /// it is handled: the plant's time is then that event's time. The release and
+    /// leaving the stop, which happen at the start of an advance, do not stop it.
+    /// Returns the events and whether it stopped at one (FMI 3.0's early return).
+    pub fn advance_to_event(&mut self, t_end: f64) -> Result<(Vec<Event>, bool), PlantError> {
+        self.advance_with(t_end, true)
+    }
+
+    fn advance_with(
+        &mut self,
+        t_end: f64,
+        stop_at_event: bool,
+    ) -> Result<(Vec<Event>, bool), PlantError> {
         if !t_end.is_finite() || t_end < self.h.t {
             return Err(PlantError::BadTarget {
                 now: self.h.t,
@@ -322,7 +339,7 @@ impl Plant {
                 }
                 self.last_inputs = Some(self.inputs);
                 self.input_change_streak = 0;
-                return Ok(Vec::new());
+                return Ok((Vec::new(), false));
             }
         }
         // Work on a copy so that a failed advance leaves the plant as it was; a look-ahead
@@ -365,17 +382,22 @@ impl Plant {
             });
         }
         let budget = work.ctl.n_rhs + u64::from(work.h.params.max_rhs_per_advance);
-        work.advance_inner(t_end, budget, &mut events)?;
+        let at_start = events.len();
+        work.advance_inner(t_end, budget, &mut events, stop_at_event)?;
         *self = work;
-        Ok(events)
+        let stopped = stop_at_event && events.len() > at_start;
+        Ok((events, stopped))
     }
 
+    /// With `stop_at_event`, the loop ends after the first event it handles.
     fn advance_inner(
         &mut self,
         t_end: f64,
         budget: u64,
         events: &mut Vec<Event>,
+        stop_at_event: bool,
     ) -> Result<(), PlantError> {
+        let at_start = events.len();
         let now = self.h.t;
         if let Some(la) = &self.lookahead {
             if la.inputs != self.inputs || la.mode != self.h.mode {
@@ -384,7 +406,7 @@ impl Plant {
         }
         let mut f0 = [0.0; N_STATE];
         let mut fresh = true;
-        while self.h.t < t_end {
+        while self.h.t < t_end && !(stop_at_event && events.len() > at_start) {
             if let Some(la) = self.lookahead.take() {
                 let ta = self.h.t;
                 if t_end < la.t_valid {

@@ -13,7 +13,7 @@ use std::path::Path;
 
 use fmi2_export::{
     Causality, DefaultExperiment, Experiment, InstantiateContext, Logger, Model, ModelError,
-    ModelInfo, StepError, VarType, Variability, Variable,
+    ModelInfo, StepEnd, StepError, VarType, Variability, Variable,
 };
 use serde::{Deserialize, Serialize};
 use uuv_tmv::hydro_db::{self, HydroDatabase};
@@ -769,6 +769,59 @@ fn event_message(kind: EventKind, t: f64, plant: &Plant) -> String {
     }
 }
 
+impl Separation {
+    /// fmi2DoStep and fmi3DoStep: advance the plant to `t + h`, or with `stop_at_event`
+    /// to its first internal event inside the step.
+    fn step(
+        &mut self,
+        t: f64,
+        h: f64,
+        stop_at_event: bool,
+        log: &Logger<'_>,
+    ) -> Result<StepEnd, StepError> {
+        self.report = OnceCell::new();
+        let Stage::Running { plant, .. } = &mut self.stage else {
+            return Err(StepError::Error("no plant (initialization failed)".into()));
+        };
+        let before = plant.validity_log().ever;
+        let advanced = if stop_at_event {
+            plant.advance_to_event(t + h)
+        } else {
+            plant.advance(t + h).map(|events| (events, false))
+        };
+        match advanced {
+            Ok((events, stopped)) => {
+                let new = plant.validity_log().ever & !before;
+                if new != 0 {
+                    warn_validity(plant, new, log);
+                }
+                if log.enabled(LOG_EVENTS) {
+                    for e in events {
+                        log.log(
+                            LOG_EVENTS,
+                            fmi2_export::Status::Ok,
+                            &event_message(e.kind, e.t, plant),
+                        );
+                    }
+                }
+                Ok(if stopped {
+                    StepEnd::Event { time: plant.time() }
+                } else {
+                    StepEnd::Complete
+                })
+            }
+            // The plant is left where it was: a usable state the master may rewind to.
+            Err(
+                e @ (PlantError::WorkLimit { now, .. } | PlantError::StepSizeCollapse { now, .. }),
+            ) => Err(StepError::Discard {
+                reached: now,
+                message: e.to_string(),
+            }),
+            Err(e) => Err(StepError::Error(e.to_string())),
+        }
+    }
+}
+
 impl Model for Separation {
     type State = Stage;
     const STATE_VERSION: u32 = 6;
@@ -783,6 +836,7 @@ impl Model for Separation {
                 step_size: 0.001,
             }),
             log_categories: &[(LOG_EVENTS, "Phase changes: release, bottom stop, exit, broach")],
+            might_return_early: true,
             ..ModelInfo::new(
                 "UuvTmvSeparation",
                 "Coupled planar dynamics of a UUV ejecting a trans-medium vehicle through a launch tube (Chen et al., Drones 2024, 8, 533)",
@@ -872,37 +926,18 @@ impl Model for Separation {
     }
 
     fn do_step(&mut self, t: f64, h: f64, log: &Logger<'_>) -> Result<(), StepError> {
-        self.report = OnceCell::new();
-        let Stage::Running { plant, .. } = &mut self.stage else {
-            return Err(StepError::Error("no plant (initialization failed)".into()));
-        };
-        let before = plant.validity_log().ever;
-        match plant.advance(t + h) {
-            Ok(events) => {
-                let new = plant.validity_log().ever & !before;
-                if new != 0 {
-                    warn_validity(plant, new, log);
-                }
-                if log.enabled(LOG_EVENTS) {
-                    for e in events {
-                        log.log(
-                            LOG_EVENTS,
-                            fmi2_export::Status::Ok,
-                            &event_message(e.kind, e.t, plant),
-                        );
-                    }
-                }
-                Ok(())
-            }
-            // The plant is left where it was: a usable state the master may rewind to.
-            Err(
-                e @ (PlantError::WorkLimit { now, .. } | PlantError::StepSizeCollapse { now, .. }),
-            ) => Err(StepError::Discard {
-                reached: now,
-                message: e.to_string(),
-            }),
-            Err(e) => Err(StepError::Error(e.to_string())),
-        }
+        self.step(t, h, false, log).map(|_| ())
+    }
+
+    /// FMI 3.0 with event mode and early return: the step stops at the plant's first
+    /// internal event ([`Plant::advance_to_event`]).
+    fn do_step_until_event(
+        &mut self,
+        t: f64,
+        h: f64,
+        log: &Logger<'_>,
+    ) -> Result<StepEnd, StepError> {
+        self.step(t, h, true, log)
     }
 
     fn reset(&mut self) {

@@ -1,0 +1,665 @@
+//! The FMI 3.0 co-simulation functions over the same [`Instance`] as FMI 2.0, generic
+//! in the model (FMI 3.0 §2.3, §4.2). [`export_fmu!`](crate::export_fmu) emits every
+//! `fmi3*` symbol of `fmi3Functions.h` beside the `fmi2*` ones; each calls a function
+//! here. Those of interfaces the FMU does not provide (Model Exchange, Scheduled
+//! Execution, clocks, directional derivatives, configuration mode) return fmi3Error
+//! with the reason, and Get/Set of a type no variable has accept only an empty call.
+//!
+//! As in [`crate::ffi`], each body runs inside [`guard`]: a panic never crosses the
+//! C ABI, and the master's logger is the only channel.
+#![allow(clippy::missing_safety_doc, clippy::too_many_arguments)]
+
+use std::ffi::{c_char, CStr, CString};
+use std::path::PathBuf;
+
+use super::types::*;
+use crate::ffi::{guard, with_instance};
+use crate::instance::{allowed, Fmi3Options, Instance, ModelState, Res, Snapshot};
+use crate::logging::{LogFilter, LogSink, Logger, Status, LOG_STATUS_ERROR, LOG_STATUS_WARNING};
+use crate::model::{InstantiateContext, Model};
+use crate::model_description::unit_table;
+use crate::variable::{check_table, VarType};
+
+/// fmi3Status of a layer status (the same numbers as fmi2Status).
+pub fn to_c(s: Status) -> fmi3Status {
+    match s {
+        Status::Ok => FMI3_OK,
+        Status::Warning => FMI3_WARNING,
+        Status::Discard => FMI3_DISCARD,
+        Status::Error => FMI3_ERROR,
+        Status::Fatal => FMI3_FATAL,
+    }
+}
+
+/// Run `f` on the instance behind `c` (see [`crate::ffi::with_instance`]).
+pub unsafe fn with<M: Model>(
+    c: fmi3Instance,
+    func: &str,
+    f: impl FnOnce(&mut Instance<M>) -> Res<()>,
+) -> fmi3Status {
+    // fmi2Status and fmi3Status number OK..Fatal alike.
+    unsafe { with_instance::<M>(c, func, f) as fmi3Status }
+}
+
+unsafe fn c_str(p: fmi3String) -> Option<String> {
+    if p.is_null() {
+        None
+    } else {
+        // SAFETY: FMI strings are NUL-terminated.
+        Some(unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned())
+    }
+}
+
+unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
+    if n == 0 {
+        Some(&[])
+    } else if p.is_null() {
+        None
+    } else {
+        // SAFETY: the caller provides n elements (FMI contract).
+        Some(unsafe { std::slice::from_raw_parts(p, n) })
+    }
+}
+
+unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
+    if n == 0 {
+        Some(&mut [])
+    } else if p.is_null() {
+        None
+    } else {
+        // SAFETY: the caller provides room for n elements (FMI contract).
+        Some(unsafe { std::slice::from_raw_parts_mut(p, n) })
+    }
+}
+
+fn c_string(s: &str) -> CString {
+    CString::new(s.replace('\0', " ")).unwrap_or_default()
+}
+
+/// The master's logMessage callback and environment.
+struct CLogger {
+    log: unsafe extern "C" fn(fmi3InstanceEnvironment, fmi3Status, fmi3String, fmi3String),
+    env: fmi3InstanceEnvironment,
+}
+
+// SAFETY: FMI lets an instance be used from one thread at a time; the environment
+// pointer is only passed back to the master's own callback.
+unsafe impl Send for CLogger {}
+
+impl CLogger {
+    fn call(&self, status: Status, category: &str, msg: &str) {
+        let cat = c_string(category);
+        let msg = c_string(msg);
+        // SAFETY: the callback is the master's; FMI 3.0 messages are plain strings.
+        unsafe { (self.log)(self.env, to_c(status), cat.as_ptr(), msg.as_ptr()) };
+    }
+}
+
+/// fmi3GetVersion.
+pub fn get_version() -> *const c_char {
+    c"3.0".as_ptr()
+}
+
+/// fmi3InstantiateCoSimulation.
+pub unsafe fn instantiate_co_simulation<M: Model>(
+    instance_name: fmi3String,
+    token: fmi3String,
+    resource_path: fmi3String,
+    logging_on: fmi3Boolean,
+    options: Fmi3Options,
+    env: fmi3InstanceEnvironment,
+    log_message: fmi3LogMessageCallback,
+) -> fmi3Instance {
+    let r = guard(|| unsafe {
+        instantiate_inner::<M>(
+            instance_name,
+            token,
+            resource_path,
+            logging_on,
+            options,
+            env,
+            log_message,
+        )
+    });
+    r.unwrap_or(std::ptr::null_mut())
+}
+
+unsafe fn instantiate_inner<M: Model>(
+    instance_name: fmi3String,
+    token: fmi3String,
+    resource_path: fmi3String,
+    logging_on: bool,
+    options: Fmi3Options,
+    env: fmi3InstanceEnvironment,
+    log_message: fmi3LogMessageCallback,
+) -> fmi3Instance {
+    const F: &str = "fmi3InstantiateCoSimulation";
+    // FMI 3.0 allows a NULL logMessage: the instance then logs nothing.
+    let sink: Option<CLogger> = log_message.map(|log| CLogger { log, env });
+    let say = |s: Status, c: &str, m: &str| {
+        if let Some(l) = &sink {
+            l.call(s, c, m)
+        }
+    };
+    let fail = |msg: String| {
+        say(Status::Error, LOG_STATUS_ERROR, &format!("{F}: {msg}"));
+        std::ptr::null_mut()
+    };
+    let name = unsafe { c_str(instance_name) }.unwrap_or_default();
+    if name.is_empty() {
+        return fail("instanceName must be a non-empty string".into());
+    }
+    let vars = M::variables();
+    if let Err(e) = check_table(&vars, &unit_table::<M>()) {
+        return fail(format!("the model's variable table is invalid: {e}"));
+    }
+    let expected = super::model_description::token_of(&vars);
+    match unsafe { c_str(token) } {
+        Some(g) if g == expected => {}
+        g => {
+            return fail(format!(
+                "instantiationToken {:?} does not match this binary's {expected} (modelDescription.xml and binary from different builds?)",
+                g.unwrap_or_default(),
+            ))
+        }
+    }
+    let resource_dir = match unsafe { c_str(resource_path) } {
+        None => {
+            if logging_on {
+                say(
+                    Status::Warning,
+                    LOG_STATUS_WARNING,
+                    &format!("{F}: no resource path given"),
+                );
+            }
+            None
+        }
+        Some(p) if p.is_empty() => return fail("resourcePath is an empty string".into()),
+        Some(p) => Some(PathBuf::from(p)),
+    };
+    let ctx = InstantiateContext {
+        instance_name: &name,
+        resource_dir,
+        logging_on,
+    };
+    let info = M::info();
+    let filter = LogFilter::new(info.log_categories, logging_on);
+    let model = match M::instantiate(&ctx, &Logger::new(&say, &filter)) {
+        Ok(m) => m,
+        Err(e) => return fail(e.0),
+    };
+    let sink_box: LogSink = Box::new(move |s, c, m| {
+        if let Some(l) = &sink {
+            l.call(s, c, m)
+        }
+    });
+    match Instance::new(name, expected, vars, model, logging_on, sink_box) {
+        Ok(inst) => Box::into_raw(Box::new(inst.with_fmi3(options))) as fmi3Instance,
+        Err(_) => std::ptr::null_mut(),
+    }
+}
+
+/// fmi3InstantiateModelExchange and fmi3InstantiateScheduledExecution: this is a
+/// co-simulation FMU; the call is logged and returns NULL.
+pub unsafe fn instantiate_unsupported<M: Model>(
+    func: &str,
+    env: fmi3InstanceEnvironment,
+    log_message: fmi3LogMessageCallback,
+) -> fmi3Instance {
+    let _ = guard(|| {
+        if let Some(log) = log_message {
+            CLogger { log, env }.call(
+                Status::Error,
+                LOG_STATUS_ERROR,
+                &format!(
+                    "{func}: {} is a co-simulation FMU only",
+                    M::info().model_identifier
+                ),
+            );
+        }
+    });
+    std::ptr::null_mut()
+}
+
+/// fmi3FreeInstance.
+pub unsafe fn free_instance<M: Model>(c: fmi3Instance) {
+    unsafe { crate::ffi::free_instance::<M>(c) }
+}
+
+/// fmi3SetDebugLogging.
+pub unsafe fn set_debug_logging<M: Model>(
+    c: fmi3Instance,
+    logging_on: fmi3Boolean,
+    n_categories: usize,
+    categories: *const fmi3String,
+) -> fmi3Status {
+    unsafe {
+        with::<M>(c, "fmi3SetDebugLogging", |inst| {
+            let Some(cats) = slice(categories, n_categories) else {
+                return Err(inst.error("fmi3SetDebugLogging: categories is NULL"));
+            };
+            let names: Vec<String> = cats.iter().map(|&p| c_str(p).unwrap_or_default()).collect();
+            inst.set_debug_logging(logging_on, &names)
+        })
+    }
+}
+
+/// fmi3EnterInitializationMode.
+pub unsafe fn enter_initialization_mode<M: Model>(
+    c: fmi3Instance,
+    tolerance_defined: fmi3Boolean,
+    tolerance: fmi3Float64,
+    start_time: fmi3Float64,
+    stop_time_defined: fmi3Boolean,
+    stop_time: fmi3Float64,
+) -> fmi3Status {
+    unsafe {
+        with::<M>(c, "fmi3EnterInitializationMode", |inst| {
+            inst.enter_initialization_mode3(
+                tolerance_defined.then_some(tolerance),
+                start_time,
+                stop_time_defined.then_some(stop_time),
+            )
+        })
+    }
+}
+
+/// fmi3ExitInitializationMode.
+pub unsafe fn exit_initialization_mode<M: Model>(c: fmi3Instance) -> fmi3Status {
+    unsafe {
+        with::<M>(c, "fmi3ExitInitializationMode", |i| {
+            i.exit_initialization_mode()
+        })
+    }
+}
+
+/// fmi3EnterEventMode.
+pub unsafe fn enter_event_mode<M: Model>(c: fmi3Instance) -> fmi3Status {
+    unsafe { with::<M>(c, "fmi3EnterEventMode", |i| i.enter_event_mode()) }
+}
+
+/// fmi3EnterStepMode.
+pub unsafe fn enter_step_mode<M: Model>(c: fmi3Instance) -> fmi3Status {
+    unsafe { with::<M>(c, "fmi3EnterStepMode", |i| i.enter_step_mode()) }
+}
+
+/// fmi3Terminate.
+pub unsafe fn terminate<M: Model>(c: fmi3Instance) -> fmi3Status {
+    unsafe { with::<M>(c, "fmi3Terminate", |i| i.terminate()) }
+}
+
+/// fmi3Reset.
+pub unsafe fn reset<M: Model>(c: fmi3Instance) -> fmi3Status {
+    unsafe { with::<M>(c, "fmi3Reset", |i| i.reset()) }
+}
+
+fn check_n_values<M: Model>(inst: &Instance<M>, func: &str, nvr: usize, nv: usize) -> Res<()> {
+    if nv == nvr {
+        Ok(())
+    } else {
+        Err(inst.error(format!(
+            "{func}: nValues = {nv} differs from nValueReferences = {nvr} (every variable of this FMU is a scalar)"
+        )))
+    }
+}
+
+/// fmi3GetFloat64, fmi3GetInt32, fmi3GetBoolean.
+pub unsafe fn get_values<M: Model, T: Copy>(
+    c: fmi3Instance,
+    func: &str,
+    ty: VarType,
+    vr: *const fmi3ValueReference,
+    nvr: usize,
+    value: *mut T,
+    nv: usize,
+    conv: fn(f64) -> T,
+) -> fmi3Status {
+    unsafe {
+        with::<M>(c, func, |inst| {
+            inst.check(func, allowed::GET)?;
+            check_n_values(inst, func, nvr, nv)?;
+            let (Some(vrs), Some(out)) = (slice(vr, nvr), slice_mut(value, nvr)) else {
+                return Err(inst.error(format!("{func}: valueReferences[] or values[] is NULL")));
+            };
+            inst.get(func, ty, vrs, |i, v| out[i] = conv(v))
+        })
+    }
+}
+
+/// fmi3SetFloat64, fmi3SetInt32, fmi3SetBoolean.
+pub unsafe fn set_values<M: Model, T: Copy>(
+    c: fmi3Instance,
+    func: &str,
+    ty: VarType,
+    vr: *const fmi3ValueReference,
+    nvr: usize,
+    value: *const T,
+    nv: usize,
+    conv: fn(T) -> f64,
+) -> fmi3Status {
+    unsafe {
+        with::<M>(c, func, |inst| {
+            inst.check(func, allowed::SET)?;
+            check_n_values(inst, func, nvr, nv)?;
+            let (Some(vrs), Some(vals)) = (slice(vr, nvr), slice(value, nvr)) else {
+                return Err(inst.error(format!("{func}: valueReferences[] or values[] is NULL")));
+            };
+            const ON_STACK: usize = 64;
+            if vals.len() <= ON_STACK {
+                let mut buf = [0.0; ON_STACK];
+                for (b, &v) in buf.iter_mut().zip(vals) {
+                    *b = conv(v);
+                }
+                inst.set(func, ty, vrs, &buf[..vals.len()])
+            } else {
+                let tmp: Vec<f64> = vals.iter().map(|&v| conv(v)).collect();
+                inst.set(func, ty, vrs, &tmp)
+            }
+        })
+    }
+}
+
+/// fmi3GetFloat64.
+pub unsafe fn get_float64<M: Model>(
+    c: fmi3Instance,
+    vr: *const fmi3ValueReference,
+    nvr: usize,
+    v: *mut fmi3Float64,
+    nv: usize,
+) -> fmi3Status {
+    unsafe { get_values::<M, _>(c, "fmi3GetFloat64", VarType::Real, vr, nvr, v, nv, |x| x) }
+}
+
+/// fmi3GetInt32.
+pub unsafe fn get_int32<M: Model>(
+    c: fmi3Instance,
+    vr: *const fmi3ValueReference,
+    nvr: usize,
+    v: *mut fmi3Int32,
+    nv: usize,
+) -> fmi3Status {
+    unsafe {
+        get_values::<M, _>(c, "fmi3GetInt32", VarType::Integer, vr, nvr, v, nv, |x| {
+            x as fmi3Int32
+        })
+    }
+}
+
+/// fmi3GetBoolean.
+pub unsafe fn get_boolean<M: Model>(
+    c: fmi3Instance,
+    vr: *const fmi3ValueReference,
+    nvr: usize,
+    v: *mut fmi3Boolean,
+    nv: usize,
+) -> fmi3Status {
+    unsafe {
+        get_values::<M, _>(c, "fmi3GetBoolean", VarType::Boolean, vr, nvr, v, nv, |x| {
+            x != 0.0
+        })
+    }
+}
+
+/// fmi3SetFloat64.
+pub unsafe fn set_float64<M: Model>(
+    c: fmi3Instance,
+    vr: *const fmi3ValueReference,
+    nvr: usize,
+    v: *const fmi3Float64,
+    nv: usize,
+) -> fmi3Status {
+    unsafe { set_values::<M, _>(c, "fmi3SetFloat64", VarType::Real, vr, nvr, v, nv, |x| x) }
+}
+
+/// fmi3SetInt32.
+pub unsafe fn set_int32<M: Model>(
+    c: fmi3Instance,
+    vr: *const fmi3ValueReference,
+    nvr: usize,
+    v: *const fmi3Int32,
+    nv: usize,
+) -> fmi3Status {
+    unsafe {
+        set_values::<M, _>(c, "fmi3SetInt32", VarType::Integer, vr, nvr, v, nv, |x| {
+            x as f64
+        })
+    }
+}
+
+/// fmi3SetBoolean.
+pub unsafe fn set_boolean<M: Model>(
+    c: fmi3Instance,
+    vr: *const fmi3ValueReference,
+    nvr: usize,
+    v: *const fmi3Boolean,
+    nv: usize,
+) -> fmi3Status {
+    unsafe {
+        set_values::<M, _>(c, "fmi3SetBoolean", VarType::Boolean, vr, nvr, v, nv, |x| {
+            if x {
+                1.0
+            } else {
+                0.0
+            }
+        })
+    }
+}
+
+/// Get/Set of a type no variable of this FMU has (Float32, the other integer types,
+/// String, Binary, Clock): an empty call is legal where the state machine allows it.
+pub unsafe fn no_values<M: Model>(
+    c: fmi3Instance,
+    func: &'static str,
+    states: &'static [ModelState],
+    vr: *const fmi3ValueReference,
+    nvr: usize,
+) -> fmi3Status {
+    unsafe {
+        with::<M>(c, func, |inst| {
+            inst.check(func, states)?;
+            match slice(vr, nvr) {
+                Some([]) => Ok(()),
+                Some(v) => Err(inst.error(format!(
+                    "{func}: this FMU has no variable of this type (value reference {})",
+                    v[0]
+                ))),
+                None => Err(inst.error(format!("{func}: valueReferences[] is NULL"))),
+            }
+        })
+    }
+}
+
+/// A function of an interface or capability the FMU does not provide: fmi3Error
+/// with the reason.
+pub unsafe fn unsupported<M: Model>(
+    c: fmi3Instance,
+    func: &'static str,
+    why: &'static str,
+) -> fmi3Status {
+    unsafe { with::<M>(c, func, |inst| Err(inst.error(format!("{func}: {why}")))) }
+}
+
+type StatePtr<M> = *mut Snapshot<<M as Model>::State>;
+
+/// fmi3GetFMUState.
+pub unsafe fn get_fmu_state<M: Model>(c: fmi3Instance, state: *mut fmi3FMUState) -> fmi3Status {
+    unsafe {
+        with::<M>(c, "fmi3GetFMUState", |inst| {
+            if state.is_null() {
+                return Err(inst.error("fmi3GetFMUState: FMUState is NULL"));
+            }
+            let current = *state as StatePtr<M>;
+            let ptr = inst.get_fmu_state((!current.is_null()).then_some(current))?;
+            *state = ptr as fmi3FMUState;
+            Ok(())
+        })
+    }
+}
+
+/// fmi3SetFMUState.
+pub unsafe fn set_fmu_state<M: Model>(c: fmi3Instance, state: fmi3FMUState) -> fmi3Status {
+    unsafe {
+        with::<M>(c, "fmi3SetFMUState", |inst| {
+            inst.set_fmu_state(state as StatePtr<M>)
+        })
+    }
+}
+
+/// fmi3FreeFMUState.
+pub unsafe fn free_fmu_state<M: Model>(c: fmi3Instance, state: *mut fmi3FMUState) -> fmi3Status {
+    unsafe {
+        with::<M>(c, "fmi3FreeFMUState", |inst| {
+            if state.is_null() {
+                return Ok(());
+            }
+            inst.free_fmu_state(*state as StatePtr<M>)?;
+            *state = std::ptr::null_mut();
+            Ok(())
+        })
+    }
+}
+
+/// fmi3SerializedFMUStateSize.
+pub unsafe fn serialized_fmu_state_size<M: Model>(
+    c: fmi3Instance,
+    state: fmi3FMUState,
+    size: *mut usize,
+) -> fmi3Status {
+    const F: &str = "fmi3SerializedFMUStateSize";
+    unsafe {
+        with::<M>(c, F, |inst| {
+            if size.is_null() {
+                return Err(inst.error(format!("{F}: size is NULL")));
+            }
+            let bytes = inst.serialize_fmu_state(F, state as StatePtr<M>)?;
+            *size = bytes.len();
+            Ok(())
+        })
+    }
+}
+
+/// fmi3SerializeFMUState.
+pub unsafe fn serialize_fmu_state<M: Model>(
+    c: fmi3Instance,
+    state: fmi3FMUState,
+    serialized: *mut fmi3Byte,
+    size: usize,
+) -> fmi3Status {
+    const F: &str = "fmi3SerializeFMUState";
+    unsafe {
+        with::<M>(c, F, |inst| {
+            let bytes = inst.serialize_fmu_state(F, state as StatePtr<M>)?;
+            if size < bytes.len() {
+                return Err(inst.error(format!(
+                    "{F}: buffer of {size} bytes is too small; {} needed (fmi3SerializedFMUStateSize)",
+                    bytes.len()
+                )));
+            }
+            let Some(out) = slice_mut(serialized, bytes.len()) else {
+                return Err(inst.error(format!("{F}: serializedState is NULL")));
+            };
+            out.copy_from_slice(&bytes);
+            Ok(())
+        })
+    }
+}
+
+/// fmi3DeserializeFMUState.
+pub unsafe fn deserialize_fmu_state<M: Model>(
+    c: fmi3Instance,
+    serialized: *const fmi3Byte,
+    size: usize,
+    state: *mut fmi3FMUState,
+) -> fmi3Status {
+    const F: &str = "fmi3DeserializeFMUState";
+    unsafe {
+        with::<M>(c, F, |inst| {
+            if state.is_null() {
+                return Err(inst.error(format!("{F}: FMUState is NULL")));
+            }
+            let Some(bytes) = slice(serialized, size) else {
+                return Err(inst.error(format!("{F}: serializedState is NULL")));
+            };
+            let ptr = inst.deserialize_fmu_state(bytes)?;
+            *state = ptr as fmi3FMUState;
+            Ok(())
+        })
+    }
+}
+
+unsafe fn put<T>(p: *mut T, v: T) {
+    if !p.is_null() {
+        // SAFETY: a non-null output argument points to a T (FMI contract).
+        unsafe { *p = v };
+    }
+}
+
+/// fmi3UpdateDiscreteStates.
+pub unsafe fn update_discrete_states<M: Model>(
+    c: fmi3Instance,
+    need_update: *mut fmi3Boolean,
+    terminate_simulation: *mut fmi3Boolean,
+    nominals_changed: *mut fmi3Boolean,
+    values_changed: *mut fmi3Boolean,
+    next_event_time_defined: *mut fmi3Boolean,
+    next_event_time: *mut fmi3Float64,
+) -> fmi3Status {
+    unsafe {
+        with::<M>(c, "fmi3UpdateDiscreteStates", |inst| {
+            let d = inst.update_discrete_states()?;
+            put(need_update, d.need_update);
+            put(terminate_simulation, d.terminate_simulation);
+            put(nominals_changed, false);
+            put(values_changed, d.continuous_states_changed);
+            put(next_event_time_defined, false);
+            put(next_event_time, 0.0);
+            Ok(())
+        })
+    }
+}
+
+/// fmi3DoStep.
+pub unsafe fn do_step<M: Model>(
+    c: fmi3Instance,
+    current_communication_point: fmi3Float64,
+    communication_step_size: fmi3Float64,
+    _no_set_fmu_state_prior: fmi3Boolean,
+    event_handling_needed: *mut fmi3Boolean,
+    terminate_simulation: *mut fmi3Boolean,
+    early_return: *mut fmi3Boolean,
+    last_successful_time: *mut fmi3Float64,
+) -> fmi3Status {
+    unsafe {
+        with::<M>(c, "fmi3DoStep", |inst| {
+            let r = inst.do_step3(current_communication_point, communication_step_size);
+            let report = r.unwrap_or(crate::instance::StepReport {
+                last_successful_time: inst.time(),
+                ..Default::default()
+            });
+            put(event_handling_needed, report.event_handling_needed);
+            put(terminate_simulation, report.terminate_simulation);
+            put(early_return, report.early_return);
+            put(last_successful_time, report.last_successful_time);
+            r.map(|_| ())
+        })
+    }
+}
+
+/// The model's FMI 3.0 modelDescription.xml copied into `buf` (at most `size` bytes
+/// including a terminating NUL); returns the length of the whole description without
+/// the NUL. For packagers, not part of FMI.
+pub unsafe fn model_description_into<M: Model>(buf: *mut c_char, size: usize) -> usize {
+    guard(|| {
+        let xml = super::model_description::model_description::<M>();
+        let bytes = xml.as_bytes();
+        if !buf.is_null() && size > 0 {
+            let n = bytes.len().min(size - 1);
+            // SAFETY: the caller provides `size` writable bytes.
+            let out = unsafe { std::slice::from_raw_parts_mut(buf as *mut u8, size) };
+            out[..n].copy_from_slice(&bytes[..n]);
+            out[n] = 0;
+        }
+        bytes.len()
+    })
+    .unwrap_or(0)
+}

@@ -1,0 +1,197 @@
+//! The FMI 3.0 `modelDescription.xml` (FMI 3.0 §2.4, §4.3.1), from the same
+//! [`ModelInfo`](crate::ModelInfo) and variable table as the FMI 2.0 one
+//! ([`crate::model_description`]): Real → `Float64`, Integer → `Int32`, Boolean →
+//! `Boolean`, and the `independent` variable `time` at
+//! [`TIME_VALUE_REFERENCE`]. The `instantiationToken` is derived from the description's
+//! own content like the FMI 2.0 GUID, so the two differ and a state serialized by one
+//! ABI is refused by the other.
+
+use std::fmt::Write;
+
+use sha2::{Digest, Sha256};
+
+use crate::instance::{TIME_NAME, TIME_VALUE_REFERENCE};
+use crate::logging::LAYER_CATEGORIES;
+use crate::model::Model;
+use crate::model_description::{escape, fmt_real, unit_table};
+use crate::variable::{Causality, UnitDef, VarType, Variability, Variable};
+
+const TOKEN_PLACEHOLDER: &str = "@TOKEN@";
+
+/// The FMI 3.0 element name of a base type.
+pub fn type_name(ty: VarType) -> &'static str {
+    match ty {
+        VarType::Real => "Float64",
+        VarType::Integer => "Int32",
+        VarType::Boolean => "Boolean",
+    }
+}
+
+fn render<M: Model>(vars: &[Variable<M>], token: &str) -> String {
+    let info = M::info();
+    let units = unit_table::<M>();
+    let mut x = String::new();
+    let _ = writeln!(x, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
+    let mut header = format!(
+        r#"<fmiModelDescription fmiVersion="3.0" modelName="{}" instantiationToken="{token}" description="{}" generationTool="{}""#,
+        escape(info.model_name),
+        escape(info.description),
+        escape(&info.generation_tool)
+    );
+    for (attr, value) in [
+        ("version", info.version),
+        ("author", info.author),
+        ("license", info.license),
+    ] {
+        if !value.is_empty() {
+            let _ = write!(header, r#" {attr}="{}""#, escape(value));
+        }
+    }
+    let _ = writeln!(x, r#"{header} variableNamingConvention="flat">"#);
+    let state = info.can_get_and_set_state;
+    let early = info.might_return_early;
+    let _ = writeln!(
+        x,
+        r#"  <CoSimulation modelIdentifier="{}" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="{state}" canSerializeFMUState="{state}" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="{early}" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="true" providesEvaluateDiscreteStates="false"/>"#,
+        escape(info.model_identifier)
+    );
+    let used: Vec<&UnitDef> = units
+        .iter()
+        .filter(|u| u.name == "s" || vars.iter().any(|v| v.unit == u.name))
+        .collect();
+    x.push_str("  <UnitDefinitions>\n");
+    for u in used {
+        let _ = writeln!(x, r#"    <Unit name="{}">"#, escape(u.name));
+        let _ = writeln!(x, "      <BaseUnit {}/>", u.base);
+        for (d, f) in u.display {
+            let _ = writeln!(
+                x,
+                r#"      <DisplayUnit name="{}" factor="{}"/>"#,
+                escape(d),
+                fmt_real(*f)
+            );
+        }
+        x.push_str("    </Unit>\n");
+    }
+    x.push_str("  </UnitDefinitions>\n");
+    x.push_str("  <LogCategories>\n");
+    for (name, desc) in info.log_categories.iter().chain(LAYER_CATEGORIES.iter()) {
+        let _ = writeln!(
+            x,
+            r#"    <Category name="{}" description="{}"/>"#,
+            escape(name),
+            escape(&desc.replace("fmi2", "fmi3"))
+        );
+    }
+    x.push_str("  </LogCategories>\n");
+    if let Some(d) = info.default_experiment {
+        let _ = writeln!(
+            x,
+            r#"  <DefaultExperiment startTime="{}" stopTime="{}" stepSize="{}"/>"#,
+            fmt_real(d.start_time),
+            fmt_real(d.stop_time),
+            fmt_real(d.step_size)
+        );
+    }
+    x.push_str("  <ModelVariables>\n");
+    let _ = writeln!(
+        x,
+        r#"    <Float64 name="{TIME_NAME}" valueReference="{TIME_VALUE_REFERENCE}" description="Simulation time" causality="independent" variability="continuous" unit="s"/>"#
+    );
+    for v in vars {
+        let causality = match v.causality {
+            Causality::Parameter => "parameter",
+            Causality::CalculatedParameter => "calculatedParameter",
+            Causality::Input => "input",
+            Causality::Output => "output",
+        };
+        let variability = match v.variability {
+            Variability::Fixed => "fixed",
+            Variability::Discrete => "discrete",
+            Variability::Continuous => "continuous",
+        };
+        let initial = match v.causality {
+            Causality::Parameter => r#" initial="exact""#,
+            Causality::CalculatedParameter => r#" initial="calculated""#,
+            _ => "",
+        };
+        let mut attrs = String::new();
+        if !v.unit.is_empty() {
+            let _ = write!(attrs, r#" unit="{}""#, escape(v.unit));
+        }
+        if !v.display_unit.is_empty() {
+            let _ = write!(attrs, r#" displayUnit="{}""#, escape(v.display_unit));
+        }
+        let num = |x: f64| match v.ty {
+            VarType::Real => fmt_real(x),
+            VarType::Integer => format!("{}", x as i64),
+            VarType::Boolean => format!("{}", x != 0.0),
+        };
+        if v.ty != VarType::Boolean {
+            if let Some(m) = v.min {
+                let _ = write!(attrs, r#" min="{}""#, num(m));
+            }
+            if let Some(m) = v.max {
+                let _ = write!(attrs, r#" max="{}""#, num(m));
+            }
+        }
+        if let Some(s) = v.start {
+            let _ = write!(attrs, r#" start="{}""#, num(s));
+        }
+        let _ = writeln!(
+            x,
+            r#"    <{tag} name="{}" valueReference="{}" description="{}" causality="{causality}" variability="{variability}"{initial}{attrs}/>"#,
+            escape(v.name),
+            v.value_reference,
+            escape(v.description.trim()),
+            tag = type_name(v.ty),
+        );
+    }
+    x.push_str("  </ModelVariables>\n");
+    x.push_str("  <ModelStructure>\n");
+    // No `dependencies` attribute: each unknown may depend on every known (the
+    // conservative default of FMI 3.0 §2.4.8); the table does not say more.
+    for v in vars.iter().filter(|v| v.causality == Causality::Output) {
+        let _ = writeln!(x, r#"    <Output valueReference="{}"/>"#, v.value_reference);
+    }
+    for v in vars.iter().filter(|v| {
+        matches!(
+            v.causality,
+            Causality::Output | Causality::CalculatedParameter
+        )
+    }) {
+        let _ = writeln!(
+            x,
+            r#"    <InitialUnknown valueReference="{}"/>"#,
+            v.value_reference
+        );
+    }
+    x.push_str("  </ModelStructure>\n</fmiModelDescription>\n");
+    x
+}
+
+/// The instantiationToken of a table: the SHA-256 of the FMI 3.0 description rendered
+/// without it, as {8-4-4-4-12} hex.
+pub fn token_of<M: Model>(vars: &[Variable<M>]) -> String {
+    let digest = Sha256::digest(render(vars, TOKEN_PLACEHOLDER).as_bytes());
+    let h: String = digest.iter().take(16).map(|b| format!("{b:02x}")).collect();
+    format!(
+        "{{{}-{}-{}-{}-{}}}",
+        &h[0..8],
+        &h[8..12],
+        &h[12..16],
+        &h[16..20],
+        &h[20..32]
+    )
+}
+
+/// The model's instantiationToken.
+pub fn instantiation_token<M: Model>() -> String {
+    token_of(&M::variables())
+}
+
+/// The model's complete FMI 3.0 `modelDescription.xml`.
+pub fn model_description<M: Model>() -> String {
+    let vars = M::variables();
+    render(&vars, &token_of(&vars))
+}
