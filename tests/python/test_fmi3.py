@@ -1,0 +1,349 @@
+"""FMI 3.0 co-simulation of every FMU of the workspace (issue #15), through FMPy: the
+FMI 3.0 archives (target/fmu/fmi3/<id>.fmu) validate, carry the four platform tuples'
+binaries where built, give the FMI 2.0 trajectories bit for bit with and without event
+mode, the plant returns early at its tube exit with the event located by the
+integrator, and the FMI 3.0 state machine refuses illegal calls like the FMI 2.0 one."""
+
+import ctypes
+import os
+import shutil
+import zipfile
+
+import numpy as np
+import pytest
+from fmpy import extract, read_model_description, simulate_fmu
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi3 import FMU3Slave, fmi3Error
+
+from conftest import FMU_DIR, PROFILES
+
+FMI3_DIR = os.path.join(FMU_DIR, "fmi3")
+
+# The same-grid drivers of each FMU: input tables that make every output move.
+PULSE = [(0.0, 0.0), (0.3, 0.0), (0.3, 145600.0), (0.36, 145600.0), (0.36, 0.0), (1.0, 0.0)]
+
+
+def fmi3_path(name):
+    p = os.path.join(FMI3_DIR, f"{name}.fmu")
+    if not os.path.exists(p):
+        pytest.fail(f"{p} is missing: build it with `cargo run --release -p fmu-build`")
+    return p
+
+
+def plant_trim():
+    """T_trim and M_elev_trim of the plant (calculated parameters), read through FMI 3.0."""
+    x = Fmu3(fmi3_path("UuvTmvSeparation"))
+    x.init()
+    T, M = x.get("T_trim", "M_elev_trim")
+    x.close()
+    return T, M
+
+
+def driver(name):
+    """(stop_time, output_interval, input table) for one FMU."""
+    if name == "UuvTmvSeparation":
+        T, M = plant_trim()
+        sig = np.array([(t, f, T, M, 0.0, 0.0) for t, f in PULSE],
+                       dtype=[("time", float), ("f_sep", float), ("T_thrust", float), ("M_elev", float),
+                              ("current_x", float), ("current_y", float)])
+        return 0.8, 1e-2, sig
+    if name == "FirstOrderLag":
+        rows = [(0.0, 0.0), (0.5, 0.0), (0.5, 1.0), (1.5, 1.0), (1.5, -1.0), (2.0, -1.0)]
+        return 2.0, 1e-2, np.array(rows, dtype=[("time", float), ("u", float)])
+    if name == "Launcher":
+        rows = [(0.0, False, 0.0), (0.2, False, 0.0), (0.2, True, 0.0), (1.0, True, 1000.0)]
+        return 1.0, 1e-3, np.array(rows, dtype=[("time", float), ("fire", bool), ("f_ext", float)])
+    if name == "Autopilot":
+        rows = [(0.0, 0.0, 0.0, 0.0, 0), (1.0, 0.1, 0.05, -0.5, 0), (2.0, -0.05, -0.02, -1.0, 1),
+                (3.0, 0.02, 0.0, -1.5, 2), (5.0, 0.0, 0.01, -2.0, 2)]
+        return 5.0, 1e-2, np.array(rows, dtype=[("time", float), ("eta", float), ("etad", float),
+                                                ("y_u", float), ("phase", np.int32)])
+    raise KeyError(name)
+
+
+def outputs(path):
+    return [v.name for v in read_model_description(path).modelVariables if v.causality == "output"]
+
+
+@pytest.fixture(scope="module", params=sorted(PROFILES))
+def name(request):
+    return request.param
+
+
+def test_fmi3_archives_validate_and_carry_the_platform_tuples(name):
+    from fmpy.validation import validate_fmu
+    path = fmi3_path(name)
+    assert validate_fmu(path) == []
+    md = read_model_description(path)
+    assert md.fmiVersion == "3.0"
+    assert md.coSimulation.hasEventMode
+    assert md.coSimulation.mightReturnEarlyFromDoStep == (name == "UuvTmvSeparation")
+    time = [v for v in md.modelVariables if v.causality == "independent"]
+    assert [(v.name, v.type, v.valueReference) for v in time] == [("time", "Float64", 1 << 20)]
+    # The FMI 2.0 variables, the same references, names, types, starts.
+    md2 = read_model_description(PROFILES[name]["path"])
+    as3 = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean"}
+    v3 = {v.valueReference: (v.name, v.type, v.causality, v.start) for v in md.modelVariables
+          if v.causality != "independent"}
+    v2 = {v.valueReference: (v.name, as3[v.type], v.causality, v.start) for v in md2.modelVariables}
+    assert v3 == v2
+    assert md.guid != md2.guid
+    with zipfile.ZipFile(path) as z:
+        names = z.namelist()
+    binaries = sorted(n.split("/")[1] for n in names if n.startswith("binaries/"))
+    with zipfile.ZipFile(PROFILES[name]["path"]) as z:
+        fmi2 = {n.split("/")[1] for n in z.namelist() if n.startswith("binaries/")}
+    want = {"linux64": ["x86_64-linux"], "win64": ["x86_64-windows"],
+            "darwin64": ["aarch64-darwin", "x86_64-darwin"]}
+    assert binaries == sorted(t for f in fmi2 for t in want[f])
+
+
+def _on_grid(r, grid):
+    """The rows of r at the times of grid, the last one where a time repeats (after the
+    event handling FMPy records a second sample at the same instant)."""
+    idx = []
+    for t in grid:
+        same = np.nonzero(r["time"] == t)[0]
+        assert len(same) > 0, t
+        idx.append(same[-1])
+    return r[idx]
+
+
+@pytest.mark.parametrize("event_mode", [False, True], ids=["step-mode", "event-mode"])
+def test_fmi3_trajectories_equal_fmi2_bit_for_bit(name, event_mode):
+    """Every output of the FMI 3.0 build at every communication point equals the FMI 2.0
+    build's (to 1e-12; in fact bit for bit), with event mode and early return on or off:
+    a stop at an event adds a point but changes no step of the integration."""
+    stop, dt, sig = driver(name)
+    p2, p3 = PROFILES[name]["path"], fmi3_path(name)
+    outs = outputs(p2)
+    assert outs == outputs(p3)
+    r2 = simulate_fmu(p2, stop_time=stop, output_interval=dt, input=sig, output=outs)
+    r3 = simulate_fmu(p3, stop_time=stop, output_interval=dt, input=sig, output=outs,
+                      use_event_mode=event_mode, early_return_allowed=event_mode)
+    on = _on_grid(r3, r2["time"])
+    moved = 0
+    for n in outs:
+        a, b = on[n].astype(float), r2[n].astype(float)
+        both_nan = np.isnan(a) & np.isnan(b)
+        d = np.where(both_nan, 0.0, np.abs(a - b) / np.maximum(1.0, np.abs(b)))
+        assert np.nanmax(d) <= 1e-12 and not np.isnan(d).any(), (n, np.nanmax(d))
+        finite = b[np.isfinite(b)]
+        moved += finite.size > 0 and float(finite.max() - finite.min()) > 0
+    assert moved >= 1, "the driver moves no output: the comparison would prove nothing"
+    if event_mode and name == "UuvTmvSeparation":
+        extra = sorted(set(r3["time"]) - set(r2["time"]))
+        assert extra, "event mode with early return stopped at no event"
+        t_exit = float(r2["t_exit"][-1])
+        assert any(abs(t - t_exit) <= 1e-9 for t in extra), (extra, t_exit)
+
+
+class Fmu3:
+    """An FMI 3.0 instance through FMPy with its log collected."""
+
+    def __init__(self, path, event_mode=False, early_return=False):
+        self.md = read_model_description(path)
+        self.dir = extract(path)
+        self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
+        self.ty = {v.name: v.type for v in self.md.modelVariables}
+        self.log = []
+        self.fmu = FMU3Slave(guid=self.md.guid, unzipDirectory=self.dir,
+                             modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName="x")
+        self.fmu.instantiate(eventModeUsed=event_mode, earlyReturnAllowed=early_return,
+                             logMessage=lambda env, status, cat, msg: self.log.append(msg.decode()))
+        self.event_mode = event_mode
+
+    def init(self, **values):
+        self.fmu.enterInitializationMode(startTime=0.0)
+        self.set(**values)
+        self.fmu.exitInitializationMode()
+        if self.event_mode:
+            assert self.fmu.updateDiscreteStates()[0] is False
+            self.fmu.enterStepMode()
+
+    def get(self, *names):
+        out = []
+        for n in names:
+            f = {"Float64": self.fmu.getFloat64, "Int32": self.fmu.getInt32,
+                 "Boolean": self.fmu.getBoolean}[self.ty[n]]
+            out.append(f([self.vr[n]])[0])
+        return out
+
+    def set(self, **values):
+        for n, v in values.items():
+            f = {"Float64": self.fmu.setFloat64, "Int32": self.fmu.setInt32,
+                 "Boolean": self.fmu.setBoolean}[self.ty[n]]
+            f([self.vr[n]], [v])
+
+    def expect_error(self, fragment, call, *args):
+        self.log.clear()
+        with pytest.raises(FMICallException) as e:
+            call(*args)
+        assert e.value.status == fmi3Error
+        assert any(fragment in m for m in self.log), (fragment, self.log)
+
+    def close(self):
+        self.fmu.freeInstance()
+        shutil.rmtree(self.dir, ignore_errors=True)
+
+
+def _fmi2_reference(h):
+    """t_exit and the separation metrics of the FMI 2.0 plant stepped at h with the
+    pulse on over [0.3, 0.4)."""
+    from uuvtmv.driver import Plant
+    p = Plant(PROFILES["UuvTmvSeparation"]["path"])
+    p.initialize()
+    T, M = p.get("T_trim", "M_elev_trim")
+    p.set(T_thrust=T, M_elev=M)
+    t, k = 0.0, 0
+    while t < 0.8 - 1e-12:
+        p.set(f_sep=145600.0 if 0.3 - 1e-12 <= t < 0.4 - 1e-12 else 0.0)
+        p.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+        k += 1
+        t = k * h
+    out = p.get("t_exit", "d_eta", "v_s", "impulse_sep", "eta")
+    p.close()
+    return out
+
+
+def test_a_step_that_contains_the_exit_returns_early_at_t_exit():
+    """0.1-s steps with event mode and early return: the step that contains the tube
+    exit returns at t_exit (the FMI 2.0 value, to 1e-9) with eventHandlingNeeded; in
+    event mode the outputs are the post-event ones (phase 2, free); after the event
+    handling the run ends with the FMI 2.0 separation metrics. Without the flags the
+    same FMU never returns early."""
+    h = 0.1
+    ref = _fmi2_reference(h)
+    t_exit = ref[0]
+    assert 0.3 < t_exit < 0.8
+    for flags in [(True, True), (False, False), (True, False)]:
+        x = Fmu3(fmi3_path("UuvTmvSeparation"), *flags)
+        x.init()
+        T, M = x.get("T_trim", "M_elev_trim")
+        x.set(T_thrust=T, M_elev=M)
+        t, k, stops = 0.0, 1, []
+        while t < 0.8 - 1e-12:
+            x.set(f_sep=145600.0 if 0.3 - 1e-12 <= t < 0.4 - 1e-12 else 0.0)
+            target = k * h
+            need, terminate, early, last = x.fmu.doStep(currentCommunicationPoint=t,
+                                                        communicationStepSize=target - t)
+            assert not terminate
+            if early:
+                assert flags == (True, True)
+                assert need and t < last < target, (t, last, target)
+                phase_before = x.get("phase")[0]
+                x.fmu.enterEventMode()
+                assert x.fmu.updateDiscreteStates()[0] is False
+                stops.append((last, phase_before, x.get("phase")[0]))
+                x.fmu.enterStepMode()
+                t = last
+            else:
+                assert last == target
+                t = target
+                k += 1
+        got = x.get("t_exit", "d_eta", "v_s", "impulse_sep", "eta")
+        x.close()
+        if flags == (True, True):
+            at_exit = [s for s in stops if abs(s[0] - t_exit) <= 1e-9]
+            assert len(at_exit) == 1, (stops, t_exit)
+            assert at_exit[0][2] == 2, at_exit
+        else:
+            assert stops == []
+        for a, b in zip(got, ref):
+            assert abs(a - b) <= 1e-12 * max(1.0, abs(b)), (got, ref)
+
+
+def test_fmi3_state_machine_refuses_illegal_calls_and_changes_nothing(name):
+    """The FMI 3.0 calls out of sequence: fmi3Error, a message naming the call and the
+    state, and the instance goes on as if the call had not been made."""
+    prof = PROFILES[name]
+    path = fmi3_path(name)
+    x = Fmu3(path, event_mode=True, early_return=True)
+    out = prof["output"]
+    x.expect_error("fmi3DoStep: illegal call sequence", x.fmu.doStep, 0.0, 1e-3)
+    x.expect_error("fmi3GetFloat64: illegal call sequence", x.fmu.getFloat64, [x.vr[out]])
+    x.expect_error("fmi3EnterStepMode: illegal call sequence", x.fmu.enterStepMode)
+    x.expect_error("fmi3UpdateDiscreteStates: illegal call sequence", x.fmu.updateDiscreteStates)
+    x.fmu.enterInitializationMode(startTime=0.0)
+    x.expect_error("fmi3EnterInitializationMode: illegal call sequence", x.fmu.enterInitializationMode)
+    x.fmu.exitInitializationMode()
+    # Event Mode now (eventModeUsed).
+    x.expect_error("not allowed in state EventMode", x.fmu.doStep, 0.0, 1e-3)
+    x.expect_error("fmi3EnterEventMode: illegal call sequence", x.fmu.enterEventMode)
+    x.expect_error("`time` is the independent variable", x.fmu.setFloat64, [1 << 20], [1.0])
+    x.expect_error("unknown value reference", x.fmu.getFloat64, [(1 << 20) - 1])
+    x.expect_error("no variable of this type", x.fmu.getFloat32, [x.vr[out]])
+    x.expect_error("is a fixed parameter", getattr(x.fmu, "set" + x.ty[prof["param"]]),
+                   [x.vr[prof["param"]]], [prof["param_value"]])
+    x.fmu.updateDiscreteStates()
+    s = x.fmu.getFMUState()
+    blob_event_mode = x.fmu.serializeFMUState(s)
+    x.fmu.freeFMUState(s)
+    x.fmu.enterStepMode()
+    x.expect_error("fmi3EnterStepMode: illegal call sequence", x.fmu.enterStepMode)
+    x.expect_error("fmi3UpdateDiscreteStates: illegal call sequence", x.fmu.updateDiscreteStates)
+    x.expect_error("does not match the FMU time", x.fmu.doStep, 1.0, 1e-3)
+    assert x.fmu.getFloat64([1 << 20]) == [0.0]
+    x.fmu.doStep(0.0, 1e-3)
+    assert x.fmu.getFloat64([1 << 20]) == [1e-3]
+    # A state serialized in step mode restores in another instance of the same build.
+    s = x.fmu.getFMUState()
+    blob = x.fmu.serializeFMUState(s)
+    x.fmu.freeFMUState(s)
+    before = x.get(out)
+    x.fmu.terminate()
+    x.expect_error("fmi3DoStep: illegal call sequence", x.fmu.doStep, 1e-3, 1e-3)
+    x.fmu.reset()
+    x.expect_error("fmi3GetFloat64: illegal call sequence", x.fmu.getFloat64, [x.vr[out]])
+    x.close()
+    # An instance without eventModeUsed: no Event Mode, and a state taken in Event Mode
+    # by another instance is refused.
+    y = Fmu3(path)
+    y.init()
+    y.expect_error("eventModeUsed = false", y.fmu.enterEventMode)
+    y.expect_error("Event Mode, which this instance does not use", y.fmu.deserializeFMUState,
+                   blob_event_mode)
+    s = y.fmu.deserializeFMUState(blob)
+    y.fmu.setFMUState(s)
+    assert y.get(out) == before
+    assert y.fmu.getFloat64([1 << 20]) == [1e-3]
+    y.fmu.doStep(1e-3, 1e-3)
+    y.close()
+
+
+def test_fmi2_state_is_refused_by_fmi3_and_the_token_is_checked(name):
+    from uuvtmv.driver import Plant
+    p = Plant(PROFILES[name]["path"])
+    p.initialize()
+    s = p.fmu.getFMUstate()
+    blob2 = p.fmu.serializeFMUstate(s)
+    p.fmu.freeFMUstate(s)
+    p.close()
+    x = Fmu3(fmi3_path(name))
+    x.init()
+    x.expect_error("written by the FMU", x.fmu.deserializeFMUState, blob2)
+    x.close()
+    md = read_model_description(fmi3_path(name))
+    d = extract(fmi3_path(name))
+    log = []
+    f = FMU3Slave(guid="{00000000-0000-0000-0000-000000000000}", unzipDirectory=d,
+                  modelIdentifier=md.coSimulation.modelIdentifier, instanceName="x")
+    with pytest.raises(Exception):
+        f.instantiate(logMessage=lambda env, status, cat, msg: log.append(msg.decode()))
+    assert any("instantiationToken" in m for m in log), log
+    shutil.rmtree(d, ignore_errors=True)
+
+
+def test_fmi3_version_and_every_cs_function_is_exported(name):
+    d = extract(fmi3_path(name))
+    try:
+        so = os.path.join(d, "binaries", "x86_64-linux", f"{name}.so")
+        lib = ctypes.CDLL(so)
+        lib.fmi3GetVersion.restype = ctypes.c_char_p
+        assert lib.fmi3GetVersion() == b"3.0"
+        for f in ["fmi3InstantiateCoSimulation", "fmi3DoStep", "fmi3EnterStepMode", "fmi3EnterEventMode",
+                  "fmi3UpdateDiscreteStates", "fmi3GetFloat64", "fmi3SetInt32", "fmi3GetBoolean",
+                  "fmi3SerializeFMUState", "fmi3GetClock", "fmi3GetOutputDerivatives"]:
+            assert hasattr(lib, f), f
+    finally:
+        shutil.rmtree(d, ignore_errors=True)
