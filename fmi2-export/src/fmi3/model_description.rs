@@ -27,6 +27,29 @@ pub fn type_name(ty: VarType) -> &'static str {
     }
 }
 
+/// The `Float64Type` that carries a unit and display unit: named by the unit, with
+/// the display unit after it. Units are declared on types, not on variables, so that
+/// importers that read only `declaredType` (the `fmi` crate's schema) see them too.
+fn type_of(unit: &str, display: &str) -> String {
+    if display.is_empty() {
+        unit.to_string()
+    } else {
+        format!("{unit} in {display}")
+    }
+}
+
+/// The distinct (unit, display unit) pairs of the Real variables and of `time` (s),
+/// in order of first use.
+fn float_types<M>(vars: &[Variable<M>]) -> Vec<(&'static str, &'static str)> {
+    let mut out = vec![("s", "")];
+    for v in vars.iter().filter(|v| !v.unit.is_empty()) {
+        if !out.contains(&(v.unit, v.display_unit)) {
+            out.push((v.unit, v.display_unit));
+        }
+    }
+    out
+}
+
 fn render<M: Model>(vars: &[Variable<M>], token: &str) -> String {
     let info = M::info();
     let units = unit_table::<M>();
@@ -74,6 +97,21 @@ fn render<M: Model>(vars: &[Variable<M>], token: &str) -> String {
         x.push_str("    </Unit>\n");
     }
     x.push_str("  </UnitDefinitions>\n");
+    x.push_str("  <TypeDefinitions>\n");
+    for (unit, display) in float_types(vars) {
+        let d = if display.is_empty() {
+            String::new()
+        } else {
+            format!(r#" displayUnit="{}""#, escape(display))
+        };
+        let _ = writeln!(
+            x,
+            r#"    <Float64Type name="{}" unit="{}"{d}/>"#,
+            escape(&type_of(unit, display)),
+            escape(unit)
+        );
+    }
+    x.push_str("  </TypeDefinitions>\n");
     x.push_str("  <LogCategories>\n");
     for (name, desc) in info.log_categories.iter().chain(LAYER_CATEGORIES.iter()) {
         let _ = writeln!(
@@ -96,7 +134,7 @@ fn render<M: Model>(vars: &[Variable<M>], token: &str) -> String {
     x.push_str("  <ModelVariables>\n");
     let _ = writeln!(
         x,
-        r#"    <Float64 name="{TIME_NAME}" valueReference="{TIME_VALUE_REFERENCE}" description="Simulation time" causality="independent" variability="continuous" unit="s"/>"#
+        r#"    <Float64 name="{TIME_NAME}" valueReference="{TIME_VALUE_REFERENCE}" description="Simulation time" causality="independent" variability="continuous" declaredType="s"/>"#
     );
     for v in vars {
         let causality = match v.causality {
@@ -117,10 +155,11 @@ fn render<M: Model>(vars: &[Variable<M>], token: &str) -> String {
         };
         let mut attrs = String::new();
         if !v.unit.is_empty() {
-            let _ = write!(attrs, r#" unit="{}""#, escape(v.unit));
-        }
-        if !v.display_unit.is_empty() {
-            let _ = write!(attrs, r#" displayUnit="{}""#, escape(v.display_unit));
+            let _ = write!(
+                attrs,
+                r#" declaredType="{}""#,
+                escape(&type_of(v.unit, v.display_unit))
+            );
         }
         let num = |x: f64| match v.ty {
             VarType::Real => fmt_real(x),
