@@ -147,11 +147,16 @@ class Fmu3:
         self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
         self.ty = {v.name: v.type for v in self.md.modelVariables}
         self.log = []
+        self.statuses = []
         self.fmu = FMU3Slave(guid=self.md.guid, unzipDirectory=self.dir,
                              modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName="x")
         self.fmu.instantiate(eventModeUsed=event_mode, earlyReturnAllowed=early_return,
-                             logMessage=lambda env, status, cat, msg: self.log.append(msg.decode()))
+                             logMessage=self._log)
         self.event_mode = event_mode
+
+    def _log(self, env, status, category, message):
+        self.statuses.append(status)
+        self.log.append(message.decode())
 
     def init(self, **values):
         self.fmu.enterInitializationMode(startTime=0.0)
@@ -347,3 +352,110 @@ def test_fmi3_version_and_every_cs_function_is_exported(name):
             assert hasattr(lib, f), f
     finally:
         shutil.rmtree(d, ignore_errors=True)
+
+
+TIME = 1 << 20
+
+
+def _fresh_run3(x, profile, steps=400, h=1e-3):
+    """All Float64 outputs over a fixed input history, event handling at every early
+    return; rows at the communication points."""
+    outs = [v.name for v in x.md.modelVariables if v.causality == "output" and v.type == "Float64"]
+    rows = []
+    t = 0.0
+    for k in range(steps):
+        x.set(**{profile["input"]: 145600.0 if 300 <= k < 360 else 1.0})
+        target = (k + 1) * h
+        while True:
+            need, _, early, last = x.fmu.doStep(t, target - t)
+            if need:
+                x.fmu.enterEventMode()
+                x.fmu.updateDiscreteStates()
+                x.fmu.enterStepMode()
+            t = last
+            if not early:
+                break
+        rows.append(x.get(*outs))
+    return np.array(rows)
+
+
+def test_fmi3_random_call_sequences_leave_the_instance_usable(name):
+    """The random call sequence of test_random_calls.py on the FMI 3.0 ABI, with Event
+    Mode and early return on: every call returns OK, Error or Discard, never Fatal, and
+    after Reset the instance reproduces a fresh run bit for bit."""
+    import random
+    from fmpy.fmi3 import fmi3Discard
+
+    prof = PROFILES[name]
+    rng = random.Random(20261218)
+    path = fmi3_path(name)
+    x = Fmu3(path, event_mode=True, early_return=True)
+    n_vars = len(x.md.modelVariables)
+    floats = [v.valueReference for v in x.md.modelVariables if v.type == "Float64"]
+    weird = [float("nan"), float("inf"), -float("inf"), 1e308, -1e308, 0.0, -1.0, 5e-324, 145600.0]
+    states = []
+    t = 0.0
+    counts = {"ok": 0, "error": 0, "discard": 0}
+    for i in range(3000):
+        op = rng.choice(["enter", "exit", "event", "stepmode", "update", "step", "step", "step", "setf",
+                         "setf", "getf", "geti", "reset", "terminate", "getstate", "setstate", "serialize",
+                         "deserialize", "time"])
+        try:
+            if op == "enter":
+                x.fmu.enterInitializationMode(startTime=rng.choice([0.0, 0.0, 1.0, -3.0]))
+            elif op == "exit":
+                x.fmu.exitInitializationMode()
+            elif op == "event":
+                x.fmu.enterEventMode()
+            elif op == "stepmode":
+                x.fmu.enterStepMode()
+            elif op == "update":
+                x.fmu.updateDiscreteStates()
+            elif op == "step":
+                t = x.fmu.getFloat64([TIME])[0] if rng.random() < 0.9 else t
+                h = rng.choice([1e-3, 1e-3, 5e-3, 0.05, 0.0, -1e-3, float("nan"), 1e-9])
+                ccp = t if rng.random() < 0.9 else t + rng.choice([1e-3, -1.0, float("nan")])
+                x.fmu.doStep(ccp, h)
+            elif op == "setf":
+                k = rng.randint(1, 4)
+                vrs = [rng.choice(floats + [n_vars + 5, TIME]) for _ in range(k)]
+                vals = [rng.choice(weird + [rng.uniform(-1e4, 1e4)]) for _ in range(k)]
+                x.fmu.setFloat64(vrs, vals)
+            elif op == "getf":
+                x.fmu.getFloat64([rng.choice(floats + [n_vars + 7, TIME]) for _ in range(rng.randint(1, 5))])
+            elif op == "geti":
+                x.fmu.getInt32([rng.randrange(n_vars + 3)])
+            elif op == "reset":
+                x.fmu.reset()
+            elif op == "terminate":
+                x.fmu.terminate()
+            elif op == "getstate":
+                states.append(x.fmu.getFMUState())
+            elif op == "setstate" and states:
+                x.fmu.setFMUState(rng.choice(states))
+            elif op == "serialize" and states:
+                blob = x.fmu.serializeFMUState(rng.choice(states))
+                if rng.random() < 0.5:
+                    blob = bytearray(blob)
+                    blob[rng.randrange(len(blob))] ^= 0xFF
+                    blob = bytes(blob)
+                states.append(x.fmu.deserializeFMUState(blob))
+            elif op == "deserialize":
+                x.fmu.deserializeFMUState(bytes(rng.randrange(256) for _ in range(rng.randint(0, 64))))
+            elif op == "time":
+                x.fmu.getFloat64([TIME])
+            counts["ok"] += 1
+        except FMICallException as e:
+            assert e.status in (fmi3Error, fmi3Discard), (i, op, e.status)
+            counts["error" if e.status == fmi3Error else "discard"] += 1
+    assert counts["ok"] > 300 and counts["error"] > 300, counts
+    assert set(x.statuses) <= {0, 1, 2, 3}  # never Fatal
+    x.fmu.reset()
+    x.init()
+    again = _fresh_run3(x, prof)
+    x.close()
+    y = Fmu3(path, event_mode=True, early_return=True)
+    y.init()
+    fresh = _fresh_run3(y, prof)
+    y.close()
+    assert np.array_equal(again, fresh, equal_nan=True)
