@@ -5,7 +5,8 @@ use std::sync::{Arc, Mutex};
 
 use fmi2_export::ffi::with_instance;
 use fmi2_export::fmi_sys::fmi2::*;
-use fmi2_export::{guid, Instance, Model, ModelState, VarType};
+use fmi2_export::instance::{Fmi3Options, StepReport, TIME_VALUE_REFERENCE};
+use fmi2_export::{guid, Instance, Model, ModelState, VarType, Variable};
 use fmi2_export_lag::Lag;
 
 fn instance(log: Arc<Mutex<Vec<String>>>) -> Instance<Lag> {
@@ -96,4 +97,155 @@ fn a_step_too_small_to_advance_time_is_an_error() {
     inst.enter_initialization_mode().unwrap();
     inst.exit_initialization_mode().unwrap();
     assert!(inst.do_step(1e15, 1e-3).is_err());
+}
+
+fn instance3(event_mode_used: bool) -> (Instance<Lag>, Arc<Mutex<Vec<String>>>) {
+    let log: Arc<Mutex<Vec<String>>> = Arc::default();
+    let l = log.clone();
+    let inst = Instance::new(
+        "t3".into(),
+        fmi2_export::fmi3::model_description::instantiation_token::<Lag>(),
+        Lag::variables(),
+        Lag::default(),
+        true,
+        Box::new(move |_, _, m| {
+            l.lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .push(m.to_string())
+        }),
+    )
+    .unwrap()
+    .with_fmi3(Fmi3Options {
+        event_mode_used,
+        early_return_allowed: true,
+    });
+    (inst, log)
+}
+
+/// The FMI 3.0 machine on the shared instance: Event Mode after initialization with
+/// `eventModeUsed`, DoStep only in Step Mode, `time` readable and not settable, and a
+/// refused call changes neither the state nor the time.
+#[test]
+fn fmi3_event_mode_and_step_mode() {
+    let (mut inst, log) = instance3(true);
+    inst.enter_initialization_mode3(None, 0.5, Some(2.0))
+        .unwrap();
+    assert_eq!(inst.time(), 0.5);
+    inst.exit_initialization_mode().unwrap();
+    assert_eq!(inst.state(), ModelState::EventMode);
+    assert!(inst.do_step3(0.5, 0.1).is_err());
+    assert_eq!((inst.state(), inst.time()), (ModelState::EventMode, 0.5));
+    assert!(log
+        .lock()
+        .unwrap()
+        .iter()
+        .any(|m| m.contains("fmi3DoStep: illegal call sequence")));
+    assert!(inst.enter_event_mode().is_err());
+    assert_eq!(
+        inst.update_discrete_states().unwrap(),
+        fmi2_export::DiscreteStates::default()
+    );
+    inst.set("fmi3SetFloat64", VarType::Real, &[3], &[1.0])
+        .unwrap();
+    assert!(inst
+        .set(
+            "fmi3SetFloat64",
+            VarType::Real,
+            &[TIME_VALUE_REFERENCE],
+            &[1.0]
+        )
+        .is_err());
+    inst.enter_step_mode().unwrap();
+    assert!(inst.enter_step_mode().is_err());
+    let r = inst.do_step3(0.5, 0.25).unwrap();
+    assert_eq!(
+        r,
+        StepReport {
+            last_successful_time: 0.75,
+            ..StepReport::default()
+        }
+    );
+    let mut t = [0.0; 2];
+    inst.get(
+        "fmi3GetFloat64",
+        VarType::Real,
+        &[TIME_VALUE_REFERENCE, 4],
+        |i, v| t[i] = v,
+    )
+    .unwrap();
+    let exact = 2.0 * (1.0 - (-0.25f64 / 0.5).exp());
+    assert_eq!(t[0], 0.75);
+    assert!((t[1] - exact).abs() < 1e-15);
+    // An FMI 2.0 instance has no `time` variable.
+    let mut two = instance(Arc::default());
+    two.enter_initialization_mode().unwrap();
+    assert!(two
+        .get(
+            "fmi2GetReal",
+            VarType::Real,
+            &[TIME_VALUE_REFERENCE],
+            |_, _| {}
+        )
+        .is_err());
+    inst.enter_event_mode().unwrap();
+    inst.terminate().unwrap();
+    assert!(inst.enter_step_mode().is_err());
+    // Without eventModeUsed: Step Mode straight after initialization, no Event Mode.
+    let (mut plain, _) = instance3(false);
+    plain.enter_initialization_mode3(None, 0.0, None).unwrap();
+    plain.exit_initialization_mode().unwrap();
+    assert_eq!(plain.state(), ModelState::StepComplete);
+    assert!(plain.enter_event_mode().is_err());
+    assert_eq!(plain.state(), ModelState::StepComplete);
+}
+
+/// A refused fmi3EnterInitializationMode (a bad experiment) changes nothing.
+#[test]
+fn fmi3_bad_experiment_changes_nothing() {
+    let (mut inst, _) = instance3(true);
+    assert!(inst
+        .enter_initialization_mode3(None, 1.0, Some(0.5))
+        .is_err());
+    assert!(inst
+        .enter_initialization_mode3(Some(f64::NAN), 0.0, None)
+        .is_err());
+    assert_eq!((inst.state(), inst.time()), (ModelState::Instantiated, 0.0));
+    inst.enter_initialization_mode3(None, 0.0, None).unwrap();
+}
+
+/// The value reference and the name of FMI 3.0's `time` are kept free in every table.
+#[test]
+fn the_time_variable_collides_with_nothing() {
+    use fmi2_export::variable::check_table;
+    use fmi2_export::{Causality, SI_UNITS};
+    let mut vars = Lag::variables();
+    assert!(check_table(&vars, SI_UNITS).is_ok());
+    assert!(vars
+        .iter()
+        .all(|v| v.value_reference < TIME_VALUE_REFERENCE));
+    vars.push(Variable::new(
+        TIME_VALUE_REFERENCE,
+        "t_other",
+        VarType::Real,
+        Causality::Output,
+        |m: &Lag| m.y,
+    ));
+    assert!(check_table(&vars, SI_UNITS)
+        .unwrap_err()
+        .contains("not below the layer's limit"));
+    vars.pop();
+    vars.push(Variable::new(
+        7,
+        "time",
+        VarType::Real,
+        Causality::Output,
+        |m: &Lag| m.y,
+    ));
+    assert!(check_table(&vars, SI_UNITS)
+        .unwrap_err()
+        .contains("reserved"));
+    let md3 = fmi2_export::fmi3::model_description::model_description::<Lag>();
+    assert!(md3.contains(r#"fmiVersion="3.0""#));
+    assert!(md3.contains(r#"<Float64 name="time" valueReference="1048576""#));
+    assert!(!md3.contains(&guid::<Lag>()));
 }

@@ -145,7 +145,9 @@ fn rust_fmi3_importer_stops_at_the_plants_events_and_ends_like_the_native_core()
         .find(|e| e.kind == EventKind::Exit)
         .expect("an exit");
     assert!(stops.iter().any(|s| (s - exit.t).abs() <= 1e-9));
-    let names = ["x_u", "y_u", "eta", "vx_u", "vy_u", "etad", "t_exit", "d_eta"];
+    let names = [
+        "x_u", "y_u", "eta", "vx_u", "vy_u", "etad", "t_exit", "d_eta",
+    ];
     let vrs: Vec<u32> = names.iter().map(|n| vr(n)).collect();
     let mut got = vec![0.0; names.len()];
     inst.get_float64(&vrs, &mut got).expect("outputs");
