@@ -122,6 +122,147 @@ def main():
         for mode, label in labels.items():
             p, t = results[mode]
             print(f"  {label:<34} plant {p:7.2f} µs   trivial {t:7.2f} µs   ratio {p / t:5.2f}")
+        fmi3_beside_fmi2(plant, pvr, T, M, n, k0, k1, args.repeat)
+
+
+def fmi3_beside_fmi2(plant2, pvr, T, M, n, k0, k1, repeat):
+    """The same plant's FMI 3.0 build (target/fmu/fmi3: the same binary through its
+    fmi3* functions) beside the FMI 2.0 instance, doStep over the reference scenario,
+    the two ABIs interleaved run by run (issue #15, target: FMI 3 <= FMI 2). Measured
+    twice: through FMPy's doStep methods (FMPy's FMU3Slave.doStep builds four ctypes
+    output objects per call, which FMU2Slave.doStep does not), and through the bare C
+    functions with their arguments built once (what the FMU itself costs); and with
+    event mode and early return on, where the master stops at the plant's events and
+    handles them."""
+    import ctypes
+    from fmpy.fmi3 import FMU3Slave
+
+    path3 = os.path.join(ROOT, "target", "fmu", "fmi3", "UuvTmvSeparation.fmu")
+    if not os.path.exists(path3):
+        print(f"  FMI 3.0: {path3} is missing (cargo run --release -p fmu-build)")
+        return
+    md3 = read_model_description(path3)
+    vr3 = {v.name: v.valueReference for v in md3.modelVariables}
+    d3 = extract(path3)
+    h = 1e-3
+
+    def slave3(event_mode):
+        s = FMU3Slave(guid=md3.guid, unzipDirectory=d3, modelIdentifier="UuvTmvSeparation",
+                      instanceName="plant3")
+        s.instantiate(eventModeUsed=event_mode, earlyReturnAllowed=event_mode)
+        return s
+
+    s3, s3e = slave3(False), slave3(True)
+    flags = [ctypes.c_bool() for _ in range(3)]
+    last_c = ctypes.c_double()
+    refs = [ctypes.byref(f) for f in flags] + [ctypes.byref(last_c)]
+    raw3 = s3.dll.fmi3DoStep
+    raw3.argtypes = [ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_bool] + [ctypes.c_void_p] * 4
+    raw3.restype = ctypes.c_int
+    raw2 = plant2.dll.fmi2DoStep
+    raw2.argtypes = [ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_int]
+    raw2.restype = ctypes.c_int
+
+    def start3(s, event_mode):
+        s.reset()
+        s.enterInitializationMode(startTime=0.0)
+        s.exitInitializationMode()
+        if event_mode:
+            s.updateDiscreteStates()
+            s.enterStepMode()
+        s.setFloat64([vr3["T_thrust"], vr3["M_elev"]], [T, M])
+
+    def start2():
+        plant2.reset()
+        plant2.setupExperiment(startTime=0.0)
+        plant2.enterInitializationMode()
+        plant2.exitInitializationMode()
+        plant2.setReal([pvr["T_thrust"], pvr["M_elev"]], [T, M])
+
+    def edges3(s, k):
+        if k == k0:
+            s.setFloat64([vr3["f_sep"]], [145600.0])
+        elif k == k1:
+            s.setFloat64([vr3["f_sep"]], [0.0])
+
+    def fmpy3(s, event_mode):
+        start3(s, event_mode)
+        t = 0.0
+        t0 = time.perf_counter_ns()
+        for k in range(n):
+            edges3(s, k)
+            target = (k + 1) * h
+            while True:
+                need, _, early, last = s.doStep(t, target - t)
+                if need:
+                    s.enterEventMode()
+                    s.updateDiscreteStates()
+                    s.enterStepMode()
+                t = last
+                if not early:
+                    break
+        return (time.perf_counter_ns() - t0) / n / 1000.0
+
+    def bare3():
+        start3(s3, False)
+        c = s3.component
+        t0 = time.perf_counter_ns()
+        for k in range(n):
+            edges3(s3, k)
+            raw3(c, k * h, h, True, *refs)
+        return (time.perf_counter_ns() - t0) / n / 1000.0
+
+    def bare2():
+        start2()
+        c = plant2.component
+        t0 = time.perf_counter_ns()
+        for k in range(n):
+            if k == k0:
+                plant2.setReal([pvr["f_sep"]], [145600.0])
+            elif k == k1:
+                plant2.setReal([pvr["f_sep"]], [0.0])
+            raw2(c, k * h, h, 1)
+        return (time.perf_counter_ns() - t0) / n / 1000.0
+
+    def fmpy2():
+        start2()
+        return time_run_edges(plant2, pvr, n, k0, k1)
+
+    def null_calls():
+        """The ctypes cost of each bare call alone: a NULL instance returns at once."""
+        t0 = time.perf_counter_ns()
+        for k in range(n):
+            raw2(None, k * h, h, 1)
+        t1 = time.perf_counter_ns()
+        for k in range(n):
+            raw3(None, k * h, h, True, *refs)
+        t2 = time.perf_counter_ns()
+        return (t1 - t0) / n / 1000.0, (t2 - t1) / n / 1000.0
+
+    best = dict(fmpy2=[], fmpy3=[], fmpy3e=[], bare2=[], bare3=[], null2=[], null3=[])
+    for _ in range(repeat):
+        n2, n3 = null_calls()
+        best["null2"].append(n2)
+        best["null3"].append(n3)
+        best["fmpy2"].append(fmpy2())
+        best["fmpy3"].append(fmpy3(s3, False))
+        best["fmpy3e"].append(fmpy3(s3e, True))
+        best["bare2"].append(bare2())
+        best["bare3"].append(bare3())
+    b = {k: min(v) for k, v in best.items()}
+    s3.freeInstance()
+    s3e.freeInstance()
+    print("FMI 3.0 beside FMI 2.0: the plant's doStep, the same binary (best of %d interleaved runs of %d steps)"
+          % (repeat, n))
+    in2, in3 = b["bare2"] - b["null2"], b["bare3"] - b["null3"]
+    print(f"  inside the FMU (bare call less the same call on a NULL instance):"
+          f" fmi2DoStep {in2:5.2f} µs   fmi3DoStep {in3:5.2f} µs   ratio {in3 / in2:5.2f} (target <= 1)")
+    print(f"  bare C call:   fmi2DoStep {b['bare2']:7.2f} µs   fmi3DoStep {b['bare3']:7.2f} µs"
+          f"   ratio {b['bare3'] / b['bare2']:5.2f} (ctypes converts 8 arguments, not 4)")
+    print(f"  through FMPy:  fmi2DoStep {b['fmpy2']:7.2f} µs   fmi3DoStep {b['fmpy3']:7.2f} µs"
+          f"   ratio {b['fmpy3'] / b['fmpy2']:5.2f} (FMPy's FMU3Slave.doStep allocates its outputs)")
+    print(f"  through FMPy, event mode + early return, events handled: {b['fmpy3e']:7.2f} µs"
+          f"   ratio {b['fmpy3e'] / b['fmpy2']:5.2f}")
 
 
 def time_run_edges(s, vr, n, k0, k1):
