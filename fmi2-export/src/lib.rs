@@ -1,9 +1,10 @@
-//! Export a Rust model as an FMI 2.0 co-simulation FMU.
+//! Export a Rust model as an FMI 2.0 and an FMI 3.0 co-simulation FMU, from one binary.
 //!
 //! A model implements [`Model`] — its variable table, instantiate, initialise,
-//! `do_step` to a communication point, save/restore, reset — and one line,
-//! `fmi2_export::export_fmu!(MyModel);`, in a `cdylib` crate emits the 34 `fmi2*` C
-//! functions. The layer holds every FMI rule so that models don't:
+//! `do_step` to a communication point, save/restore, reset, and optionally the FMI 3.0
+//! event hooks — and one line, `fmi2_export::export_fmu!(MyModel);`, in a `cdylib`
+//! crate emits the 34 `fmi2*` C functions and every `fmi3*` one ([`fmi3`]). The layer
+//! holds every FMI rule so that models don't:
 //!
 //! * the co-simulation state machine and its checks ([`instance`]), after the masks of
 //!   the Modelica Reference FMUs: an illegal call returns fmi2Error, logs why and
@@ -44,7 +45,8 @@ pub use model::{
 pub use model_description::{guid, model_description};
 pub use variable::{Causality, UnitDef, VarType, Variability, Variable, SI_UNITS};
 
-/// Emit the 34 FMI 2.0 co-simulation functions for a [`Model`] type, in a `cdylib`:
+/// Emit the 34 FMI 2.0 co-simulation functions and the FMI 3.0 functions
+/// ([`fmi3`]) for a [`Model`] type, in a `cdylib`:
 ///
 /// ```ignore
 /// fmi2_export::export_fmu!(my_crate::MyModel);
