@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="UuvTmvSeparation" guid="{3596b76e-4fc4-1e7b-2cf0-74fd6246b4fa}" description="Coupled planar dynamics of a UUV ejecting a trans-medium vehicle through a launch tube (Chen et al., Drones 2024, 8, 533)" generationTool="uuv-tmv-fmu 0.2.0 on fmi2-export" version="0.2.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="UuvTmvSeparation" guid="{8f322666-35fa-6fde-61d6-ef5b460cdd37}" description="Coupled planar dynamics of a UUV ejecting a trans-medium vehicle through a launch tube (Chen et al., Drones 2024, 8, 533)" generationTool="uuv-tmv-fmu 0.2.0 on fmi2-export" version="0.2.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="UuvTmvSeparation" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -193,7 +193,7 @@
     <ScalarVariable name="atol" valueReference="40" description="Integrator absolute tolerance." causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.0" max="1.0" start="1e-12"/>
     </ScalarVariable>
-    <ScalarVariable name="max_rhs_per_advance" valueReference="85" description="Work bound of one advance (one FMU DoStep): the most right-hand-side evaluations it may take before it gives up and leaves the plant where it was (the FMU returns fmi2Discard). A bound on work, not on the clock; the whole reference scenario takes about 400." causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="max_rhs_per_advance" valueReference="85" description="Work bound of one advance (one FMU DoStep): the most right-hand-side evaluations it may take before it gives up and leaves the plant where it was (the FMU returns fmi2Discard). A bound on work, not on the clock; the whole reference scenario takes a few hundred (docs/performance.md)." causality="parameter" variability="fixed" initial="exact">
       <Integer min="100" max="1000000000" start="1000000"/>
     </ScalarVariable>
     <ScalarVariable name="tank_x" valueReference="86" description="Compensating tank: water CoM x_b in the UUV body frame B [assumed: at the tube bottom o_C, so the water taken in replaces the ejected TMV's weight close to where it was carried and the trim moment stays small]." causality="parameter" variability="fixed" initial="exact">
@@ -277,10 +277,10 @@
     <ScalarVariable name="vy_t" valueReference="59" description="TMV CoM velocity y in A" causality="output" variability="continuous">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="pitch_t" valueReference="60" description="TMV axis angle in A" causality="output" variability="continuous">
+    <ScalarVariable name="eta_t" valueReference="60" description="TMV axis angle in A" causality="output" variability="continuous">
       <Real unit="rad" displayUnit="deg"/>
     </ScalarVariable>
-    <ScalarVariable name="pitchd_t" valueReference="61" description="TMV pitch rate" causality="output" variability="continuous">
+    <ScalarVariable name="etad_t" valueReference="61" description="TMV pitch rate" causality="output" variability="continuous">
       <Real unit="rad/s" displayUnit="deg/s"/>
     </ScalarVariable>
     <ScalarVariable name="Fu_xB" valueReference="62" description="UUV hydraulic force (hydrodynamics + buoyancy), x_B" causality="output" variability="continuous">
