@@ -1,7 +1,7 @@
 //! The FMI 3.0 archive of an FMU crate: the same compiled libraries as the FMI 2.0
 //! archive, which export the `fmi3*` functions beside the `fmi2*` ones, repacked under
 //! FMI 3.0's platform tuples with the FMI 3.0 `modelDescription.xml` the binary reports
-//! of itself (`fmuexport_model_description3`):
+//! of itself (`fmuexport_model_description3`, read by `main.rs` beside the FMI 2.0 one):
 //!
 //! ```text
 //! target/fmu/fmi3/X.fmu
@@ -24,7 +24,7 @@ use crate::platform::{self, Platform, Request};
 /// Directory of the committed FMI 3.0 descriptions, under `modelDescription/`.
 pub const DESCRIPTION_DIR: &str = "fmi3";
 
-/// Directory of the FMI 3.0 archives, under the output directory.
+/// Directory of the FMI 3.0 archives, beside the FMI 2.0 ones.
 pub const OUT_DIR: &str = "fmi3";
 
 /// The FMI 3.0 platform tuple of an FMI 2.0 folder's library (or of one darwin slice).
@@ -38,26 +38,10 @@ fn tuple_of(folder: &str, target: &str) -> Option<&'static str> {
     }
 }
 
-/// The FMI 3.0 description a built library reports of itself.
-pub fn description_of(lib: &Path) -> Result<String, String> {
-    // SAFETY: as for the FMI 2.0 description: one of this workspace's FMU libraries,
-    // and `fmuexport_model_description3` has this signature.
-    unsafe {
-        let l = libloading::Library::new(lib).map_err(|e| format!("{}: {e}", lib.display()))?;
-        let f: libloading::Symbol<unsafe extern "C" fn(*mut std::ffi::c_char, usize) -> usize> =
-            l.get(b"fmuexport_model_description3").map_err(|e| {
-                format!(
-                    "{}: {e} (not built with fmi2_export::export_fmu!?)",
-                    lib.display()
-                )
-            })?;
-        let n = f(std::ptr::null_mut(), 0);
-        let mut buf = vec![0u8; n + 1];
-        f(buf.as_mut_ptr() as *mut std::ffi::c_char, buf.len());
-        buf.truncate(n);
-        String::from_utf8(buf)
-            .map_err(|e| format!("{}: FMI 3.0 description is not UTF-8: {e}", lib.display()))
-    }
+/// The FMI 3.0 archive beside the FMI 2.0 archive `fmi2`: `<dir>/fmi3/<file name>`.
+pub fn archive_of(fmi2: &Path) -> PathBuf {
+    let dir = fmi2.parent().unwrap_or(Path::new("."));
+    dir.join(OUT_DIR).join(fmi2.file_name().unwrap_or_default())
 }
 
 /// Where the committed FMI 3.0 description of `identifier` lives.

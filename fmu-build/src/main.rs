@@ -16,7 +16,8 @@
 //! and the `resources` entry of the same file name), replaces resources the user names
 //! with `--resource NAME=FILE`, asks the binary whether it would instantiate from the
 //! resources so assembled (a bad file is refused here, not by the master), and writes
-//! `target/fmu/<model-identifier>.fmu`. It knows no model: everything model-specific
+//! `target/fmu/<model-identifier>.fmu`, and the FMI 3.0 archive of the same binaries,
+//! `target/fmu/fmi3/<model-identifier>.fmu` (`fmi3.rs`). It knows no model: everything model-specific
 //! comes from the crate's metadata and its binary.
 //!
 //! ```text
@@ -41,10 +42,11 @@ use clap::Parser;
 use platform::{Platform, LINUX64, PLATFORMS};
 use zip::write::SimpleFileOptions;
 
+mod fmi3;
 mod platform;
 
 #[derive(Parser, Debug)]
-#[command(about = "Build and pack the FMI 2.0 co-simulation FMUs of the workspace")]
+#[command(about = "Build and pack the FMI 2.0 and FMI 3.0 co-simulation FMUs of the workspace")]
 struct Args {
     /// Only these FMUs (model identifier or package name); default: all.
     #[arg(long = "fmu")]
@@ -412,6 +414,9 @@ fn run(args: Args) -> Result<(), String> {
             .join("modelDescription")
             .join(format!("{}.xml", f.identifier));
         committed(&md, &xml, &args, "generated from the variable table")?;
+        let xml3 = text_of(host_lib, "fmuexport_model_description3")?;
+        let md3 = fmi3::committed_path(&root, &f.identifier);
+        committed(&md3, &xml3, &args, "generated from the variable table")?;
         for (name, text) in generated_resources(host_lib)? {
             let copy = f
                 .resources
@@ -436,6 +441,7 @@ fn run(args: Args) -> Result<(), String> {
         if args.check || args.update {
             if !args.update {
                 println!("{} is current", md.display());
+                println!("{} is current", md3.display());
             }
             continue;
         }
@@ -500,6 +506,12 @@ fn run(args: Args) -> Result<(), String> {
         };
         pack(&out, &files)?;
         println!("wrote {}", out.display());
+        let out3 = fmi3::archive_of(&out);
+        pack(
+            &out3,
+            &fmi3::files(&files, &xml3, &fmi3::binaries(&binaries, &request)?)?,
+        )?;
+        println!("wrote {}", out3.display());
         if args.osp {
             if let Some(osp) = &f.osp {
                 let side = out.with_file_name(format!("{}_OspModelDescription.xml", f.identifier));
