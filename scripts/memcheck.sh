@@ -85,4 +85,36 @@ if [ "$rc" -ne 0 ]; then
   echo "memcheck: 0 passed, 1 failed"
   exit 1
 fi
+# FMI 3.0: one load/run/unload cycle of the same library through its fmi3* functions, by
+# tests/platforms/fmu_host3.c (event mode and early return on the reference scenario).
+# Its FMI 3.0 description is the committed one of the model identifier (the library's
+# name inside an FMU; the plant's for the default library).
+id=$(basename "$lib" .so); id=${id#lib}
+[ "$id" = uuv_tmv_fmu ] && id=UuvTmvSeparation
+md3=$root/modelDescription/fmi3/$id.xml
+if [ -f "$md3" ]; then
+  gcc -std=c11 -D_GNU_SOURCE -O1 -g -Wall -Wextra -Werror tests/platforms/fmu_host3.c -o "$work/host3" -ldl
+  mapfile -t host3_args < <(python3 - "$md3" <<'PY'
+import sys, xml.etree.ElementTree as ET
+r = ET.parse(sys.argv[1]).getroot()
+vr = {v.get("name"): v.get("valueReference") for v in r.find("ModelVariables")}
+print(r.get("instantiationToken"))
+for n in ["T_trim", "M_elev_trim", "T_thrust", "M_elev", "f_sep", "phase", "d_eta", "v_s", "t_L", "t_exit"]:
+    print(vr[n])
+PY
+)
+  echo "memcheck: FMI 3.0 load/unload cycle under valgrind"
+  log3=$work/valgrind-fmi3.log
+  set +e
+  valgrind -q "${supp[@]}" --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite \
+    --show-leak-kinds=definite --keep-debuginfo=yes --num-callers=30 --log-file="$log3" \
+    "$work/host3" "$lib" "$res/" "${host3_args[@]}" >/dev/null
+  rc=$?
+  set -e
+  if [ "$rc" -ne 0 ]; then
+    echo "memcheck: FMI 3.0 cycle FAILED (exit $rc, log: ${log3#"$root"/})"
+    echo "memcheck: 0 passed, 1 failed"
+    exit 1
+  fi
+fi
 echo "memcheck: 1 passed, 0 failed"

@@ -459,3 +459,81 @@ def test_fmi3_random_call_sequences_leave_the_instance_usable(name):
     fresh = _fresh_run3(y, prof)
     y.close()
     assert np.array_equal(again, fresh, equal_nan=True)
+
+
+def test_fmi3_win64_under_wine_matches_linux64_and_fmi2(tmp_path):
+    """tests/platforms/fmu_host3.c, an FMI 3.0 master in C with event mode and early
+    return, runs the reference separation on the FMI 3.0 archive's x86_64-windows DLL
+    under Wine (built with mingw-w64: LoadLibrary, a Windows resource path) and on its
+    x86_64-linux library natively: the two agree to 1e-9, stop at the exit, and equal the
+    FMI 2.0 linux64 run of fmu_host.c bit for bit."""
+    import subprocess
+    import xml.etree.ElementTree as ET
+    from test_platforms import HERE, HOST_VARS, MINGW, check, parse_host, windows_path, wine_env
+
+    d = tmp_path / "fmu3 dir #1"
+    extract(fmi3_path("UuvTmvSeparation"), str(d))
+    d2 = tmp_path / "fmu2"
+    extract(PROFILES["UuvTmvSeparation"]["path"], str(d2))
+    h = tmp_path / "hosts"
+    h.mkdir()
+    src3 = os.path.join(HERE, "fmu_host3.c")
+    check(["cc", "-O2", "-Wall", "-Wextra", "-Werror", "-std=c11", "-o", str(h / "host3"), src3, "-ldl"])
+    check(["cc", "-O2", "-Wall", "-Wextra", "-Werror", "-o", str(h / "host2"),
+           os.path.join(HERE, "fmu_host.c"), "-ldl"])
+    assert shutil.which(MINGW), f"{MINGW} is missing: scripts/setup.sh installs gcc-mingw-w64-x86-64"
+    check([MINGW, "-O2", "-Wall", "-Wextra", "-Werror", "-static", "-o", str(h / "host3.exe"), src3])
+    check([MINGW, "-O2", "-Wall", "-Werror", "-shared", "-o", str(h / "bcryptprimitives.dll"),
+           os.path.join(HERE, "bcryptprimitives.c"), "-ladvapi32"])
+    root = ET.parse(d / "modelDescription.xml").getroot()
+    vr = {v.get("name"): v.get("valueReference") for v in root.find("ModelVariables")}
+    vrs = [vr[n] for n in HOST_VARS + ["t_exit"]]
+    token = root.get("instantiationToken")
+    res = str(d / "resources")
+    native = parse_host(check([str(h / "host3"), str(d / "binaries" / "x86_64-linux" / "UuvTmvSeparation.so"),
+                               res + os.sep, token, *vrs]).stdout)
+    dll = d / "binaries" / "x86_64-windows" / "UuvTmvSeparation.dll"
+    assert dll.exists(), "the FMI 3.0 archive has no x86_64-windows binary (fmu-build --platform win64)"
+    wine = shutil.which("wine") or shutil.which("wine64")
+    assert wine, "wine is missing: scripts/setup.sh installs wine64"
+    win = parse_host(check([wine, str(h / "host3.exe"), windows_path(str(dll)), windows_path(res) + "\\", token,
+                            *vrs], env=wine_env(), cwd=str(h)).stdout)
+    assert set(win) == set(native) == {"T_trim", "M_elev_trim", "d_eta", "v_s", "t_L", "t_exit",
+                                       "early_returns", "steps"}
+    assert native["early_returns"] >= 1
+    for k in native:
+        assert abs(win[k] - native[k]) <= 1e-9, (k, win[k], native[k])
+    root2 = ET.parse(d2 / "modelDescription.xml").getroot()
+    vr2 = {v.get("name"): v.get("valueReference") for v in root2.iter("ScalarVariable")}
+    fmi2 = parse_host(check([str(h / "host2"), str(d2 / "binaries" / "linux64" / "UuvTmvSeparation.so"),
+                             "file://" + str(d2 / "resources"), root2.get("guid"),
+                             *[vr2[n] for n in HOST_VARS]]).stdout)
+    for k in ["T_trim", "M_elev_trim", "d_eta", "v_s", "t_L", "steps"]:
+        assert native[k] == fmi2[k], (k, native[k], fmi2[k])
+    assert abs(native["d_eta"] * 180 / 3.141592653589793 - -0.2593) < 1e-4
+
+
+def test_fmu_check_passes_every_fmi3_binary_under_its_platform_tuple(name, tmp_path):
+    """fmu-check reads each binary of the FMI 3.0 archive under its tuple: the 64 fmi3
+    co-simulation functions exported, the format and CPU of the tuple (thin Mach-O for
+    each darwin tuple, the arm64 one signed), system libraries only; and the tuples are
+    those of the FMI 2.0 archive's platforms."""
+    import json
+    import subprocess
+    from test_platforms import CHECK
+    assert os.path.exists(CHECK), f"{CHECK} is missing: cargo build --release -p fmu-check"
+    d = tmp_path / "fmu"
+    extract(fmi3_path(name), str(d))
+    with zipfile.ZipFile(PROFILES[name]["path"]) as z:
+        fmi2 = {n.split("/")[1] for n in z.namelist() if n.startswith("binaries/")}
+    want = {"linux64": ["x86_64-linux"], "win64": ["x86_64-windows"],
+            "darwin64": ["x86_64-darwin", "aarch64-darwin"]}
+    expect = sorted(t for f in fmi2 for t in want[f])
+    r = subprocess.run([CHECK, str(d), "--expect", ",".join(expect)], capture_output=True, text=True, timeout=120)
+    rep = json.loads(r.stdout)
+    assert r.returncode == 0 and rep["problems"] == [], rep["problems"]
+    assert sorted(rep["platforms"]) == expect
+    for lib in rep["libraries"]:
+        for s in lib["slices"]:
+            assert len(s["fmi3_exports"]) >= 64, (lib["folder"], s["arch"])
+            assert len(s["fmi2_exports"]) == 34  # the same binary serves both
