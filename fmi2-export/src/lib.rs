@@ -1,9 +1,10 @@
-//! Export a Rust model as an FMI 2.0 co-simulation FMU.
+//! Export a Rust model as an FMI 2.0 and an FMI 3.0 co-simulation FMU, from one binary.
 //!
 //! A model implements [`Model`] — its variable table, instantiate, initialise,
-//! `do_step` to a communication point, save/restore, reset — and one line,
-//! `fmi2_export::export_fmu!(MyModel);`, in a `cdylib` crate emits the 34 `fmi2*` C
-//! functions. The layer holds every FMI rule so that models don't:
+//! `do_step` to a communication point, save/restore, reset, and optionally the FMI 3.0
+//! event hooks — and one line, `fmi2_export::export_fmu!(MyModel);`, in a `cdylib`
+//! crate emits the 34 `fmi2*` C functions and every `fmi3*` one ([`fmi3`]). The layer
+//! holds every FMI rule so that models don't:
 //!
 //! * the co-simulation state machine and its checks ([`instance`]), after the masks of
 //!   the Modelica Reference FMUs: an illegal call returns fmi2Error, logs why and
@@ -25,6 +26,7 @@
 #![deny(missing_docs)]
 
 pub mod ffi;
+pub mod fmi3;
 pub mod instance;
 pub mod logging;
 pub mod model;
@@ -38,7 +40,8 @@ pub use fmi_sys;
 pub use instance::{Instance, ModelState};
 pub use logging::{Logger, Status};
 pub use model::{
-    DefaultExperiment, Experiment, InstantiateContext, Model, ModelError, ModelInfo, StepError,
+    DefaultExperiment, DiscreteStates, Experiment, InstantiateContext, Model, ModelError,
+    ModelInfo, StepEnd, StepError,
 };
 pub use model_description::{guid, model_description};
 pub use records;
@@ -47,7 +50,8 @@ pub use variable::{
     Variable, SI_UNITS,
 };
 
-/// Emit the 34 FMI 2.0 co-simulation functions for a [`Model`] type, in a `cdylib`:
+/// Emit the 34 FMI 2.0 co-simulation functions and the FMI 3.0 functions
+/// ([`fmi3`]) for a [`Model`] type, in a `cdylib`:
 ///
 /// ```ignore
 /// fmi2_export::export_fmu!(my_crate::MyModel);
@@ -361,5 +365,6 @@ macro_rules! export_fmu {
                 unsafe { ffi::check_resources_into::<M>(dir, buf, size) }
             }
         };
+        $crate::__export_fmi3!($model);
     };
 }

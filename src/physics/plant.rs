@@ -282,15 +282,43 @@ impl Plant {
     /// caller that keeps one buffer allocates nothing while the events fit its capacity.
     /// On an error `events` is left empty.
     pub fn advance_into(&mut self, t_end: f64, events: &mut Vec<Event>) -> Result<(), PlantError> {
+        self.advance_into_with(t_end, events, false).map(|_| ())
+    }
+
+    /// Like [`advance`](Self::advance), but stop at the first event located inside the
+    /// advance (bottom stop, nose at the mouth, exit, broach, tank empty or full), once
+    /// it is handled: the plant's time is then that event's time. The release and
+    /// leaving the stop, which happen at the start of an advance, do not stop it.
+    /// Returns the events and whether it stopped at one (FMI 3.0's early return).
+    pub fn advance_to_event(&mut self, t_end: f64) -> Result<(Vec<Event>, bool), PlantError> {
+        let mut events = Vec::new();
+        let stopped = self.advance_into_with(t_end, &mut events, true)?;
+        Ok((events, stopped))
+    }
+
+    /// [`advance_into`](Self::advance_into), stopping at the first event inside the
+    /// advance with `stop_at_event` ([`advance_to_event`](Self::advance_to_event));
+    /// returns whether it stopped at one.
+    pub fn advance_into_with(
+        &mut self,
+        t_end: f64,
+        events: &mut Vec<Event>,
+        stop_at_event: bool,
+    ) -> Result<bool, PlantError> {
         events.clear();
-        let r = self.advance_events(t_end, events);
+        let r = self.advance_events(t_end, events, stop_at_event);
         if r.is_err() {
             events.clear();
         }
         r
     }
 
-    fn advance_events(&mut self, t_end: f64, events: &mut Vec<Event>) -> Result<(), PlantError> {
+    fn advance_events(
+        &mut self,
+        t_end: f64,
+        events: &mut Vec<Event>,
+        stop_at_event: bool,
+    ) -> Result<bool, PlantError> {
         if !t_end.is_finite() || t_end < self.h.t {
             return Err(PlantError::BadTarget {
                 now: self.h.t,
@@ -342,7 +370,7 @@ impl Plant {
                 }
                 self.last_inputs = Some(self.inputs);
                 self.input_change_streak = 0;
-                return Ok(());
+                return Ok(false);
             }
         }
         // Work on a copy so that a failed advance leaves the plant as it was; a look-ahead
@@ -384,17 +412,21 @@ impl Plant {
             });
         }
         let budget = work.ctl.n_rhs + u64::from(work.h.params.max_rhs_per_advance);
-        work.advance_inner(t_end, budget, events)?;
+        let at_start = events.len();
+        work.advance_inner(t_end, budget, events, stop_at_event)?;
         *self = work;
-        Ok(())
+        Ok(stop_at_event && events.len() > at_start)
     }
 
+    /// With `stop_at_event`, the loop ends after the first event it handles.
     fn advance_inner(
         &mut self,
         t_end: f64,
         budget: u64,
         events: &mut Vec<Event>,
+        stop_at_event: bool,
     ) -> Result<(), PlantError> {
+        let at_start = events.len();
         let now = self.h.t;
         if let Some(la) = &self.lookahead {
             if la.inputs != self.inputs || la.mode != self.h.mode {
@@ -403,7 +435,7 @@ impl Plant {
         }
         let mut f0 = [0.0; N_STATE];
         let mut fresh = true;
-        while self.h.t < t_end {
+        while self.h.t < t_end && !(stop_at_event && events.len() > at_start) {
             if let Some(la) = self.lookahead.take() {
                 let ta = self.h.t;
                 if t_end < la.t_valid {

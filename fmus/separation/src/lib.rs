@@ -13,7 +13,7 @@ use std::path::Path;
 
 use fmi2_export::{
     record_variables, Causality, DefaultExperiment, Experiment, InstantiateContext, Logger, Model,
-    ModelError, ModelInfo, StepError, UnitDef, VarType, Variability, Variable,
+    ModelError, ModelInfo, StepEnd, StepError, UnitDef, VarType, Variability, Variable,
 };
 use serde::{Deserialize, Serialize};
 use uuv_tmv::hydro_db::{self, HydroDatabase};
@@ -754,6 +754,55 @@ fn event_message(kind: EventKind, t: f64, plant: &Plant) -> String {
     }
 }
 
+impl Separation {
+    /// fmi2DoStep and fmi3DoStep: advance the plant to `t + h`, or with `stop_at_event`
+    /// to its first internal event inside the step.
+    fn step(
+        &mut self,
+        t: f64,
+        h: f64,
+        stop_at_event: bool,
+        log: &Logger<'_>,
+    ) -> Result<StepEnd, StepError> {
+        self.report = OnceCell::new();
+        let Stage::Running { plant, .. } = &mut self.stage else {
+            return Err(StepError::Error("no plant (initialization failed)".into()));
+        };
+        let before = plant.validity_log().ever;
+        // The events go into the buffer the model keeps: a DoStep allocates nothing.
+        match plant.advance_into_with(t + h, &mut self.events, stop_at_event) {
+            Ok(stopped) => {
+                let new = plant.validity_log().ever & !before;
+                if new != 0 && log.enabled(fmi2_export::logging::LOG_STATUS_WARNING) {
+                    warn_validity(plant, new, log);
+                }
+                if log.enabled(LOG_EVENTS) {
+                    for e in &self.events {
+                        log.log(
+                            LOG_EVENTS,
+                            fmi2_export::Status::Ok,
+                            &event_message(e.kind, e.t, plant),
+                        );
+                    }
+                }
+                Ok(if stopped {
+                    StepEnd::Event { time: plant.time() }
+                } else {
+                    StepEnd::Complete
+                })
+            }
+            // The plant is left where it was: a usable state the master may rewind to.
+            Err(
+                e @ (PlantError::WorkLimit { now, .. } | PlantError::StepSizeCollapse { now, .. }),
+            ) => Err(StepError::Discard {
+                reached: now,
+                message: e.to_string(),
+            }),
+            Err(e) => Err(StepError::Error(e.to_string())),
+        }
+    }
+}
+
 impl Model for Separation {
     type State = Stage;
     const STATE_VERSION: u32 = 6;
@@ -769,6 +818,7 @@ impl Model for Separation {
             }),
             log_categories: &[(LOG_EVENTS, "Phase changes: release, bottom stop, exit, broach")],
             units: UNITS,
+            might_return_early: true,
             ..ModelInfo::new(
                 "UuvTmvSeparation",
                 "Coupled planar dynamics of a UUV ejecting a trans-medium vehicle through a launch tube (Chen et al., Drones 2024, 8, 533)",
@@ -867,37 +917,18 @@ impl Model for Separation {
     }
 
     fn do_step(&mut self, t: f64, h: f64, log: &Logger<'_>) -> Result<(), StepError> {
-        self.report = OnceCell::new();
-        let Stage::Running { plant, .. } = &mut self.stage else {
-            return Err(StepError::Error("no plant (initialization failed)".into()));
-        };
-        let before = plant.validity_log().ever;
-        match plant.advance_into(t + h, &mut self.events) {
-            Ok(()) => {
-                let new = plant.validity_log().ever & !before;
-                if new != 0 && log.enabled(fmi2_export::logging::LOG_STATUS_WARNING) {
-                    warn_validity(plant, new, log);
-                }
-                if log.enabled(LOG_EVENTS) {
-                    for e in &self.events {
-                        log.log(
-                            LOG_EVENTS,
-                            fmi2_export::Status::Ok,
-                            &event_message(e.kind, e.t, plant),
-                        );
-                    }
-                }
-                Ok(())
-            }
-            // The plant is left where it was: a usable state the master may rewind to.
-            Err(
-                e @ (PlantError::WorkLimit { now, .. } | PlantError::StepSizeCollapse { now, .. }),
-            ) => Err(StepError::Discard {
-                reached: now,
-                message: e.to_string(),
-            }),
-            Err(e) => Err(StepError::Error(e.to_string())),
-        }
+        self.step(t, h, false, log).map(|_| ())
+    }
+
+    /// FMI 3.0 with event mode and early return: the step stops at the plant's first
+    /// internal event ([`Plant::advance_to_event`]).
+    fn do_step_until_event(
+        &mut self,
+        t: f64,
+        h: f64,
+        log: &Logger<'_>,
+    ) -> Result<StepEnd, StepError> {
+        self.step(t, h, true, log)
     }
 
     fn reset(&mut self) {
