@@ -42,9 +42,16 @@ COMPONENTS = {"plant": "UuvTmvSeparation", "autopilot": "Autopilot", "launcher":
 # The bench is the control study's cascade with the tank for k_m = 5 at 10 m
 # (docs/control-study.md): its gains, tank placement and flow limit come from there.
 sys.path.insert(0, os.path.join(ROOT, "python"))
-from uuvtmv.closed_loop import (DEPTH_GAINS, PID_GAINS, STEP as SAMPLE_PERIOD,  # noqa: E402
-                                  TANK_GAINS, TANK_Q_MAX, start_values, tank_position)
-from uuvtmv.driver import MASS_CASES, MODEL_DESCRIPTION, SCENARIO, case_params  # noqa: E402
+from uuvtmv.closed_loop import (  # noqa: E402 (after the sys.path entry that finds it)
+    DEPTH_GAINS,
+    PID_GAINS,
+    TANK_GAINS,
+    TANK_Q_MAX,
+    start_values,
+    tank_position,
+)
+from uuvtmv.closed_loop import STEP as SAMPLE_PERIOD  # noqa: E402 (after the sys.path entry)
+from uuvtmv.driver import FIRE_TIME, MASS_CASES, MODEL_DESCRIPTION, SCENARIO, case_params  # noqa: E402
 
 # The paper's reference case, k_m = 5 at 10 m, set explicitly (not left to the defaults),
 # with the tank where the stowed TMV's centre of mass was.
@@ -82,7 +89,7 @@ VALUES = {
         "shape": 0,  # the paper's rectangular pulse
         "pulse_force": K5["f"],
         "pulse_duration": SCENARIO["pulse_duration_s"],
-        "fire_time": SCENARIO["cruise_s"],
+        "fire_time": FIRE_TIME,
     },
 }
 
@@ -126,9 +133,10 @@ def model_variables(component: str, fmu_dir: str = FMU_DIR):
 def trim_values(fmu_dir: str = FMU_DIR) -> dict:
     """The plant's T_trim and M_elev_trim after initialization with the bench's plant
     parameters."""
+    import shutil
+
     from fmpy import extract, read_model_description
     from fmpy.fmi2 import FMU2Slave
-    import shutil
 
     path = fmu_path("plant", fmu_dir)
     if not os.path.exists(path):

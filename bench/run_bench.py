@@ -37,6 +37,7 @@ sys.path.insert(0, HERE)
 
 import make_bench  # noqa: E402
 import pack_ssp  # noqa: E402
+
 from uuvtmv.cosim import Connection, Master, NsGrid, get_value, set_value, step_ns  # noqa: E402
 from uuvtmv.driver import Plant  # noqa: E402
 

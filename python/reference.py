@@ -11,7 +11,8 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from uuvtmv.driver import DEFAULT_FMU, PAPER as PAPER_DATA, ROOT, run_reference  # noqa: E402
+from uuvtmv.driver import DEFAULT_FMU, ROOT, run_reference  # noqa: E402
+from uuvtmv.driver import PAPER as PAPER_DATA
 
 T5 = PAPER_DATA["table5"]
 PAPER = {"d_eta_deg": T5["d_eta_deg"], "v_s": T5["v_s"], "t_L": T5["t_L"], "min_rate_degps": T5["min_pitch_rate_degps"]}
@@ -29,7 +30,8 @@ def main():
     released = r.phase >= 1
     min_rate = np.degrees(r.series["etad"][released].min())
     print(f"UuvTmvSeparation.fmu through FMPy, k_m = 5, depth 10 m, communication step {args.step} s")
-    print(f"trim: T = {r.trim['T']:.4f} N, M_elev = {r.trim['M_elev']:.4f} N m, vertical residual {r.trim['residual']:.3e} N")
+    print(f"trim: T = {r.trim['T']:.4f} N, M_elev = {r.trim['M_elev']:.4f} N m, "
+          f"vertical residual {r.trim['residual']:.3e} N")
     print()
     print(f"{'quantity':<22}{'paper':>10}{'FMU':>12}{'diff':>10}")
     rows = [
@@ -62,7 +64,7 @@ def main():
         for name, y in lines:
             a.plot(t, y, label=name)
         a.set_ylabel(label)
-        for tm, style in ((m["t_release"], "o"), (m["t_exit"], "*")):
+        for tm in (m["t_release"], m["t_exit"]):
             a.axvline(tm, color="grey", lw=0.6, ls="--")
         a.grid(True, lw=0.3)
         if len(lines) > 1:

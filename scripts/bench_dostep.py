@@ -34,7 +34,8 @@ def build_trivial(out_dir):
         sys.exit("bench_dostep: FMI 2 headers not found (build the project once: they come with fmi-sys)")
     src = os.path.join(ROOT, "benches", "trivial_fmu")
     so = os.path.join(out_dir, "Trivial.so")
-    subprocess.run(["gcc", "-O2", "-shared", "-fPIC", "-I", hdr[0], os.path.join(src, "trivial.c"), "-o", so], check=True)
+    subprocess.run(["gcc", "-O2", "-shared", "-fPIC", "-I", hdr[0], os.path.join(src, "trivial.c"), "-o", so],
+                   check=True)
     fmu = os.path.join(out_dir, "Trivial.fmu")
     with zipfile.ZipFile(fmu, "w") as z:
         z.write(os.path.join(src, "modelDescription.xml"), "modelDescription.xml")
@@ -116,8 +117,8 @@ def main():
                 tt.append(time_run(trivial, None, n, triple, None, [0] * len(outs),
                                    closed_loop=(0, 0.0) if closed else None))
             results[mode] = (min(tp), min(tt))
-        print("per 1-ms communication step through FMPy 0.3.32 (best of %d runs of %d steps)" % (args.repeat, n))
-        labels = dict(doStep="doStep", triple="setReal + doStep + getReal(%d)" % len(OUTPUTS),
+        print(f"per 1-ms communication step through FMPy 0.3.32 (best of {args.repeat} runs of {n} steps)")
+        labels = dict(doStep="doStep", triple=f"setReal + doStep + getReal({len(OUTPUTS)})",
                       closed="closed loop: M_elev new every step")
         for mode, label in labels.items():
             p, t = results[mode]

@@ -33,13 +33,13 @@ import psutil
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
 sys.path.insert(0, os.path.join(ROOT, "python"))
 
-from uuvtmv.driver import DEFAULT_FMU, Plant  # noqa: E402
 import pyarrow.parquet as pq  # noqa: E402
 
 from uuvtmv import compiled  # noqa: E402
+from uuvtmv.driver import DEFAULT_FMU, Plant  # noqa: E402
+from uuvtmv.plan import make_plan  # noqa: E402
 from uuvtmv.runner import FmuSource, communication_points, run_batch  # noqa: E402
 from uuvtmv.study import FmuInfo, load_study, with_settings  # noqa: E402
-from uuvtmv.plan import make_plan  # noqa: E402
 from uuvtmv.sweep import run_serial_batch  # noqa: E402
 
 EXAMPLE = os.path.join(ROOT, "studies", "mc_depth_pulse.toml")  # the worked example study
@@ -67,7 +67,7 @@ def plain_loop(plan, fmu, n):
         fmu_.exitInitializationMode()
         T, M = fmu_.getReal([vr["T_trim"], vr["M_elev_trim"]])
         fmu_.setReal([vr["T_thrust"], vr["M_elev"]], [T, M])
-        t0 = scen["pulse_start"]
+        t0 = scen["fire_time"]
         t1 = t0 + scen["pulse_duration"]
         pts = communication_points(st.step, st.end, (t0, t1))
         for a, b in zip(pts, pts[1:]):
@@ -121,7 +121,7 @@ def native(plan, fmu):
     st = plan.study
     fmu_cols, scen = plan._target_columns()
     lines = "\n".join(f"{d!r} {f!r} {s!r} {u!r}" for d, f, s, u in
-                      zip(fmu_cols["depth0"].tolist(), scen["pulse_force"].tolist(), scen["pulse_start"].tolist(),
+                      zip(fmu_cols["depth0"].tolist(), scen["pulse_force"].tolist(), scen["fire_time"].tolist(),
                           scen["pulse_duration"].tolist()))
     with tempfile.TemporaryDirectory() as tmp:
         unz = extract(fmu, unzipdir=tmp)

@@ -16,7 +16,7 @@ import tomllib
 from dataclasses import dataclass, field
 from typing import Any
 
-from .driver import DEFAULT_FMU, MASS_CASES, SCENARIO
+from .driver import DEFAULT_FMU, FIRE_TIME, MASS_CASES, SCENARIO
 from .sensors import SensorSpec
 
 DEFAULT_LAUNCHER = os.path.join(os.path.dirname(DEFAULT_FMU), "Launcher.fmu")
@@ -361,7 +361,7 @@ def _scenario(raw: dict, index: int, bench: dict, sensors: dict, ports: list[Por
     _check_keys(pulse_raw, ("force", "duration", "start"), f"{where} pulse")
     pulse = Pulse(force=float(pulse_raw.get("force", MASS_CASES[k_m]["f"])),
                   duration=float(pulse_raw.get("duration", SCENARIO["pulse_duration_s"])),
-                  start=float(pulse_raw.get("start", SCENARIO["cruise_s"])))
+                  start=float(pulse_raw.get("start", FIRE_TIME)))
     plant_params = dict(bench.get("plant", {}).get("parameters", {}))
     override = raw.get("plant", {})
     if not isinstance(override, dict):

@@ -36,7 +36,7 @@ def _sweep(a):
           + (f", {t['cases_per_min']:.0f} cases/min" if "cases_per_min" in t else "")
           + (f", Dask start-up {t['startup_s']:.2f} s" if t.get("startup_s") else ""))
     if not r.complete:
-        print(f"uuvtmv: incomplete: run the same command again to finish", file=sys.stderr)
+        print("uuvtmv: incomplete: run the same command again to finish", file=sys.stderr)
         return 1
     s = r.summary
     print(f"{s['ok']} ok, {s['failed']} failed -> {os.path.join(a.out, 'results.parquet')}, summary.txt, plots/")
@@ -99,8 +99,10 @@ def _bench(a):
     return 0 if all(r.passed for r in results) else 1
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(prog="uuvtmv", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+def main(argv=None) -> int:
+    """The `uuvtmv` command: parse `argv` (default sys.argv), run the subcommand, return its exit status."""
+    ap = argparse.ArgumentParser(prog="uuvtmv", description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = ap.add_subparsers(dest="cmd", required=True)
     s = sub.add_parser("sweep", help="run or resume a study")
     s.add_argument("study")

@@ -31,7 +31,7 @@ import numpy as np
 
 from . import lqr as lqr_design
 from .cosim import Connection, FloatGrid, Master
-from .driver import DEFAULT_FMU, MASS_CASES, SCENARIO, Plant, case_params
+from .driver import DEFAULT_FMU, FIRE_TIME, MASS_CASES, SCENARIO, Plant, case_params
 from .identification import LIN_STATES, identify, step_check  # noqa: F401 (LIN_STATES: the tests read it here)
 from .lqr import Lqr
 from .metrics import flags, settling_time  # noqa: F401 (flags: the tests read it here)
@@ -42,7 +42,6 @@ LAUNCHER_FMU = os.path.join(FMU_DIR, "Launcher.fmu")
 
 DEG = math.pi / 180.0
 STEP = 0.01  # s: the Autopilot's sample period and the communication step
-FIRE = SCENARIO["cruise_s"]  # s: the launcher fires at the end of the trimmed cruise
 
 # Tank settings of the study. The tank's water sits where the stowed TMV's centre of mass
 # was (`tank_position`), so the water replaces the TMV's weight at the same place.
@@ -153,7 +152,7 @@ class CoSim:
         self.arm = ejection_moment_arm(values)
         self.launcher = Plant(launcher, "launcher")
         f = MASS_CASES[case.k_m]["f"]
-        self.launcher.initialize(pulse_force=f, pulse_duration=SCENARIO["pulse_duration_s"], fire_time=FIRE)
+        self.launcher.initialize(pulse_force=f, pulse_duration=SCENARIO["pulse_duration_s"], fire_time=FIRE_TIME)
         self.ap = Plant(autopilot, "autopilot")
         ap = dict(sample_period=STEP, q_max=case.q_max)
         if c.kind in ("pid", "cascade"):
@@ -226,7 +225,7 @@ def simulate(case: Case, lqr: Lqr | None = None, **kw: Any) -> Result:
     plant's and the Autopilot's outputs at every communication point (the deflection is
     zero for the open loop, which does not use the elevator). `kw` go to `CoSim`."""
     cs = CoSim(case, lqr=lqr, **kw)
-    n = int(round((FIRE + case.recovery) / STEP))
+    n = int(round((FIRE_TIME + case.recovery) / STEP))
     rows = []
     try:
         for k in range(n + 1):
@@ -261,8 +260,8 @@ def metrics(s: dict, eta0: float, y0: float, delta_max: float, delta_rate_max: f
     return dict(
         peak_deta_deg=float(np.max(np.abs(d_eta)) / DEG),
         peak_ddepth_m=float(np.max(np.abs(d_depth))),
-        settle_eta_s=settling_time(t, d_eta, 0.1 * DEG, FIRE),
-        settle_depth_s=settling_time(t, d_depth, 0.1, FIRE),
+        settle_eta_s=settling_time(t, d_eta, 0.1 * DEG, FIRE_TIME),
+        settle_depth_s=settling_time(t, d_depth, 0.1, FIRE_TIME),
         peak_delta_deg=float(np.max(np.abs(s["delta"])) / DEG),
         peak_delta_cmd_deg=float(np.max(np.abs(s["delta_cmd"])) / DEG),
         delta_max_deg=delta_max / DEG,
@@ -291,7 +290,7 @@ def identify_both(k_m: int = 5, depth: float = 10.0, check: bool = False) -> dic
         out["eta0"], out["y0"], out["M_trim"] = cs.eta0, cs.y0, cs.M_trim
         for phase in ("pre", "post"):
             if phase == "post":
-                while cs.t < FIRE + T_IDENTIFY_POST - 1e-9:
+                while cs.t < FIRE_TIME + T_IDENTIFY_POST - 1e-9:
                     cs.step()
                 cs.ap.set(vx_u=p.get("vx_u")[0], vy_u=p.get("vy_u")[0])
                 p.set(q_ballast=0.0)

@@ -24,9 +24,9 @@ from typing import Any
 from .errors import SweepError
 from .plan import Plan
 from .runner import Cases, FmuSource, run_batch
+from .store import write_part
 
 RUNNERS = ("compiled", "fmpy")
-from .store import write_part
 
 PKG_PARENT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -43,7 +43,8 @@ def local_cluster(workers: int, dashboard: bool) -> Any:
         os.environ["PYTHONPATH"] = PKG_PARENT + (os.pathsep + pp if pp else "")
     # Ctrl-C is the client's: the workers start with SIGINT ignored (inherited) and are
     # shut down by the client, instead of each printing a KeyboardInterrupt traceback
-    old = signal.signal(signal.SIGINT, signal.SIG_IGN) if threading.current_thread() is threading.main_thread() else None
+    on_main = threading.current_thread() is threading.main_thread()
+    old = signal.signal(signal.SIGINT, signal.SIG_IGN) if on_main else None
     try:
         # a worker holds only the task it runs (worker-saturation 1.0 with one thread), so a
         # worker's death is held against that batch alone, and reported at once

@@ -96,7 +96,7 @@ class CompiledRunner:
         a case failed)."""
         n = len(cases)
         force = cases.scenario["pulse_force"]
-        start = cases.scenario["pulse_start"]
+        start = cases.scenario["fire_time"]
         duration = cases.scenario["pulse_duration"]
         pulse = np.ascontiguousarray(np.column_stack([force, start, duration]), dtype=np.float64)
         # the FMPy runner's CaseError checks, in its order, vectorized; a message per bad case
@@ -111,7 +111,7 @@ class CompiledRunner:
             elif bad_d[i]:
                 m = f"pulse_duration = {float(duration[i])!r} must be >= 1e-6 s"
             else:
-                m = f"pulse_start = {float(start[i])!r} must be in [0, end = {end!r})"
+                m = f"fire_time = {float(start[i])!r} must be in [0, end = {end!r})"
             messages[i] = f"CaseError: {m}"
 
         def matrix(kind: int, dtype: type) -> np.ndarray:
@@ -135,7 +135,8 @@ class CompiledRunner:
         null = ~okb
         cols: dict[str, Any] = {"case": cases.case, "status": np.where(okb, "ok", "error").tolist(),
                                 "message": messages.tolist(), "wall_time": wall,
-                                "T_trim": pa.array(trim[:, 0], mask=null), "M_elev_trim": pa.array(trim[:, 1], mask=null),
+                                "T_trim": pa.array(trim[:, 0], mask=null),
+                                "M_elev_trim": pa.array(trim[:, 1], mask=null),
                                 "traj_etad_min": pa.array(traj[:, 0], mask=null),
                                 "traj_d_depth_max": pa.array(traj[:, 1], mask=null)}
         outs = (m_real, m_int, m_bool)

@@ -26,6 +26,7 @@ PAPER = json.load(open(os.path.join(ROOT, "data", "paper.json")))
 MASS_CASES = {c["k_m"]: dict(m_u=c["m_u"], m_t=c["m_t"], J_u=c["J_u"], J_t=c["J_t"], f=c["pulse_force"])
               for c in PAPER["mass_cases"]}
 SCENARIO = PAPER["scenario"]
+FIRE_TIME = SCENARIO["fire_time_s"]  # s: the pulse starts (the launcher fires) after the trimmed cruise
 
 
 def _variables(md_path: str = MODEL_DESCRIPTION):
@@ -42,6 +43,9 @@ METRICS = [v.name for v in _variables() if v.causality == "output" and v.type ==
 
 @dataclass
 class Run:
+    """One run of the paper's scenario: the sampled outputs by name on `time` (s), the phase
+    per sample, the separation metrics, the calculated trim and the last state."""
+
     time: np.ndarray
     series: dict
     phase: np.ndarray
@@ -67,6 +71,7 @@ class Plant:
         self.fmu.instantiate(loggingOn=logging_on, callbacks=self.callbacks)
 
     def set(self, **values):
+        """Set Real, Integer and Boolean variables by name (each with its own FMI call)."""
         reals = [(self.vr[k], float(v)) for k, v in values.items() if self.types[k] == "Real"]
         ints = [(self.vr[k], int(v)) for k, v in values.items() if self.types[k] == "Integer"]
         bools = [(self.vr[k], bool(v)) for k, v in values.items() if self.types[k] == "Boolean"]
@@ -78,18 +83,22 @@ class Plant:
             self.fmu.setBoolean([r for r, _ in bools], [v for _, v in bools])
 
     def get(self, *names):
+        """The Real variables `names`, in that order."""
         return self.fmu.getReal([self.vr[n] for n in names])
 
     def phase(self):
+        """The plant's separation phase (its Integer output `phase`)."""
         return self.fmu.getInteger([self.vr["phase"]])[0]
 
     def initialize(self, start_time: float = 0.0, **params):
+        """setupExperiment at `start_time`, set `params` by name, then through initialization mode."""
         self.fmu.setupExperiment(startTime=start_time)
         self.set(**params)
         self.fmu.enterInitializationMode()
         self.fmu.exitInitializationMode()
 
     def close(self):
+        """Terminate and free the instance."""
         self.fmu.terminate()
         self.fmu.freeInstance()
 
@@ -98,9 +107,14 @@ def make_callbacks(logger):
     """FMI callbacks whose logger hands (status, category, message) to `logger`; FMPy's
     C proxy formats the variadic message first."""
     from ctypes import byref
-    from fmpy.fmi2 import (fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE,
-                           fmi2CallbackAllocateMemoryTYPE)
+
     from fmpy import calloc, free
+    from fmpy.fmi2 import (
+        fmi2CallbackAllocateMemoryTYPE,
+        fmi2CallbackFreeMemoryTYPE,
+        fmi2CallbackFunctions,
+        fmi2CallbackLoggerTYPE,
+    )
     from fmpy.logging import addLoggerProxy
 
     def cb(env, name, status, category, message):
@@ -116,14 +130,16 @@ def make_callbacks(logger):
 
 
 def case_params(k_m: int = 5, depth: float = 10.0) -> dict:
+    """The plant parameters of the paper's mass-ratio case `k_m` (masses, inertias) at `depth` m."""
     c = MASS_CASES[k_m]
     return dict(m_u=c["m_u"], m_t=c["m_t"], J_u=c["J_u"], J_t=c["J_t"], depth0=depth)
 
 
-def step_plan(step: float, cruise: float = SCENARIO["cruise_s"], pulse: float = SCENARIO["pulse_duration_s"]):
+def step_plan(step: float, fire_time: float = FIRE_TIME,
+              pulse: float = SCENARIO["pulse_duration_s"]) -> tuple[int, int]:
     """Indices of the communication steps that carry the pulse, on the grid k*step."""
-    k0 = int(round(cruise / step))
-    k1 = int(round((cruise + pulse) / step))
+    k0 = int(round(fire_time / step))
+    k1 = int(round((fire_time + pulse) / step))
     return k0, k1
 
 

@@ -138,7 +138,7 @@ class Plan:
             self._cols = (fmu, scen)
         return self._cols
 
-    def case_arrays(self, cases: Sequence[int]) -> "CaseArrays":
+    def case_arrays(self, cases: Sequence[int]) -> CaseArrays:
         """The cases `cases` as columns, for a runner that takes a batch as arrays."""
         idx = np.asarray(cases, dtype=np.int64)
         fmu, scen = self._target_columns()
@@ -147,7 +147,7 @@ class Plan:
 
 class CaseArrays:
     """A batch as columns: the case indices, FMU parameter columns by name (in the order
-    `Plan.case` sets them) and scenario columns (pulse_force, pulse_start, pulse_duration).
+    `Plan.case` sets them) and scenario columns (pulse_force, fire_time, pulse_duration).
     One object with no list or dict at its top, so Dask ships it without walking it."""
     __slots__ = ("case", "fmu", "scenario")
 

@@ -63,7 +63,7 @@ def plant_inputs(fmu: str) -> tuple[list[str], np.ndarray]:
     p.close()
     sc = PAPER["scenario"]
     force = next(c["pulse_force"] for c in PAPER["mass_cases"] if c["k_m"] == PAPER["table5"]["k_m"])
-    t0, t1 = sc["cruise_s"], sc["cruise_s"] + sc["pulse_duration_s"]
+    t0, t1 = sc["fire_time_s"], sc["fire_time_s"] + sc["pulse_duration_s"]
     stop = read_model_description(fmu).defaultExperiment.stopTime
     rows = [(0.0, 0.0), (t0, 0.0), (t0, force), (t1, force), (t1, 0.0), (float(stop), 0.0)]
     return ["time", "f_sep", "T_thrust", "M_elev"], np.array([(t, f, trim_t, trim_m) for t, f in rows])

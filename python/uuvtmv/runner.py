@@ -7,7 +7,7 @@ leaves the instance unusable (Reset fails) it is freed and instantiated anew.
 
 A case is the paper's scenario: setupExperiment, set the parameters, initialize, read the
 calculated trim `T_trim`, `M_elev_trim` and feed it as `T_thrust`, `M_elev`, hold `f_sep`
-at `pulse_force` from `pulse_start` for `pulse_duration`, coast to `end`. Communication
+at `pulse_force` from `fire_time` for `pulse_duration`, coast to `end`. Communication
 points are the grid k*step with the two pulse edges put in exactly (the FMU takes any step
 size), so the FMU's event metrics do not depend on the step. Inputs are set only when
 they change. The trajectory's least pitch rate and deepest sinking since the release are
@@ -18,7 +18,6 @@ do not depend on the step either, and nothing is read between communication poin
 from __future__ import annotations
 
 import atexit
-import ctypes
 import hashlib
 import math
 import os
@@ -45,7 +44,8 @@ class FmuSource:
     path: str
 
     @classmethod
-    def of(cls, path: str) -> "FmuSource":
+    def of(cls, path: str) -> FmuSource:
+        """The FMU at `path` (made absolute) with its SHA-256."""
         path = os.path.abspath(path)
         with open(path, "rb") as f:
             return cls(hashlib.sha256(f.read()).hexdigest(), path)
@@ -130,7 +130,8 @@ class Instance:
         if status > 1:  # fmi2OK = 0, fmi2Warning = 1
             raise FmuError(f"{what} returned status {status}")
 
-    def set_f(self, value: float):
+    def set_f(self, value: float) -> None:
+        """Set the input `f_sep` (N) with one fmi2SetReal on a preallocated buffer."""
         self._f[0] = value
         self._check(self._setReal(self.component, self._vr_f, 1, self._f), "fmi2SetReal(f_sep)")
 
@@ -157,16 +158,17 @@ class Instance:
                 out[i] = bool(v) if typ == "Boolean" else v
         return out
 
-    def error_log(self):
+    def error_log(self) -> list[str]:
+        """The FMU's logged messages of status error or worse; all of them when there is none."""
         return [m for s, _, m in self.log if s >= 2] or [m for _, _, m in self.log]
 
 
 class FmuError(RuntimeError):
-    pass
+    """An FMI call returned fmi2Error or worse."""
 
 
 class CaseError(ValueError):
-    pass
+    """A case's scenario values cannot be run (the case fails, the sweep goes on)."""
 
 
 def instance(src: FmuSource, blob: bytes | None = None) -> Instance:
@@ -238,14 +240,14 @@ def run_case(inst: Instance, step: float, end: float, fmu_params: dict, scenario
            "traj_etad_min": None, "traj_d_depth_max": None, "metrics": [None] * len(metric_vars)}
     try:
         force = scenario["pulse_force"]
-        start = scenario["pulse_start"]
+        start = scenario["fire_time"]
         duration = scenario["pulse_duration"]
         if not math.isfinite(force):
             raise CaseError(f"pulse_force = {force!r} is not finite")
         if not duration >= 1e-6:
             raise CaseError(f"pulse_duration = {duration!r} must be >= 1e-6 s")
         if not 0 <= start < end:
-            raise CaseError(f"pulse_start = {start!r} must be in [0, end = {end!r})")
+            raise CaseError(f"fire_time = {start!r} must be in [0, end = {end!r})")
         stop = start + duration
         pts = communication_points(step, end, (start, stop))
         i0 = pts.index(start) if start > 0 else 0

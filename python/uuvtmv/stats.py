@@ -116,7 +116,8 @@ def summarize(out: str, t: pa.Table, manifest: dict[str, Any], extra: dict[str, 
     ok = t.filter(pa.array(ok_mask))
     errors: dict[str, int] = {}
     for m in t.filter(pa.array(~ok_mask)).column("message").to_pylist():
-        key = re.sub(r"(?<![\w.])-?\d+(\.\d+)?([eE][-+]?\d+)?(?!\w)", "#", m.split(" | ")[-1])[:160]  # one line per kind
+        # one line per kind of message: the numbers in it replaced by "#"
+        key = re.sub(r"(?<![\w.])-?\d+(\.\d+)?([eE][-+]?\d+)?(?!\w)", "#", m.split(" | ")[-1])[:160]
         errors[key] = errors.get(key, 0) + 1
     s: dict[str, Any] = {"cases": t.num_rows, "ok": int(ok_mask.sum()), "failed": int((~ok_mask).sum()),
                          "errors": dict(sorted(errors.items(), key=lambda kv: -kv[1])[:20]),
@@ -173,7 +174,8 @@ def summary_text(s: dict[str, Any], manifest: dict[str, Any]) -> str:
             lim = " and ".join(f"{'>' if k == 'max' else '<'} {v:g}" for k, v in e["limit"].items())
             lines.append(f"P({name} {lim}) = {e['exceed']}/{e['n']} = {e['p']:.4g}, "
                          f"95% Wilson [{e['wilson95'][0]:.4g}, {e['wilson95'][1]:.4g}]"
-                         + (f"; {e['not_finite']} ok cases without a finite {name} left out" if e["not_finite"] else ""))
+                         + (f"; {e['not_finite']} ok cases without a finite {name} left out"
+                            if e["not_finite"] else ""))
     if "sobol" in s:
         lines.append("")
         lines.append("Sobol indices (first order S1, total order ST, ± 95% bootstrap half-width):")

@@ -4,7 +4,7 @@ A study is checked as a whole against the FMU's modelDescription before any case
 every problem raises `StudyError` with the key it is about (``factors.depth0.sd``).
 
     [design]  kind = "grid" | "lhs" | "mc" | "sobol", cases (lhs/mc/sobol), seed (lhs/mc/sobol)
-    [run]     step, end, pulse_start (default 0.3 s)
+    [run]     step, end, fire_time (default 0.3 s)
     [parameters]  constants applied to every case (any target, see below)
     [factors.NAME]  one table per factor
     [limits.METRIC] max = ... and/or min = ...  (exceedance probabilities in the report)
@@ -12,7 +12,7 @@ every problem raises `StudyError` with the key it is about (``factors.depth0.sd`
 
 Targets. A factor or a constant sets a *target*: any FMU parameter by its name
 (causality "parameter" in the modelDescription) or a scenario quantity of the master
-(`pulse_force` N, `pulse_duration` s, `pulse_start` s). Targets come from `Component`s;
+(`pulse_force` N, `pulse_duration` s, `fire_time` s). Targets come from `Component`s;
 a second FMU (an autopilot, a launcher) is added by registering another component whose
 parameters then resolve the same way (by name, or qualified ``component.name``).
 
@@ -60,6 +60,8 @@ class StudyError(ValueError):
 
 @dataclass(frozen=True)
 class Target:
+    """One settable quantity a study can name: an FMU parameter or a scenario factor."""
+
     name: str        # the name in study files and result columns
     component: str   # which component owns it ("fmu", "scenario"; later "autopilot", ...)
     key: str         # its name inside the component
@@ -74,9 +76,13 @@ class Component:
     defaults: dict = field(default_factory=dict)
 
 
-# The master's scenario quantities: the ejection pulse on f_sep.
-SCENARIO = Component("scenario", {"pulse_force": "Real", "pulse_duration": "Real", "pulse_start": "Real"},
-                     defaults={"pulse_force": 145600.0, "pulse_duration": 0.06, "pulse_start": 0.3})
+# The master's scenario factors: the ejection pulse on f_sep (the study's targets besides the
+# FMU's parameters; not the paper's timeline, which is `driver.SCENARIO`).
+SCENARIO_FACTORS = Component("scenario", {"pulse_force": "Real", "pulse_duration": "Real", "fire_time": "Real"},
+                             defaults={"pulse_force": 145600.0, "pulse_duration": 0.06, "fire_time": 0.3})
+
+# The study key and scenario factor `fire_time` was called `pulse_start` before; say so.
+RENAMED_PULSE_START = "`pulse_start` was renamed `fire_time` (the Launcher FMU's name): write fire_time"
 
 # Names computed by the master from the sampled trajectory (never FMU names).
 TRAJECTORY_METRICS = ("traj_etad_min", "traj_d_depth_max")
@@ -84,6 +90,8 @@ TRAJECTORY_METRICS = ("traj_etad_min", "traj_d_depth_max")
 
 @dataclass(frozen=True)
 class Variable:
+    """A discrete output of the FMU (a metric): its name, type, unit and display unit."""
+
     name: str
     type: str      # Real | Integer | Boolean | String | Enumeration
     unit: str | None
@@ -99,7 +107,9 @@ class FmuInfo:
     guid: str
 
     @classmethod
-    def from_model_description(cls, md) -> "FmuInfo":
+    def from_model_description(cls, md) -> FmuInfo:
+        """The parameters, discrete outputs, calculated parameters and GUID of FMPy's `md`."""
+
         def unit_of(v):
             return getattr(v, "unit", None) or (v.declaredType.unit if getattr(v, "declaredType", None) else None)
 
@@ -113,7 +123,8 @@ class FmuInfo:
         return cls(params, metrics, calc, md.guid)
 
     @classmethod
-    def from_fmu(cls, path: str) -> "FmuInfo":
+    def from_fmu(cls, path: str) -> FmuInfo:
+        """`from_model_description` of the FMU file at `path`."""
         from fmpy import read_model_description
         return cls.from_model_description(read_model_description(path))
 
@@ -135,16 +146,21 @@ class Targets:
                     self.by_name[k] = tgt
 
     def resolve(self, name: str, key: str) -> Target:
+        """The target `name` (plain or ``component.name``); a `StudyError` at `key` if it is
+        unknown or ambiguous."""
         if name in self.ambiguous:
             owners = [c.name for c in self.components if name in c.targets]
             raise StudyError(key, f"`{name}` is ambiguous (in {', '.join(owners)}); qualify it as component.name")
         t = self.by_name.get(name)
+        if t is None and name in ("pulse_start", "scenario.pulse_start"):
+            raise StudyError(key, RENAMED_PULSE_START)
         if t is None:
             raise StudyError(key, f"unknown factor `{name}`: not a parameter of the FMU (causality "
-                                  f"\"parameter\") nor one of {', '.join(sorted(SCENARIO.targets))}")
+                                  f"\"parameter\") nor one of {', '.join(sorted(SCENARIO_FACTORS.targets))}")
         return t
 
     def defaults(self) -> dict:
+        """Every component's default values by target key."""
         out = {}
         for c in self.components:
             out.update(c.defaults)
@@ -152,6 +168,7 @@ class Targets:
 
 
 def fmu_component(info: FmuInfo) -> Component:
+    """The FMU's parameters as the component "fmu" (no defaults: the FMU has its own)."""
     return Component("fmu", dict(info.parameters))
 
 
@@ -238,6 +255,8 @@ def _clip_u(u):
 
 @dataclass
 class Factor:
+    """One [factors.NAME] table: what it sets, its distribution or levels, its parallel `sets`."""
+
     name: str
     target: Target | None      # None: a label whose `sets` do the setting
     kind: str                  # uniform | normal | truncnormal | choice | levels
@@ -246,6 +265,7 @@ class Factor:
 
     # -- sampling
     def ppf(self, u: np.ndarray) -> np.ndarray:
+        """The inverse CDF: the factor's values at the uniforms `u` in [0, 1)."""
         a = self.args
         if self.kind == "uniform":
             return a["low"] + u * (a["high"] - a["low"])
@@ -276,17 +296,20 @@ class Factor:
         return _ND.cdf((a["low"] - a["mean"]) / a["sd"]), _ND.cdf((a["high"] - a["mean"]) / a["sd"])
 
     def choice_index(self, u):
+        """The index of the choice at each uniform `u`: the first whose cumulative weight exceeds u."""
         w = np.asarray(self.args.get("weights") or [1.0] * len(self.args["values"]), dtype=float)
         c = np.cumsum(w / w.sum())
         c[-1] = 1.0
         return np.minimum(np.searchsorted(c, u, side="right"), len(w) - 1)
 
     def values_array(self):
+        """The choice values as an array (object dtype when any is a string)."""
         vals = self.args["values"]
         return np.array(vals, dtype=object if any(isinstance(v, str) for v in vals) else None)
 
     @property
     def levels(self):
+        """The values of a grid factor (or a choice), in order."""
         return list(self.args["values"])
 
     def assignments(self, value) -> dict:
@@ -347,6 +370,8 @@ def _parse_sets(spec, key, targets: Targets, n):
 
 
 def parse_factor(name, spec, kind: str, targets: Targets) -> Factor:
+    """The factor `name` of a `kind` design from its table `spec`; a `StudyError` at
+    ``factors.NAME...`` for what is wrong."""
     key = f"factors.{name}"
     if not isinstance(spec, dict):
         raise StudyError(key, "must be a table")
@@ -429,6 +454,8 @@ def parse_factor(name, spec, kind: str, targets: Targets) -> Factor:
 
 @dataclass
 class Study:
+    """A checked study: its design, run settings, factors, constants, limits and report choice."""
+
     kind: str
     cases: int
     seed: int | None
@@ -445,6 +472,7 @@ class Study:
 
     @property
     def factor_names(self):
+        """The factors' names, in the study's order (the design's columns)."""
         return [f.name for f in self.factors]
 
     def derived_names(self):
@@ -457,6 +485,7 @@ class Study:
         return out
 
     def metric_names(self):
+        """The FMU's metric names (its discrete outputs), in model-description order."""
         return [m.name for m in self.info.metrics]
 
     def fingerprint(self) -> str:
@@ -488,6 +517,7 @@ class Study:
         return out
 
     def n_cases(self):
+        """The number of cases: the grid's product of levels, N (k + 2) for Sobol, else `cases`."""
         if self.kind == "grid":
             return int(np.prod([len(f.levels) for f in self.factors]))
         if self.kind == "sobol":
@@ -550,8 +580,10 @@ def load_study(path_or_text: str, info: FmuInfo, extra_components=(), text: bool
 
 
 def parse_study(raw: dict, info: FmuInfo, extra_components=()) -> Study:
+    """The study of the parsed TOML `raw`, checked against the FMU `info` as a whole; every problem
+    raises `StudyError` naming its key."""
     _only(raw, ("design", "run", "factors", "parameters", "limits", "report"), "")
-    targets = Targets([SCENARIO, fmu_component(info), *extra_components])
+    targets = Targets([SCENARIO_FACTORS, fmu_component(info), *extra_components])
     clash = set(TRAJECTORY_METRICS) & (set(info.parameters) | {m.name for m in info.metrics})
     if clash:
         raise StudyError("fmu", f"the FMU has variables named like the master's metrics: {sorted(clash)}")
@@ -576,16 +608,18 @@ def parse_study(raw: dict, info: FmuInfo, extra_components=()) -> Study:
                                              f"its Sobol' sequence converges only for N = 2^m")
 
     r = _table(raw, "run", "")
-    _only(r, ("step", "end", "pulse_start"), "run")
+    if "pulse_start" in r:
+        raise StudyError("run.pulse_start", RENAMED_PULSE_START)
+    _only(r, ("step", "end", "fire_time"), "run")
     step, end = _num(r, "step", "run"), _num(r, "end", "run")
     if step <= 0:
         raise StudyError("run.step", f"must be > 0 (got {step})")
     if end <= 0:
         raise StudyError("run.end", f"must be > 0 (got {end})")
     defaults = targets.defaults()
-    defaults["pulse_start"] = _num(r, "pulse_start", "run", required=False, default=defaults["pulse_start"])
-    if not 0 <= defaults["pulse_start"] < end:
-        raise StudyError("run.pulse_start", f"must be in [0, end) (got {defaults['pulse_start']})")
+    defaults["fire_time"] = _num(r, "fire_time", "run", required=False, default=defaults["fire_time"])
+    if not 0 <= defaults["fire_time"] < end:
+        raise StudyError("run.fire_time", f"must be in [0, end) (got {defaults['fire_time']})")
 
     fs = _table(raw, "factors", "", required=False)
     if not fs:

@@ -29,8 +29,8 @@ pub struct MassCase {
 /// The timeline of §4.1.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 pub struct PaperScenario {
-    /// Trimmed cruise before the pulse, s.
-    pub cruise_s: f64,
+    /// The pulse starts (the launcher fires) at this time, after the trimmed cruise, s.
+    pub fire_time_s: f64,
     /// Pulse duration t_h, s.
     pub pulse_duration_s: f64,
     /// Simulated time after the exit, s.

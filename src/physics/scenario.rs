@@ -35,7 +35,7 @@ impl Scenario {
         let sc = super::paper::data().scenario;
         Self {
             params,
-            cruise: sc.cruise_s,
+            cruise: sc.fire_time_s,
             pulse_force: case.pulse_force(),
             pulse_duration: sc.pulse_duration_s,
             after_exit: sc.after_exit_s,

@@ -11,9 +11,9 @@ import shutil
 
 import pytest
 from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import fmi2CoSimulation, fmi2Error, fmi2Discard, fmi2LastSuccessfulTime, fmi2Terminated
+from fmpy.fmi2 import fmi2CoSimulation, fmi2Discard, fmi2Error, fmi2LastSuccessfulTime, fmi2Terminated
 
-from uuvtmv.driver import Plant, make_callbacks
+from uuvtmv.driver import Plant
 
 
 class Logged:

@@ -19,7 +19,6 @@ import sys
 
 import numpy as np
 import pytest
-
 from conftest import FMU_DIR, ROOT
 
 sys.path.insert(0, os.path.join(ROOT, "bench"))

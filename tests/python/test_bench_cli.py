@@ -26,7 +26,6 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 import pytest
-
 from conftest import FMU_DIR, ROOT
 
 from uuvtmv.bench import run_bench, run_scenario
@@ -336,7 +335,7 @@ def test_gauss_seidel_master_reproduces_the_control_studys_cascade_bits(fmus, tm
     text = bench_text("autopilot.toml", replace=[('master = "jacobi"', 'master = "gauss-seidel"')])
     b = load_bench(write(tmp_path, text))
     r = run_scenario(b, dataclasses.replace(b.scenarios[0], duration=3.0))
-    study = closed_loop.simulate(closed_loop.Case(recovery=3.0 - closed_loop.FIRE))
+    study = closed_loop.simulate(closed_loop.Case(recovery=3.0 - closed_loop.FIRE_TIME))
     assert len(study.series["t"]) == len(r.trace["time"]) == 301
     for mine, theirs in [("eta", "eta"), ("y_u", "y_u"), ("m_ballast", "m_ballast"), ("alpha", "alpha"),
                          ("controller.delta", "delta"), ("controller.q_ballast", "q_ballast")]:

@@ -13,7 +13,6 @@ import time
 
 import pyarrow.parquet as pq
 import pytest
-
 from conftest import ROOT
 from test_sweep import EXAMPLE, assert_same
 

@@ -70,7 +70,7 @@ def test_with_the_tank_depth_and_pitch_return_inside_the_bands(kind, lqr):
     m = r.metrics
     print(f"{kind}: peak |Δη| {m['peak_deta_deg']:.3f}°, peak |Δdepth| {m['peak_ddepth_m']:.3f} m, "
           f"inside ±0.1° after {m['settle_eta_s']:.2f} s, ±0.1 m after {m['settle_depth_s']:.2f} s")
-    assert m["t_exit"] > cs.FIRE  # the TMV left
+    assert m["t_exit"] > cs.FIRE_TIME  # the TMV left
     # back inside the bands for good, with time to spare before the end of the run
     assert m["settle_eta_s"] < RECOVERY - 5.0 and m["settle_depth_s"] < RECOVERY - 5.0
     assert m["peak_deta_deg"] > 0.26  # the separation did disturb it (paper: −0.26° in 0.3 s)
@@ -84,7 +84,7 @@ def test_without_the_tank_the_uuv_rises_through_the_surface():
     m = r.metrics
     print(f"no tank: rise {m['rise_m']:.1f} m, surface reached {m['t_surface_s']:.2f} s after t = 0")
     assert m["rise_m"] > 10.0
-    assert cs.FIRE < m["t_surface_s"] < 20.0
+    assert cs.FIRE_TIME < m["t_surface_s"] < 20.0
     assert np.max(r.series["m_ballast"]) == 0.0
     assert_actuator_limits_held(r)
     assert "S" in cs.flags(m["validity"]) and "p" in cs.flags(m["validity"])  # the plant flags it

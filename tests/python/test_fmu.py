@@ -74,7 +74,8 @@ def test_reference_scenario_equals_the_native_core(fmu_path, native):
     r = run_reference(fmu_path, k_m=5, depth=10.0, step=1e-3)
     n = native[(5, 10.0)]
     for key, native_key in NATIVE_METRICS.items():
-        assert rel_close(r.metrics[key], n["metrics"][native_key], 1e-9), (key, r.metrics[key], n["metrics"][native_key])
+        assert rel_close(r.metrics[key], n["metrics"][native_key], 1e-9), \
+            (key, r.metrics[key], n["metrics"][native_key])
     assert rel_close(r.time[-1], n["final"]["time"], 1e-12)
     assert set(NATIVE) == set(OUTPUTS), "every continuous output is compared"
     for key in OUTPUTS:
@@ -94,7 +95,8 @@ def test_communication_step_does_not_change_the_result(fmu_path):
             assert rel_close(r.metrics[key], ref.metrics[key], 1e-7), (h, key)
         assert rel_close(r.time[-1], ref.time[-1], 1e-9)
         for key in OUTPUTS:
-            assert rel_close(r.final_state[key], ref.final_state[key], 1e-7), (h, key, r.final_state[key], ref.final_state[key])
+            assert rel_close(r.final_state[key], ref.final_state[key], 1e-7), \
+                (h, key, r.final_state[key], ref.final_state[key])
 
 
 def test_reset_reproduces_a_fresh_run_bit_for_bit(fmu_path):

@@ -41,13 +41,14 @@ def test_packed_alpha_database_equals_setting_the_parameters(fmu_path, tmp_path)
     csv = tmp_path / "sweep.csv"
     sweep_csv(csv, coeffs)
     db = tmp_path / "db.json"
-    subprocess.run([exe("hydro-fit"), "alpha", "--speed", "1", "--area", "1.7671", "--length", "5", "-o", str(db), str(csv)],
-                   check=True, stdout=subprocess.DEVNULL)
+    subprocess.run([exe("hydro-fit"), "alpha", "--speed", "1", "--area", "1.7671", "--length", "5",
+                    "-o", str(db), str(csv)], check=True, stdout=subprocess.DEVNULL)
     fitted = json.loads(db.read_text())["fmu_parameters"]
     for k, v in coeffs.items():
         assert abs(fitted[k] - v) <= 1e-9 * max(abs(v), 1e-3), (k, fitted[k], v)
     packed = tmp_path / "hydro.fmu"
-    subprocess.run([exe("fmu-build"), "--skip-cargo", "--fmu", "UuvTmvSeparation", "--resource", f"hydro.json={db}", "--out", str(packed)], check=True,
+    subprocess.run([exe("fmu-build"), "--skip-cargo", "--fmu", "UuvTmvSeparation", "--resource", f"hydro.json={db}",
+                    "--out", str(packed)], check=True,
                    stdout=subprocess.DEVNULL, cwd=ROOT)
 
     p1 = Plant(str(packed))
@@ -73,7 +74,8 @@ def test_master_values_override_the_packed_database(fmu_path, tmp_path):
     db.write_text(json.dumps({"schema": "uuv-tmv/hydro-db", "version": 1, "fits": [],
                               "fmu_parameters": {"C_Ma": 0.06}}))
     packed = tmp_path / "hydro.fmu"
-    subprocess.run([exe("fmu-build"), "--skip-cargo", "--fmu", "UuvTmvSeparation", "--resource", f"hydro.json={db}", "--out", str(packed)], check=True,
+    subprocess.run([exe("fmu-build"), "--skip-cargo", "--fmu", "UuvTmvSeparation", "--resource", f"hydro.json={db}",
+                    "--out", str(packed)], check=True,
                    stdout=subprocess.DEVNULL, cwd=ROOT)
     p = Plant(str(packed))
     assert p.md.guid  # same description as the default FMU
@@ -105,6 +107,7 @@ def test_bad_database_fails_instantiate_clearly(fmu_path, tmp_path, content, fra
     # fmu-build refuses the same database before it is ever packed.
     db = tmp_path / "db.json"
     db.write_text(content)
-    r = subprocess.run([exe("fmu-build"), "--skip-cargo", "--fmu", "UuvTmvSeparation", "--resource", f"hydro.json={db}", "--out", str(tmp_path / "x.fmu")],
+    r = subprocess.run([exe("fmu-build"), "--skip-cargo", "--fmu", "UuvTmvSeparation", "--resource", f"hydro.json={db}",
+                        "--out", str(tmp_path / "x.fmu")],
                        cwd=ROOT, capture_output=True, text=True)
     assert r.returncode != 0 and not (tmp_path / "x.fmu").exists()

@@ -7,9 +7,10 @@ import math
 import os
 
 import pytest
-
 from conftest import FMU_DIR, PROFILES
-from uuvtmv.driver import MASS_CASES, METRICS, SCENARIO, Plant, case_params, run_reference, step_plan
+from fmpy.fmi1 import FMICallException
+
+from uuvtmv.driver import FIRE_TIME, MASS_CASES, METRICS, SCENARIO, Plant, case_params, run_reference, step_plan
 
 LAUNCHER = PROFILES["Launcher"]["path"]
 AUTOPILOT = PROFILES["Autopilot"]["path"]
@@ -63,7 +64,7 @@ def test_launcher_drives_the_plant_to_its_reference_metrics():
     step = 1e-3
     launcher = Plant(LAUNCHER, instance_name="launcher")
     launcher.initialize(shape=0, pulse_force=MASS_CASES[5]["f"], pulse_duration=SCENARIO["pulse_duration_s"],
-                        fire_time=SCENARIO["cruise_s"])
+                        fire_time=FIRE_TIME)
     plant = Plant(plant_fmu)
     plant.initialize(**case_params(5, 10.0))
     T, M = plant.get("T_trim", "M_elev_trim")
@@ -172,7 +173,7 @@ def test_launcher_table_with_a_jump_lands_its_exact_impulse(tmp_path):
 ])
 def test_launcher_bad_table_fails_instantiate_naming_the_file(tmp_path, text, fragment):
     log = []
-    with pytest.raises(Exception):
+    with pytest.raises(Exception, match="Failed to instantiate"):  # FMPy raises a bare Exception here
         _launcher_with_table(tmp_path, text, log)
     assert any("pulse_table.csv" in m and fragment in m for m in log), log
 
@@ -181,7 +182,7 @@ def test_launcher_table_shape_without_the_file_is_refused_at_initialization(tmp_
     p, log = _launcher_with_table(tmp_path, None)
     p.fmu.setupExperiment(startTime=0.0)
     p.set(shape=3)
-    with pytest.raises(Exception):
+    with pytest.raises(FMICallException):
         p.fmu.enterInitializationMode()
     assert any("pulse_table.csv" in m for m in log), log
     p.fmu.freeInstance()

@@ -20,7 +20,6 @@ import urllib.parse
 import xml.etree.ElementTree as ET
 
 import pytest
-
 from conftest import ROOT
 
 HERE = os.path.join(ROOT, "tests", "platforms")

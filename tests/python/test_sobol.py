@@ -9,8 +9,8 @@ import math
 import numpy as np
 import pyarrow.parquet as pq
 import pytest
-
 from conftest import ROOT  # noqa: F401  (puts python/ on the path)
+
 from uuvtmv.plan import make_plan
 from uuvtmv.stats import summarize
 from uuvtmv.store import manifest_of

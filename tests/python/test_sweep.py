@@ -12,13 +12,13 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
-
 from conftest import ROOT
+
 from uuvtmv.driver import Plant
-from uuvtmv.runner import FmuSource, communication_points
-from uuvtmv.study import FmuInfo, StudyError, load_study, with_settings
 from uuvtmv.errors import SweepError
 from uuvtmv.plan import make_plan
+from uuvtmv.runner import FmuSource, communication_points
+from uuvtmv.study import FmuInfo, StudyError, load_study, with_settings
 from uuvtmv.sweep import serial_results, sweep
 
 # The worked example study, at the sizes each test needs.
@@ -43,8 +43,9 @@ def src(fmu_path):
 @pytest.fixture(scope="module")
 def cluster():
     """One 2-worker cluster the tests reach as an external scheduler."""
-    from distributed import LocalCluster
     import logging
+
+    from distributed import LocalCluster
     pp = os.environ.get("PYTHONPATH", "")
     os.environ["PYTHONPATH"] = os.path.join(ROOT, "python") + (os.pathsep + pp if pp else "")
     c = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
@@ -153,7 +154,7 @@ def test_grid_is_the_full_factorial_and_sets_the_mass_cases(info):
         k = plan.design["k_m"][i]
         assert (fmu["m_u"], fmu["m_t"], fmu["J_u"], fmu["J_t"], scen["pulse_force"]) == masses[k]
         assert plan.derived["m_u"][i] == masses[k][0]
-        assert scen["pulse_duration"] == 0.06 and scen["pulse_start"] == 0.3
+        assert scen["pulse_duration"] == 0.06 and scen["fire_time"] == 0.3
         assert "k_m" not in fmu
 
 
@@ -189,6 +190,26 @@ def test_bad_factor_tables_are_rejected_naming_the_key(info, factors, key, probl
     assert e.value.key == key and problem in e.value.problem, str(e.value)
 
 
+@pytest.mark.parametrize("run,factors,key", [
+    ("pulse_start = 0.3\n", '[factors.depth0]\nvalues = [8.0]\n', "run.pulse_start"),
+    ("", '[factors.pulse_start]\nvalues = [0.2, 0.3]\n', "factors.pulse_start"),
+    ("", '[factors.depth0]\nvalues = [8.0]\n[parameters]\npulse_start = 0.2\n', "parameters.pulse_start"),
+])
+def test_the_old_name_pulse_start_is_refused_naming_its_new_name(info, run, factors, key):
+    text = '[design]\nkind = "grid"\n[run]\nstep = 0.01\nend = 0.9\n' + run + factors
+    with pytest.raises(StudyError) as e:
+        study(text, info)
+    assert e.value.key == key and "renamed `fire_time`" in e.value.problem, str(e.value)
+    # the new name is accepted where the old one was refused, and means the pulse start
+    ok = study(text.replace("pulse_start", "fire_time"), info)
+    if key.startswith("run."):
+        assert ok.defaults["fire_time"] == 0.3
+    elif key.startswith("factors."):
+        assert ok.factor_names == ["fire_time"] and ok.factors[0].target.component == "scenario"
+    else:
+        assert ok.parameters == {"fire_time": 0.2}
+
+
 BAD_TOP = [
     ('[design]\nkind = "morris"\n', "design.kind", "unknown design"),
     ('[design]\nkind = "mc"\nseed = 1\n', "design.cases", "missing"),
@@ -210,7 +231,7 @@ def test_bad_designs_are_rejected_naming_the_key(info, design, key, problem):
 @pytest.mark.parametrize("run,factor,key", [
     ("step = 0.01\n", "values = [8.0]", "run.end"),
     ("step = -0.01\nend = 0.9\n", "values = [8.0]", "run.step"),
-    ("step = 0.01\nend = 0.9\npulse_start = 1.0\n", "values = [8.0]", "run.pulse_start"),
+    ("step = 0.01\nend = 0.9\nfire_time = 1.0\n", "values = [8.0]", "run.fire_time"),
     ("step = 0.01\nend = 0.9\n", "values = []", "factors.depth0.values"),
     ("step = 0.01\nend = 0.9\n", "low = 8.0\nhigh = 9.0\nn = 0", "factors.depth0.n"),
     ("step = 0.01\nend = 0.9\n", 'dist = "uniform"\nlow = 8.0\nhigh = 9.0', "factors.depth0.dist"),
@@ -278,7 +299,7 @@ def plain_loop(plan, unzipdir, fmu_path):
         p.fmu.exitInitializationMode()
         T, M = p.get("T_trim", "M_elev_trim")
         p.set(T_thrust=T, M_elev=M)
-        t0, t1 = scen["pulse_start"], scen["pulse_start"] + scen["pulse_duration"]
+        t0, t1 = scen["fire_time"], scen["fire_time"] + scen["pulse_duration"]
         pts = communication_points(plan.study.step, plan.study.end, (t0, t1))
         for a, b in zip(pts, pts[1:]):
             if a == t0:

@@ -7,15 +7,14 @@ import os
 import numpy as np
 import pyarrow.parquet as pq
 import pytest
-
 from conftest import ROOT
 from test_sweep import EXAMPLE, WIDE, assert_same, mc, study
+
 from uuvtmv import compiled
 from uuvtmv.plan import make_plan
 from uuvtmv.runner import CRASH_ENV, FmuSource
 from uuvtmv.study import FmuInfo
 from uuvtmv.sweep import run_serial_batch, serial_results, sweep
-
 
 
 @pytest.fixture(autouse=True)

@@ -407,7 +407,7 @@ mod tests {
             Some(d.pulse_duration),
             paper["scenario"]["pulse_duration_s"].as_f64()
         );
-        assert_eq!(Some(d.fire_time), paper["scenario"]["cruise_s"].as_f64());
+        assert_eq!(Some(d.fire_time), paper["scenario"]["fire_time_s"].as_f64());
     }
 
     #[test]
