@@ -1,12 +1,14 @@
 #!/usr/bin/env bash
-# Every test: formatting and lints, the Rust unit and integration tests, the FMU
-# packaged for every platform and checked, the FMPy / libcosimpy / fmi-crate / Wine / Dask
+# Every test: formatting and lints (Rust: rustfmt, clippy; Python: ruff, mypy), the Rust
+# unit and integration tests, the FMU packaged for every platform and checked, the FMPy / libcosimpy / fmi-crate / Wine / Dask
 # suites against it, then the bounded reliability jobs.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
 cargo fmt --all -- --check
 cargo clippy --workspace --all-targets -q -- -D warnings
+.venv/bin/ruff check .
+.venv/bin/mypy --config-file python/pyproject.toml
 cargo run -q --release -p fmu-build -- --check
 cargo run -q --release -p fmu-build -- --osp
 cargo test --workspace --release

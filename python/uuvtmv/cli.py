@@ -39,6 +39,7 @@ def _sweep(a):
         print("uuvtmv: incomplete: run the same command again to finish", file=sys.stderr)
         return 1
     s = r.summary
+    assert s is not None  # a complete sweep has its summary
     print(f"{s['ok']} ok, {s['failed']} failed -> {os.path.join(a.out, 'results.parquet')}, summary.txt, plots/")
     return 0
 

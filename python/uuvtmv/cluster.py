@@ -19,12 +19,15 @@ import sys
 import threading
 import time
 from collections.abc import Callable, Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from .errors import SweepError
 from .plan import Plan
 from .runner import Cases, FmuSource, run_batch
 from .store import write_part
+
+if TYPE_CHECKING:
+    from dask.typing import Key
 
 RUNNERS = ("compiled", "fmpy")
 
@@ -90,7 +93,7 @@ def run_dask(plan: Plan, src: FmuSource, out: str, batches: Sequence[Sequence[in
                 blob = client.scatter(f.read(), broadcast=True)
         st = plan.study
 
-        attempt: dict[str, tuple[Sequence[int], int]] = {}  # future key -> (its cases, attempt)
+        attempt: dict[Key, tuple[Sequence[int], int]] = {}  # future key -> (its cases, attempt)
 
         def submit(cases: Sequence[int], n: int = 0) -> Any:
             if runner == "compiled":

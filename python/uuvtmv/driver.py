@@ -149,7 +149,7 @@ def run_reference(fmu_path: str = DEFAULT_FMU, k_m: int = 5, depth: float = 10.0
     """The paper's scenario: 0.3 s trimmed cruise, 0.06 s pulse, coast, `after_exit` s more
     (or up to `stop_at` s, if given)."""
     own = plant is None
-    if own:
+    if plant is None:
         plant = Plant(fmu_path)
         plant.initialize(**case_params(k_m, depth))
     T, M, res = plant.get("T_trim", "M_elev_trim", "trim_residual")

@@ -55,6 +55,7 @@ def make_report(out: str, t: pa.Table, manifest: dict[str, Any]) -> dict[str, An
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.colors import Normalize
 
     pdir = os.path.join(out, "plots")
     os.makedirs(pdir, exist_ok=True)
@@ -127,7 +128,7 @@ def make_report(out: str, t: pa.Table, manifest: dict[str, Any]) -> dict[str, An
 
     # sensitivity: SRC per metric
     factors = numeric_factors(ok, manifest["factors"]) if ok.num_rows else []
-    sens = {}
+    sens: dict[str, dict[str, Any]] = {}  # metric -> {"src": factor -> SRC, "r2": R²}
     for m in metrics:
         r = src(ok, factors, m)
         if r is not None:
@@ -187,7 +188,7 @@ def make_report(out: str, t: pa.Table, manifest: dict[str, Any]) -> dict[str, An
 
     # response surface of one metric over two factors
     sm = manifest.get("surface") or ("d_eta" if "d_eta" in metrics else (metrics[0] if metrics else None))
-    if sm in metrics and len(factors) >= 2:
+    if sm is not None and sm in metrics and len(factors) >= 2:
         if sm in sens:
             pair = [f for f, _ in sorted(sens[sm]["src"].items(), key=lambda kv: -abs(kv[1]))][:2]
         else:
@@ -223,7 +224,9 @@ def make_report(out: str, t: pa.Table, manifest: dict[str, Any]) -> dict[str, An
             gx, gy = np.meshgrid(PX, PY)
             bad = ~np.isfinite(Z)
             # every grid point in its colour: cells at the edge of a blank region show too
-            a.scatter(gx[~bad], gy[~bad], c=Z[~bad], cmap="viridis", norm=cs.norm, s=28, edgecolors="k",
+            norm = cs.norm
+            assert isinstance(norm, Normalize)  # contourf's own (levels-based) Normalize
+            a.scatter(gx[~bad], gy[~bad], c=Z[~bad], cmap="viridis", norm=norm, s=28, edgecolors="k",
                       linewidths=0.5, zorder=3, clip_on=False)
             if bad.any():
                 a.plot(gx[bad], gy[bad], "rx", ms=6, clip_on=False, label=f"no finite {sm}")
@@ -253,8 +256,8 @@ def make_report(out: str, t: pa.Table, manifest: dict[str, Any]) -> dict[str, An
             a.contour(PX, PY, Zg, levels=14, colors="k", linewidths=0.3)
             title_extra = f" (quadratic fit, R² = {r2:.3f}" + (f"; {', '.join(others)} at median)" if others else ")")
         fig.colorbar(cs, ax=a, label=_label(manifest, sm))
-        k = slice(0, 5000)  # the cases as dots: the first 5000 (a sample of the design) keep the plot cheap
-        a.plot(tx[k], ty[k], "k.", ms=2, alpha=0.5)
+        first = slice(0, 5000)  # the cases as dots: the first 5000 (a sample of the design) keep the plot cheap
+        a.plot(tx[first], ty[first], "k.", ms=2, alpha=0.5)
         a.set_xlabel(("log10 " if logx else "") + fx)
         a.set_ylabel(("log10 " if logy else "") + fy)
         a.set_title(f"{_label(manifest, sm)} over {fx}, {fy}" + title_extra, fontsize=9)

@@ -27,6 +27,7 @@ import threading
 import time
 from bisect import bisect_left
 from dataclasses import dataclass
+from typing import Any
 
 from fmpy.fmi2 import fmi2Boolean, fmi2Integer, fmi2Real, fmi2ValueReference
 
@@ -139,7 +140,7 @@ class Instance:
         """Values of `variables` ([(name, type)]) in their order, one call per type."""
         key = tuple(variables)
         if key not in self._metric_bufs:
-            groups = {}
+            groups: dict[str, list[tuple[int, int]]] = {}  # FMI type -> [(position, value reference)]
             for i, (name, typ) in enumerate(variables):
                 groups.setdefault(typ, []).append((i, self.plant.vr[name]))
             bufs = []
@@ -150,7 +151,7 @@ class Instance:
                 vrs = (fmi2ValueReference * len(items))(*[v for _, v in items])
                 bufs.append((typ, fn, vrs, (ctype * len(items))(), [i for i, _ in items]))
             self._metric_bufs[key] = bufs
-        out = [None] * len(variables)
+        out: list[float | int | bool | None] = [None] * len(variables)
         for typ, fn, vrs, vals, idx in self._metric_bufs[key]:
             self._check(fn(self.component, vrs, len(vrs), vals), f"fmi2Get{typ}")
             for j, i in enumerate(idx):
@@ -236,7 +237,7 @@ def run_case(inst: Instance, step: float, end: float, fmu_params: dict, scenario
     """One case on `inst`; never raises for a case's own failure (status "error")."""
     t_wall = time.perf_counter()
     inst.reset_or_renew()
-    out = {"status": "ok", "message": "", "T_trim": None, "M_elev_trim": None,
+    out: dict[str, Any] = {"status": "ok", "message": "", "T_trim": None, "M_elev_trim": None,
            "traj_etad_min": None, "traj_d_depth_max": None, "metrics": [None] * len(metric_vars)}
     try:
         force = scenario["pulse_force"]
@@ -323,7 +324,7 @@ def run_batch(src: FmuSource, blob, step: float, end: float, metric_vars, cases)
     cases = list(cases)
     crash_hook(c[0] for c in cases)
     inst = instance(src, blob)
-    cols = {"case": []}
+    cols: dict[str, Any] = {"case": []}  # column name -> values; "_worker": the worker's counters
     for k in RESULT_FIELDS:
         cols[k] = []
     for name, _ in metric_vars:

@@ -457,7 +457,7 @@ class Study:
     """A checked study: its design, run settings, factors, constants, limits and report choice."""
 
     kind: str
-    cases: int
+    cases: int | None         # None for a grid (its size is the product of the levels)
     seed: int | None
     step: float
     end: float
@@ -503,7 +503,7 @@ class Study:
             rows = list(itertools.product(*levels))
             return {f.name: _column([r[j] for r in rows]) for j, f in enumerate(self.factors)}
         rng = np.random.default_rng(self.seed)
-        n = self.cases
+        n = self.sampled_cases()
         out = {}
         if self.kind == "sobol":
             u = self.sobol_unit_sample()
@@ -516,13 +516,19 @@ class Study:
             out[f.name] = _column(list(f.ppf(u)))
         return out
 
-    def n_cases(self):
+    def sampled_cases(self) -> int:
+        """`cases` of a sampled design (lhs, mc; sobol: its base points N); a grid has none."""
+        if self.cases is None:
+            raise ValueError(f"a {self.kind} design has no `cases`")
+        return self.cases
+
+    def n_cases(self) -> int:
         """The number of cases: the grid's product of levels, N (k + 2) for Sobol, else `cases`."""
         if self.kind == "grid":
             return int(np.prod([len(f.levels) for f in self.factors]))
         if self.kind == "sobol":
-            return self.cases * (len(self.factors) + 2)
-        return self.cases
+            return self.sampled_cases() * (len(self.factors) + 2)
+        return self.sampled_cases()
 
     def sobol_problem(self) -> dict:
         """SALib's problem of a sobol design: every factor on [0, 1], the uniform that its
@@ -534,7 +540,7 @@ class Study:
         base points and k factors, scrambled Sobol' sequence seeded by `seed`) in the unit
         hypercube; case i is row i."""
         from SALib.sample import sobol as saltelli
-        return saltelli.sample(self.sobol_problem(), self.cases, calc_second_order=False, scramble=True,
+        return saltelli.sample(self.sobol_problem(), self.sampled_cases(), calc_second_order=False, scramble=True,
                                seed=self.seed)
 
 
@@ -626,7 +632,7 @@ def parse_study(raw: dict, info: FmuInfo, extra_components=()) -> Study:
         raise StudyError("factors", "no factors: give at least one [factors.NAME] table")
     factors = [parse_factor(name, spec, kind, targets) for name, spec in fs.items()]
 
-    setters = {}
+    setters: dict[str, str] = {}  # target name -> the factor that sets it
     for f in factors:
         for t in ([f.target.name] if f.target else []) + list(f.sets):
             if t in setters:
