@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Every test: formatting and lints (Rust: rustfmt, clippy; Python: ruff, mypy), the Rust
-# unit and integration tests, the FMU packaged for every platform and checked, the FMPy / libcosimpy / fmi-crate / Wine / Dask
-# suites against it, then the bounded reliability jobs.
+# unit and integration tests, the FMU packaged for every platform and checked, the FMPy /
+# libcosimpy / fmi-crate / Wine / Dask suites against it, then the bounded reliability jobs.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
