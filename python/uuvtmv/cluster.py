@@ -19,14 +19,17 @@ import sys
 import threading
 import time
 from collections.abc import Callable, Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from .errors import SweepError
 from .plan import Plan
 from .runner import Cases, FmuSource, run_batch
+from .store import write_part
+
+if TYPE_CHECKING:
+    from dask.typing import Key
 
 RUNNERS = ("compiled", "fmpy")
-from .store import write_part
 
 PKG_PARENT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -43,7 +46,8 @@ def local_cluster(workers: int, dashboard: bool) -> Any:
         os.environ["PYTHONPATH"] = PKG_PARENT + (os.pathsep + pp if pp else "")
     # Ctrl-C is the client's: the workers start with SIGINT ignored (inherited) and are
     # shut down by the client, instead of each printing a KeyboardInterrupt traceback
-    old = signal.signal(signal.SIGINT, signal.SIG_IGN) if threading.current_thread() is threading.main_thread() else None
+    on_main = threading.current_thread() is threading.main_thread()
+    old = signal.signal(signal.SIGINT, signal.SIG_IGN) if on_main else None
     try:
         # a worker holds only the task it runs (worker-saturation 1.0 with one thread), so a
         # worker's death is held against that batch alone, and reported at once
@@ -89,7 +93,7 @@ def run_dask(plan: Plan, src: FmuSource, out: str, batches: Sequence[Sequence[in
                 blob = client.scatter(f.read(), broadcast=True)
         st = plan.study
 
-        attempt: dict[str, tuple[Sequence[int], int]] = {}  # future key -> (its cases, attempt)
+        attempt: dict[Key, tuple[Sequence[int], int]] = {}  # future key -> (its cases, attempt)
 
         def submit(cases: Sequence[int], n: int = 0) -> Any:
             if runner == "compiled":

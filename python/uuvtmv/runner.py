@@ -7,7 +7,7 @@ leaves the instance unusable (Reset fails) it is freed and instantiated anew.
 
 A case is the paper's scenario: setupExperiment, set the parameters, initialize, read the
 calculated trim `T_trim`, `M_elev_trim` and feed it as `T_thrust`, `M_elev`, hold `f_sep`
-at `pulse_force` from `pulse_start` for `pulse_duration`, coast to `end`. Communication
+at `pulse_force` from `fire_time` for `pulse_duration`, coast to `end`. Communication
 points are the grid k*step with the two pulse edges put in exactly (the FMU takes any step
 size), so the FMU's event metrics do not depend on the step. Inputs are set only when
 they change. The trajectory's least pitch rate and deepest sinking since the release are
@@ -18,7 +18,6 @@ do not depend on the step either, and nothing is read between communication poin
 from __future__ import annotations
 
 import atexit
-import ctypes
 import hashlib
 import math
 import os
@@ -28,6 +27,7 @@ import threading
 import time
 from bisect import bisect_left
 from dataclasses import dataclass
+from typing import Any
 
 from fmpy.fmi2 import fmi2Boolean, fmi2Integer, fmi2Real, fmi2ValueReference
 
@@ -45,7 +45,8 @@ class FmuSource:
     path: str
 
     @classmethod
-    def of(cls, path: str) -> "FmuSource":
+    def of(cls, path: str) -> FmuSource:
+        """The FMU at `path` (made absolute) with its SHA-256."""
         path = os.path.abspath(path)
         with open(path, "rb") as f:
             return cls(hashlib.sha256(f.read()).hexdigest(), path)
@@ -130,7 +131,8 @@ class Instance:
         if status > 1:  # fmi2OK = 0, fmi2Warning = 1
             raise FmuError(f"{what} returned status {status}")
 
-    def set_f(self, value: float):
+    def set_f(self, value: float) -> None:
+        """Set the input `f_sep` (N) with one fmi2SetReal on a preallocated buffer."""
         self._f[0] = value
         self._check(self._setReal(self.component, self._vr_f, 1, self._f), "fmi2SetReal(f_sep)")
 
@@ -138,7 +140,7 @@ class Instance:
         """Values of `variables` ([(name, type)]) in their order, one call per type."""
         key = tuple(variables)
         if key not in self._metric_bufs:
-            groups = {}
+            groups: dict[str, list[tuple[int, int]]] = {}  # FMI type -> [(position, value reference)]
             for i, (name, typ) in enumerate(variables):
                 groups.setdefault(typ, []).append((i, self.plant.vr[name]))
             bufs = []
@@ -149,7 +151,7 @@ class Instance:
                 vrs = (fmi2ValueReference * len(items))(*[v for _, v in items])
                 bufs.append((typ, fn, vrs, (ctype * len(items))(), [i for i, _ in items]))
             self._metric_bufs[key] = bufs
-        out = [None] * len(variables)
+        out: list[float | int | bool | None] = [None] * len(variables)
         for typ, fn, vrs, vals, idx in self._metric_bufs[key]:
             self._check(fn(self.component, vrs, len(vrs), vals), f"fmi2Get{typ}")
             for j, i in enumerate(idx):
@@ -157,16 +159,17 @@ class Instance:
                 out[i] = bool(v) if typ == "Boolean" else v
         return out
 
-    def error_log(self):
+    def error_log(self) -> list[str]:
+        """The FMU's logged messages of status error or worse; all of them when there is none."""
         return [m for s, _, m in self.log if s >= 2] or [m for _, _, m in self.log]
 
 
 class FmuError(RuntimeError):
-    pass
+    """An FMI call returned fmi2Error or worse."""
 
 
 class CaseError(ValueError):
-    pass
+    """A case's scenario values cannot be run (the case fails, the sweep goes on)."""
 
 
 def instance(src: FmuSource, blob: bytes | None = None) -> Instance:
@@ -234,18 +237,18 @@ def run_case(inst: Instance, step: float, end: float, fmu_params: dict, scenario
     """One case on `inst`; never raises for a case's own failure (status "error")."""
     t_wall = time.perf_counter()
     inst.reset_or_renew()
-    out = {"status": "ok", "message": "", "T_trim": None, "M_elev_trim": None,
+    out: dict[str, Any] = {"status": "ok", "message": "", "T_trim": None, "M_elev_trim": None,
            "traj_etad_min": None, "traj_d_depth_max": None, "metrics": [None] * len(metric_vars)}
     try:
         force = scenario["pulse_force"]
-        start = scenario["pulse_start"]
+        start = scenario["fire_time"]
         duration = scenario["pulse_duration"]
         if not math.isfinite(force):
             raise CaseError(f"pulse_force = {force!r} is not finite")
         if not duration >= 1e-6:
             raise CaseError(f"pulse_duration = {duration!r} must be >= 1e-6 s")
         if not 0 <= start < end:
-            raise CaseError(f"pulse_start = {start!r} must be in [0, end = {end!r})")
+            raise CaseError(f"fire_time = {start!r} must be in [0, end = {end!r})")
         stop = start + duration
         pts = communication_points(step, end, (start, stop))
         i0 = pts.index(start) if start > 0 else 0
@@ -321,7 +324,7 @@ def run_batch(src: FmuSource, blob, step: float, end: float, metric_vars, cases)
     cases = list(cases)
     crash_hook(c[0] for c in cases)
     inst = instance(src, blob)
-    cols = {"case": []}
+    cols: dict[str, Any] = {"case": []}  # column name -> values; "_worker": the worker's counters
     for k in RESULT_FIELDS:
         cols[k] = []
     for name, _ in metric_vars:
