@@ -44,7 +44,8 @@ def build_trivial(out_dir):
         sys.exit("bench_dostep: FMI 2 headers not found (build the project once: they come with fmi-sys)")
     src = os.path.join(ROOT, "benches", "trivial_fmu")
     so = os.path.join(out_dir, "Trivial.so")
-    subprocess.run(["gcc", "-O2", "-shared", "-fPIC", "-I", hdr[0], os.path.join(src, "trivial.c"), "-o", so], check=True)
+    subprocess.run(["gcc", "-O2", "-shared", "-fPIC", "-I", hdr[0], os.path.join(src, "trivial.c"), "-o", so],
+                   check=True)
     fmu = os.path.join(out_dir, "Trivial.fmu")
     with zipfile.ZipFile(fmu, "w") as z:
         z.write(os.path.join(src, "modelDescription.xml"), "modelDescription.xml")
@@ -112,10 +113,9 @@ def main():
                 restart(trivial)
                 tt.append(time_run(trivial, n, mode, None, 0, 0.0, [0] * len(outs)))
             results[mode] = (min(tp), min(tt))
-        print("per 1-ms communication step through FMPy 0.3.32 (best of %d runs of %d steps; %s)"
-              % (args.repeat, n, load()))
+        print(f"per 1-ms communication step through FMPy 0.3.32 (best of {args.repeat} runs of {n} steps; {load()})")
         labels = dict(plain="plain: doStep", closed="closed loop: setReal(M_elev) + doStep",
-                      triple="setReal + doStep + getReal(%d)" % len(OUTPUTS))
+                      triple=f"setReal + doStep + getReal({len(OUTPUTS)})")
         targets = dict(plain="<= 1.2", closed="<= 1.3", triple="")
         for mode, label in labels.items():
             p, t = results[mode]
@@ -134,6 +134,7 @@ def fmi3_beside_fmi2(plant2, pvr, T, M, n, k0, k1, repeat):
     event mode and early return on, where the master stops at the plant's events and
     handles them."""
     import ctypes
+
     from fmpy.fmi3 import FMU3Slave
 
     path3 = os.path.join(ROOT, "target", "fmu", "fmi3", "UuvTmvSeparation.fmu")
@@ -225,7 +226,7 @@ def fmi3_beside_fmi2(plant2, pvr, T, M, n, k0, k1, repeat):
 
     def fmpy2():
         start2()
-        return time_run_edges(plant2, pvr, n, k0, k1)
+        return time_run(plant2, n, "plain", pvr["f_sep"], pulse=(k0, k1))
 
     def null_calls():
         """The ctypes cost of each bare call alone: a NULL instance returns at once."""
@@ -251,8 +252,8 @@ def fmi3_beside_fmi2(plant2, pvr, T, M, n, k0, k1, repeat):
     b = {k: min(v) for k, v in best.items()}
     s3.freeInstance()
     s3e.freeInstance()
-    print("FMI 3.0 beside FMI 2.0: the plant's doStep, the same binary (best of %d interleaved runs of %d steps)"
-          % (repeat, n))
+    print(f"FMI 3.0 beside FMI 2.0: the plant's doStep, the same binary (best of {repeat} interleaved runs "
+          f"of {n} steps)")
     in2, in3 = b["bare2"] - b["null2"], b["bare3"] - b["null3"]
     print(f"  inside the FMU (bare call less the same call on a NULL instance):"
           f" fmi2DoStep {in2:5.2f} µs   fmi3DoStep {in3:5.2f} µs   ratio {in3 / in2:5.2f} (target <= 1)")

@@ -13,7 +13,7 @@ import argparse
 import json
 import os
 
-from .control_study import CONTROLLERS, Case, simulate
+from .closed_loop import CONTROLLERS, Case, simulate
 from .driver import ROOT
 
 PRESET = os.path.join(ROOT, "resources", "added_mass_slender_body.json")
@@ -31,6 +31,7 @@ def variants() -> list[tuple[str, dict]]:
 
 
 def main(argv=None):
+    """Run the control study's loops on the plant with and without added mass and print the table."""
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--recovery", type=float, default=60.0, help="s simulated after the fire")
     args = ap.parse_args(argv)

@@ -46,6 +46,8 @@ from statistics import NormalDist
 
 import numpy as np
 
+from .driver import FIRE_TIME, MASS_CASES, SCENARIO
+
 
 class StudyError(ValueError):
     """A study file problem; the message starts with the key it is about."""
@@ -79,7 +81,9 @@ class Component:
 # The master's scenario factors: the ejection pulse on f_sep (the study's targets besides the
 # FMU's parameters; not the paper's timeline, which is `driver.SCENARIO`).
 SCENARIO_FACTORS = Component("scenario", {"pulse_force": "Real", "pulse_duration": "Real", "fire_time": "Real"},
-                             defaults={"pulse_force": 145600.0, "pulse_duration": 0.06, "fire_time": 0.3})
+                             # The paper's k_m = 5 pulse and timeline (data/paper.json).
+                             defaults={"pulse_force": MASS_CASES[5]["f"],
+                                       "pulse_duration": SCENARIO["pulse_duration_s"], "fire_time": FIRE_TIME})
 
 # The study key and scenario factor `fire_time` was called `pulse_start` before; say so.
 RENAMED_PULSE_START = "`pulse_start` was renamed `fire_time` (the Launcher FMU's name): write fire_time"

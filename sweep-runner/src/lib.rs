@@ -13,7 +13,7 @@
 //! 3. the calculated trim `T_trim`, `M_elev_trim` read and set as the inputs
 //!    `T_thrust`, `M_elev`,
 //! 4. `fmi2DoStep` over the communication points t_k = k·step with the pulse edges
-//!    t_s = pulse_start and t_s + pulse_duration put in exactly ([`communication_points`]),
+//!    t_s = fire_time and t_s + pulse_duration put in exactly ([`communication_points`]),
 //!    `f_sep` = pulse_force on [t_s, t_s + duration) and 0 elsewhere, set only when it
 //!    changes,
 //! 5. the trajectory extrema (`etad_min`, `sink_max`) and the discrete metrics read into

@@ -11,11 +11,10 @@ import zipfile
 
 import numpy as np
 import pytest
+from conftest import FMU_DIR, PROFILES
 from fmpy import extract, read_model_description, simulate_fmu
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi3 import FMU3Slave, fmi3Error
-
-from conftest import FMU_DIR, PROFILES
 
 FMI3_DIR = os.path.join(FMU_DIR, "fmi3")
 
@@ -333,7 +332,7 @@ def test_fmi2_state_is_refused_by_fmi3_and_the_token_is_checked(name):
     log = []
     f = FMU3Slave(guid="{00000000-0000-0000-0000-000000000000}", unzipDirectory=d,
                   modelIdentifier=md.coSimulation.modelIdentifier, instanceName="x")
-    with pytest.raises(Exception):
+    with pytest.raises(Exception, match="Failed to instantiate"):  # noqa: B017 - FMPy raises a bare Exception
         f.instantiate(logMessage=lambda env, status, cat, msg: log.append(msg.decode()))
     assert any("instantiationToken" in m for m in log), log
     shutil.rmtree(d, ignore_errors=True)
@@ -384,6 +383,7 @@ def test_fmi3_random_call_sequences_leave_the_instance_usable(name):
     Mode and early return on: every call returns OK, Error or Discard, never Fatal, and
     after Reset the instance reproduces a fresh run bit for bit."""
     import random
+
     from fmpy.fmi3 import fmi3Discard
 
     prof = PROFILES[name]
@@ -467,8 +467,8 @@ def test_fmi3_win64_under_wine_matches_linux64_and_fmi2(tmp_path):
     under Wine (built with mingw-w64: LoadLibrary, a Windows resource path) and on its
     x86_64-linux library natively: the two agree to 1e-9, stop at the exit, and equal the
     FMI 2.0 linux64 run of fmu_host.c bit for bit."""
-    import subprocess
     import xml.etree.ElementTree as ET
+
     from test_platforms import HERE, HOST_VARS, MINGW, check, parse_host, windows_path, wine_env
 
     d = tmp_path / "fmu3 dir #1"
@@ -520,6 +520,7 @@ def test_fmu_check_passes_every_fmi3_binary_under_its_platform_tuple(name, tmp_p
     those of the FMI 2.0 archive's platforms."""
     import json
     import subprocess
+
     from test_platforms import CHECK
     assert os.path.exists(CHECK), f"{CHECK} is missing: cargo build --release -p fmu-check"
     d = tmp_path / "fmu"

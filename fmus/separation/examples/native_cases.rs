@@ -5,13 +5,13 @@
 //! native_cases RESOURCES_DIR STEP END < cases.txt
 //! ```
 //!
-//! Each line of stdin is one case: `depth0 pulse_force pulse_start pulse_duration` (m, N,
+//! Each line of stdin is one case: `depth0 pulse_force fire_time pulse_duration` (m, N,
 //! s, s). The parameters are the FMU's defaults (its `parameters.json`, and `hydro.json`
 //! over it, from RESOURCES_DIR, through [`uuv_tmv_fmu::load_parameters`]) with `depth0`
 //! set. A case is what the FMU does for the sweep: the cruise trim at η0 as the inputs,
 //! then `Plant::advance` to each communication point t_k = k·step with the pulse edges in
 //! exactly (the grid of `uuvtmv.runner.communication_points`), `f_sep` = pulse_force on
-//! [pulse_start, pulse_start + pulse_duration). Prints, on one line: cases, seconds for
+//! [fire_time, fire_time + pulse_duration). Prints, on one line: cases, seconds for
 //! all of them (wall, after reading the input), the process's CPU seconds for them, and
 //! the sum of the finite Δη of the cases that completed (a check that they are the same cases).
 
