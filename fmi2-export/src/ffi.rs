@@ -20,12 +20,13 @@ use std::ffi::c_char;
 #[allow(non_camel_case_types)]
 pub type size_t = usize;
 
+use crate::create::{create, Request, ResourceArg};
 use crate::instance::{allowed, Instance, Res, Snapshot};
-use crate::logging::{Status, LOG_STATUS_ERROR, LOG_STATUS_WARNING};
-use crate::model::{InstantiateContext, Model};
-use crate::model_description::{guid_of, unit_table};
+use crate::logging::{Status, LOG_STATUS_ERROR};
+use crate::model::Model;
+use crate::model_description::guid_of;
 use crate::resources::uri_to_path;
-use crate::variable::{check_table, VarType};
+use crate::variable::VarType;
 
 /// fmi2Status of a layer status.
 pub fn to_c(s: Status) -> fmi2Status {
@@ -102,7 +103,8 @@ pub unsafe fn with_instance<M: Model>(
     }
 }
 
-unsafe fn c_str(p: fmi2String) -> Option<String> {
+/// A C string as Rust (None for NULL; invalid UTF-8 replaced).
+pub(crate) unsafe fn c_str(p: *const c_char) -> Option<String> {
     if p.is_null() {
         None
     } else {
@@ -151,7 +153,8 @@ struct CLogger {
 // pointer is only passed back to the master's own logger.
 unsafe impl Send for CLogger {}
 
-fn c_string(s: &str) -> CString {
+/// A Rust string as C (an inner NUL becomes a space).
+pub(crate) fn c_string(s: &str) -> CString {
     CString::new(s.replace('\0', " ")).unwrap_or_default()
 }
 
@@ -214,6 +217,7 @@ unsafe fn instantiate_inner<M: Model>(
     functions: *const fmi2CallbackFunctions,
     logging_on: bool,
 ) -> fmi2Component {
+    const F: &str = "fmi2Instantiate";
     if functions.is_null() {
         return std::ptr::null_mut();
     }
@@ -228,69 +232,38 @@ unsafe fn instantiate_inner<M: Model>(
         env: cb.componentEnvironment,
         name: c_string(&name),
     };
-    let fail = |msg: String| {
+    if fmu_type != fmi2Type_fmi2CoSimulation {
         sink.call(
             Status::Error,
             LOG_STATUS_ERROR,
-            &format!("fmi2Instantiate: {msg}"),
+            &format!(
+                "{F}: {} is a co-simulation FMU; fmuType = {fmu_type} is not supported",
+                M::info().model_identifier
+            ),
         );
-        std::ptr::null_mut()
-    };
-    let info = M::info();
-    if name.is_empty() {
-        return fail("instanceName must be a non-empty string".into());
+        return std::ptr::null_mut();
     }
-    if fmu_type != fmi2Type_fmi2CoSimulation {
-        return fail(format!(
-            "{} is a co-simulation FMU; fmuType = {fmu_type} is not supported",
-            info.model_identifier
-        ));
-    }
-    let vars = M::variables();
-    if let Err(e) = check_table(&vars, &unit_table::<M>()) {
-        return fail(format!("the model's variable table is invalid: {e}"));
-    }
-    let guid = guid_of(&vars);
-    match unsafe { c_str(fmu_guid) } {
-        Some(g) if g == guid => {}
-        g => {
-            return fail(format!(
-                "fmuGUID {:?} does not match this binary's {guid} (modelDescription.xml and binary from different builds?)",
-                g.unwrap_or_default(),
-            ))
-        }
-    }
-    let resource_dir = match unsafe { c_str(resource_location) } {
-        None => {
-            if logging_on {
-                sink.call(
-                    Status::Warning,
-                    LOG_STATUS_WARNING,
-                    "fmi2Instantiate: no resource location given",
-                );
-            }
-            None
-        }
+    let resource = match unsafe { c_str(resource_location) } {
+        None => ResourceArg::Absent,
         Some(uri) => match uri_to_path(&uri) {
-            Ok(p) => Some(p),
-            Err(e) => return fail(e),
+            Ok(p) => ResourceArg::Dir(p),
+            Err(e) => ResourceArg::Invalid(e),
         },
     };
-    let ctx = InstantiateContext {
-        instance_name: &name,
-        resource_dir,
+    let request = Request {
+        function: F,
+        name,
+        token: unsafe { c_str(fmu_guid) },
+        token_name: "fmuGUID",
+        expected_token: guid_of::<M>,
+        resource,
+        resource_name: "resource location",
         logging_on,
     };
-    let filter = crate::logging::LogFilter::new(info.log_categories, logging_on);
-    let call = |s: Status, c: &str, m: &str| sink.call(s, c, m);
-    let model = match M::instantiate(&ctx, &crate::logging::Logger::new(&call, &filter)) {
-        Ok(m) => m,
-        Err(e) => return fail(e.0),
-    };
-    let sink_box: crate::logging::LogSink = Box::new(move |s, c, m| sink.call(s, c, m));
-    match Instance::new(name, guid, vars, model, logging_on, sink_box) {
-        Ok(inst) => Box::into_raw(Box::new(inst)) as fmi2Component,
-        Err(_) => std::ptr::null_mut(),
+    let instance = create::<M>(request, Box::new(move |s, c, m| sink.call(s, c, m)));
+    match instance {
+        Some(inst) => Box::into_raw(Box::new(inst)) as fmi2Component,
+        None => std::ptr::null_mut(),
     }
 }
 

@@ -25,6 +25,7 @@
 //! exported with it, and the layer's test model.
 #![deny(missing_docs)]
 
+pub mod create;
 pub mod ffi;
 pub mod fmi3;
 pub mod instance;

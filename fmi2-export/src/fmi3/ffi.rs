@@ -9,16 +9,16 @@
 //! C ABI, and the master's logger is the only channel.
 #![allow(clippy::missing_safety_doc, clippy::too_many_arguments)]
 
-use std::ffi::{c_char, CStr, CString};
+use std::ffi::c_char;
 use std::path::PathBuf;
 
 use super::types::*;
-use crate::ffi::{guard, with_instance};
+use crate::create::{create, Request, ResourceArg};
+use crate::ffi::{c_str, c_string, guard, with_instance};
 use crate::instance::{allowed, Fmi3Options, Instance, ModelState, Res, Snapshot};
-use crate::logging::{LogFilter, LogSink, Logger, Status, LOG_STATUS_ERROR, LOG_STATUS_WARNING};
-use crate::model::{InstantiateContext, Model};
-use crate::model_description::unit_table;
-use crate::variable::{check_table, VarType};
+use crate::logging::{LogSink, Status, LOG_STATUS_ERROR};
+use crate::model::Model;
+use crate::variable::VarType;
 
 /// fmi3Status of a layer status (the same numbers as fmi2Status).
 pub fn to_c(s: Status) -> fmi3Status {
@@ -41,15 +41,6 @@ pub unsafe fn with<M: Model>(
     unsafe { with_instance::<M>(c, func, f) as fmi3Status }
 }
 
-unsafe fn c_str(p: fmi3String) -> Option<String> {
-    if p.is_null() {
-        None
-    } else {
-        // SAFETY: FMI strings are NUL-terminated.
-        Some(unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned())
-    }
-}
-
 unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
     if n == 0 {
         Some(&[])
@@ -70,10 +61,6 @@ unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
         // SAFETY: the caller provides room for n elements (FMI contract).
         Some(unsafe { std::slice::from_raw_parts_mut(p, n) })
     }
-}
-
-fn c_string(s: &str) -> CString {
-    CString::new(s.replace('\0', " ")).unwrap_or_default()
 }
 
 /// The master's logMessage callback and environment.
@@ -133,69 +120,31 @@ unsafe fn instantiate_inner<M: Model>(
     env: fmi3InstanceEnvironment,
     log_message: fmi3LogMessageCallback,
 ) -> fmi3Instance {
-    const F: &str = "fmi3InstantiateCoSimulation";
     // FMI 3.0 allows a NULL logMessage: the instance then logs nothing.
     let sink: Option<CLogger> = log_message.map(|log| CLogger { log, env });
-    let say = |s: Status, c: &str, m: &str| {
-        if let Some(l) = &sink {
-            l.call(s, c, m)
-        }
+    let resource = match unsafe { c_str(resource_path) } {
+        None => ResourceArg::Absent,
+        Some(p) if p.is_empty() => ResourceArg::Invalid("resourcePath is an empty string".into()),
+        Some(p) => ResourceArg::Dir(PathBuf::from(p)),
     };
-    let fail = |msg: String| {
-        say(Status::Error, LOG_STATUS_ERROR, &format!("{F}: {msg}"));
-        std::ptr::null_mut()
-    };
-    let name = unsafe { c_str(instance_name) }.unwrap_or_default();
-    if name.is_empty() {
-        return fail("instanceName must be a non-empty string".into());
-    }
-    let vars = M::variables();
-    if let Err(e) = check_table(&vars, &unit_table::<M>()) {
-        return fail(format!("the model's variable table is invalid: {e}"));
-    }
-    let expected = super::model_description::token_of(&vars);
-    match unsafe { c_str(token) } {
-        Some(g) if g == expected => {}
-        g => {
-            return fail(format!(
-                "instantiationToken {:?} does not match this binary's {expected} (modelDescription.xml and binary from different builds?)",
-                g.unwrap_or_default(),
-            ))
-        }
-    }
-    let resource_dir = match unsafe { c_str(resource_path) } {
-        None => {
-            if logging_on {
-                say(
-                    Status::Warning,
-                    LOG_STATUS_WARNING,
-                    &format!("{F}: no resource path given"),
-                );
-            }
-            None
-        }
-        Some(p) if p.is_empty() => return fail("resourcePath is an empty string".into()),
-        Some(p) => Some(PathBuf::from(p)),
-    };
-    let ctx = InstantiateContext {
-        instance_name: &name,
-        resource_dir,
+    let request = Request {
+        function: "fmi3InstantiateCoSimulation",
+        name: unsafe { c_str(instance_name) }.unwrap_or_default(),
+        token: unsafe { c_str(token) },
+        token_name: "instantiationToken",
+        expected_token: super::model_description::token_of::<M>,
+        resource,
+        resource_name: "resource path",
         logging_on,
-    };
-    let info = M::info();
-    let filter = LogFilter::new(info.log_categories, logging_on);
-    let model = match M::instantiate(&ctx, &Logger::new(&say, &filter)) {
-        Ok(m) => m,
-        Err(e) => return fail(e.0),
     };
     let sink_box: LogSink = Box::new(move |s, c, m| {
         if let Some(l) = &sink {
             l.call(s, c, m)
         }
     });
-    match Instance::new(name, expected, vars, model, logging_on, sink_box) {
-        Ok(inst) => Box::into_raw(Box::new(inst.with_fmi3(options))) as fmi3Instance,
-        Err(_) => std::ptr::null_mut(),
+    match create::<M>(request, sink_box) {
+        Some(inst) => Box::into_raw(Box::new(inst.with_fmi3(options))) as fmi3Instance,
+        None => std::ptr::null_mut(),
     }
 }
 
