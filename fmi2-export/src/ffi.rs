@@ -520,43 +520,145 @@ pub unsafe fn set_string<M: Model>(
 
 type StatePtr<M> = *mut Snapshot<<M as Model>::State>;
 
+/// An FMU-state handle of either ABI (fmi2FMUstate, fmi3FMUState: both `void*`).
+pub(crate) type StateHandle = *mut std::ffi::c_void;
+
+/// The FMU-state functions of both ABIs, named `f` in messages (fmi2GetFMUstate,
+/// fmi3GetFMUState, …); the C types of the two ABIs are the same pointers and sizes.
+pub(crate) mod fmu_state {
+    use super::*;
+
+    /// Get(FMU state): a new state, or the master's own overwritten.
+    pub unsafe fn get<M: Model>(
+        f: &'static str,
+        c: fmi2Component,
+        state: *mut StateHandle,
+    ) -> fmi2Status {
+        unsafe {
+            with_instance::<M>(c, f, |inst| {
+                if state.is_null() {
+                    return Err(inst.error(format!("{f}: the FMU state argument is NULL")));
+                }
+                let current = *state as StatePtr<M>;
+                // A non-null pointer that is not ours is not overwritten: a new state is made.
+                let ptr = inst.get_fmu_state((!current.is_null()).then_some(current))?;
+                *state = ptr as StateHandle;
+                Ok(())
+            })
+        }
+    }
+
+    /// Set(FMU state).
+    pub unsafe fn set<M: Model>(
+        f: &'static str,
+        c: fmi2Component,
+        state: StateHandle,
+    ) -> fmi2Status {
+        unsafe { with_instance::<M>(c, f, |inst| inst.set_fmu_state(state as StatePtr<M>)) }
+    }
+
+    /// Free(FMU state); a NULL state is fine.
+    pub unsafe fn free<M: Model>(
+        f: &'static str,
+        c: fmi2Component,
+        state: *mut StateHandle,
+    ) -> fmi2Status {
+        unsafe {
+            with_instance::<M>(c, f, |inst| {
+                if state.is_null() {
+                    return Ok(());
+                }
+                inst.free_fmu_state(*state as StatePtr<M>)?;
+                *state = std::ptr::null_mut();
+                Ok(())
+            })
+        }
+    }
+
+    /// Serialized(FMU state) size.
+    pub unsafe fn size<M: Model>(
+        f: &'static str,
+        c: fmi2Component,
+        state: StateHandle,
+        size: *mut usize,
+    ) -> fmi2Status {
+        unsafe {
+            with_instance::<M>(c, f, |inst| {
+                if size.is_null() {
+                    return Err(inst.error(format!("{f}: size is NULL")));
+                }
+                let bytes = inst.serialize_fmu_state(f, state as StatePtr<M>)?;
+                *size = bytes.len();
+                Ok(())
+            })
+        }
+    }
+
+    /// Serialize(FMU state) into the master's buffer of `size` bytes; `size_fn` names the
+    /// function that tells the size, for the message.
+    pub unsafe fn serialize<M: Model>(
+        f: &'static str,
+        size_fn: &'static str,
+        c: fmi2Component,
+        state: StateHandle,
+        serialized: *mut u8,
+        size: usize,
+    ) -> fmi2Status {
+        unsafe {
+            with_instance::<M>(c, f, |inst| {
+                let bytes = inst.serialize_fmu_state(f, state as StatePtr<M>)?;
+                if size < bytes.len() {
+                    return Err(inst.error(format!(
+                        "{f}: buffer of {size} bytes is too small; {} needed ({size_fn})",
+                        bytes.len()
+                    )));
+                }
+                let Some(out) = slice_mut(serialized, bytes.len()) else {
+                    return Err(inst.error(format!("{f}: serializedState is NULL")));
+                };
+                out.copy_from_slice(&bytes);
+                Ok(())
+            })
+        }
+    }
+
+    /// Deserialize(FMU state) from `size` bytes into a new state.
+    pub unsafe fn deserialize<M: Model>(
+        f: &'static str,
+        c: fmi2Component,
+        serialized: *const u8,
+        size: usize,
+        state: *mut StateHandle,
+    ) -> fmi2Status {
+        unsafe {
+            with_instance::<M>(c, f, |inst| {
+                if state.is_null() {
+                    return Err(inst.error(format!("{f}: the FMU state argument is NULL")));
+                }
+                let Some(bytes) = slice(serialized, size) else {
+                    return Err(inst.error(format!("{f}: serializedState is NULL")));
+                };
+                let ptr = inst.deserialize_fmu_state(bytes)?;
+                *state = ptr as StateHandle;
+                Ok(())
+            })
+        }
+    }
+}
+
 /// fmi2GetFMUstate.
 pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
-    unsafe {
-        with_instance::<M>(c, "fmi2GetFMUstate", |inst| {
-            if state.is_null() {
-                return Err(inst.error("fmi2GetFMUstate: FMUstate is NULL"));
-            }
-            let current = *state as StatePtr<M>;
-            // A non-null pointer that is not ours is not overwritten: a new state is made.
-            let ptr = inst.get_fmu_state((!current.is_null()).then_some(current))?;
-            *state = ptr as fmi2FMUstate;
-            Ok(())
-        })
-    }
+    unsafe { fmu_state::get::<M>("fmi2GetFMUstate", c, state) }
 }
 
 /// fmi2SetFMUstate.
 pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
-    unsafe {
-        with_instance::<M>(c, "fmi2SetFMUstate", |inst| {
-            inst.set_fmu_state(state as StatePtr<M>)
-        })
-    }
+    unsafe { fmu_state::set::<M>("fmi2SetFMUstate", c, state) }
 }
 
 /// fmi2FreeFMUstate.
 pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
-    unsafe {
-        with_instance::<M>(c, "fmi2FreeFMUstate", |inst| {
-            if state.is_null() {
-                return Ok(());
-            }
-            inst.free_fmu_state(*state as StatePtr<M>)?;
-            *state = std::ptr::null_mut();
-            Ok(())
-        })
-    }
+    unsafe { fmu_state::free::<M>("fmi2FreeFMUstate", c, state) }
 }
 
 /// fmi2SerializedFMUstateSize.
@@ -565,17 +667,7 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(
     state: fmi2FMUstate,
     size: *mut size_t,
 ) -> fmi2Status {
-    const F: &str = "fmi2SerializedFMUstateSize";
-    unsafe {
-        with_instance::<M>(c, F, |inst| {
-            if size.is_null() {
-                return Err(inst.error(format!("{F}: size is NULL")));
-            }
-            let bytes = inst.serialize_fmu_state(F, state as StatePtr<M>)?;
-            *size = bytes.len();
-            Ok(())
-        })
-    }
+    unsafe { fmu_state::size::<M>("fmi2SerializedFMUstateSize", c, state, size) }
 }
 
 /// fmi2SerializeFMUstate.
@@ -585,22 +677,15 @@ pub unsafe fn serialize_fmu_state<M: Model>(
     serialized: *mut fmi2Byte,
     size: size_t,
 ) -> fmi2Status {
-    const F: &str = "fmi2SerializeFMUstate";
     unsafe {
-        with_instance::<M>(c, F, |inst| {
-            let bytes = inst.serialize_fmu_state(F, state as StatePtr<M>)?;
-            if size < bytes.len() {
-                return Err(inst.error(format!(
-                    "{F}: buffer of {size} bytes is too small; {} needed (fmi2SerializedFMUstateSize)",
-                    bytes.len()
-                )));
-            }
-            let Some(out) = slice_mut(serialized as *mut u8, bytes.len()) else {
-                return Err(inst.error(format!("{F}: serializedState is NULL")));
-            };
-            out.copy_from_slice(&bytes);
-            Ok(())
-        })
+        fmu_state::serialize::<M>(
+            "fmi2SerializeFMUstate",
+            "fmi2SerializedFMUstateSize",
+            c,
+            state,
+            serialized as *mut u8,
+            size,
+        )
     }
 }
 
@@ -611,19 +696,14 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
     size: size_t,
     state: *mut fmi2FMUstate,
 ) -> fmi2Status {
-    const F: &str = "fmi2DeSerializeFMUstate";
     unsafe {
-        with_instance::<M>(c, F, |inst| {
-            if state.is_null() {
-                return Err(inst.error(format!("{F}: FMUstate is NULL")));
-            }
-            let Some(bytes) = slice(serialized as *const u8, size) else {
-                return Err(inst.error(format!("{F}: serializedState is NULL")));
-            };
-            let ptr = inst.deserialize_fmu_state(bytes)?;
-            *state = ptr as fmi2FMUstate;
-            Ok(())
-        })
+        fmu_state::deserialize::<M>(
+            "fmi2DeSerializeFMUstate",
+            c,
+            serialized as *const u8,
+            size,
+            state,
+        )
     }
 }
 

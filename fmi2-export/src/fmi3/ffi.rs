@@ -14,8 +14,8 @@ use std::path::PathBuf;
 
 use super::types::*;
 use crate::create::{create, Request, ResourceArg};
-use crate::ffi::{c_str, c_string, guard, with_instance};
-use crate::instance::{allowed, Fmi3Options, Instance, ModelState, Res, Snapshot};
+use crate::ffi::{c_str, c_string, fmu_state, guard, with_instance};
+use crate::instance::{allowed, Fmi3Options, Instance, ModelState, Res};
 use crate::logging::{LogSink, Status, LOG_STATUS_ERROR};
 use crate::model::Model;
 use crate::variable::VarType;
@@ -428,44 +428,19 @@ pub unsafe fn unsupported<M: Model>(
     unsafe { with::<M>(c, func, |inst| Err(inst.error(format!("{func}: {why}")))) }
 }
 
-type StatePtr<M> = *mut Snapshot<<M as Model>::State>;
-
 /// fmi3GetFMUState.
 pub unsafe fn get_fmu_state<M: Model>(c: fmi3Instance, state: *mut fmi3FMUState) -> fmi3Status {
-    unsafe {
-        with::<M>(c, "fmi3GetFMUState", |inst| {
-            if state.is_null() {
-                return Err(inst.error("fmi3GetFMUState: FMUState is NULL"));
-            }
-            let current = *state as StatePtr<M>;
-            let ptr = inst.get_fmu_state((!current.is_null()).then_some(current))?;
-            *state = ptr as fmi3FMUState;
-            Ok(())
-        })
-    }
+    unsafe { fmu_state::get::<M>("fmi3GetFMUState", c, state) as fmi3Status }
 }
 
 /// fmi3SetFMUState.
 pub unsafe fn set_fmu_state<M: Model>(c: fmi3Instance, state: fmi3FMUState) -> fmi3Status {
-    unsafe {
-        with::<M>(c, "fmi3SetFMUState", |inst| {
-            inst.set_fmu_state(state as StatePtr<M>)
-        })
-    }
+    unsafe { fmu_state::set::<M>("fmi3SetFMUState", c, state) as fmi3Status }
 }
 
 /// fmi3FreeFMUState.
 pub unsafe fn free_fmu_state<M: Model>(c: fmi3Instance, state: *mut fmi3FMUState) -> fmi3Status {
-    unsafe {
-        with::<M>(c, "fmi3FreeFMUState", |inst| {
-            if state.is_null() {
-                return Ok(());
-            }
-            inst.free_fmu_state(*state as StatePtr<M>)?;
-            *state = std::ptr::null_mut();
-            Ok(())
-        })
-    }
+    unsafe { fmu_state::free::<M>("fmi3FreeFMUState", c, state) as fmi3Status }
 }
 
 /// fmi3SerializedFMUStateSize.
@@ -474,17 +449,7 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(
     state: fmi3FMUState,
     size: *mut usize,
 ) -> fmi3Status {
-    const F: &str = "fmi3SerializedFMUStateSize";
-    unsafe {
-        with::<M>(c, F, |inst| {
-            if size.is_null() {
-                return Err(inst.error(format!("{F}: size is NULL")));
-            }
-            let bytes = inst.serialize_fmu_state(F, state as StatePtr<M>)?;
-            *size = bytes.len();
-            Ok(())
-        })
-    }
+    unsafe { fmu_state::size::<M>("fmi3SerializedFMUStateSize", c, state, size) as fmi3Status }
 }
 
 /// fmi3SerializeFMUState.
@@ -494,22 +459,15 @@ pub unsafe fn serialize_fmu_state<M: Model>(
     serialized: *mut fmi3Byte,
     size: usize,
 ) -> fmi3Status {
-    const F: &str = "fmi3SerializeFMUState";
     unsafe {
-        with::<M>(c, F, |inst| {
-            let bytes = inst.serialize_fmu_state(F, state as StatePtr<M>)?;
-            if size < bytes.len() {
-                return Err(inst.error(format!(
-                    "{F}: buffer of {size} bytes is too small; {} needed (fmi3SerializedFMUStateSize)",
-                    bytes.len()
-                )));
-            }
-            let Some(out) = slice_mut(serialized, bytes.len()) else {
-                return Err(inst.error(format!("{F}: serializedState is NULL")));
-            };
-            out.copy_from_slice(&bytes);
-            Ok(())
-        })
+        fmu_state::serialize::<M>(
+            "fmi3SerializeFMUState",
+            "fmi3SerializedFMUStateSize",
+            c,
+            state,
+            serialized,
+            size,
+        ) as fmi3Status
     }
 }
 
@@ -520,19 +478,9 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
     size: usize,
     state: *mut fmi3FMUState,
 ) -> fmi3Status {
-    const F: &str = "fmi3DeserializeFMUState";
     unsafe {
-        with::<M>(c, F, |inst| {
-            if state.is_null() {
-                return Err(inst.error(format!("{F}: FMUState is NULL")));
-            }
-            let Some(bytes) = slice(serialized, size) else {
-                return Err(inst.error(format!("{F}: serializedState is NULL")));
-            };
-            let ptr = inst.deserialize_fmu_state(bytes)?;
-            *state = ptr as fmi3FMUState;
-            Ok(())
-        })
+        fmu_state::deserialize::<M>("fmi3DeserializeFMUState", c, serialized, size, state)
+            as fmi3Status
     }
 }
 
