@@ -200,7 +200,13 @@ fn render<M: Model>(vars: &[Variable<M>], guid: &str) -> String {
 /// The GUID of a table: the SHA-256 of the description rendered without it, as
 /// {8-4-4-4-12} hex.
 pub fn guid_of<M: Model>(vars: &[Variable<M>]) -> String {
-    let digest = Sha256::digest(render(vars, GUID_PLACEHOLDER).as_bytes());
+    content_uuid(&render(vars, GUID_PLACEHOLDER))
+}
+
+/// A UUID-shaped digest of a text: the first 16 bytes of its SHA-256 as {8-4-4-4-12}
+/// hex (the GUID of FMI 2.0, the instantiationToken of FMI 3.0).
+pub fn content_uuid(text: &str) -> String {
+    let digest = Sha256::digest(text.as_bytes());
     let h: String = digest.iter().take(16).map(|b| format!("{b:02x}")).collect();
     format!(
         "{{{}-{}-{}-{}-{}}}",

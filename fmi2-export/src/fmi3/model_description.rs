@@ -8,7 +8,6 @@
 
 use std::fmt::Write;
 
-use sha2::{Digest, Sha256};
 
 use crate::instance::{TIME_NAME, TIME_VALUE_REFERENCE};
 use crate::logging::LAYER_CATEGORIES;
@@ -212,16 +211,7 @@ fn render<M: Model>(vars: &[Variable<M>], token: &str) -> String {
 /// The instantiationToken of a table: the SHA-256 of the FMI 3.0 description rendered
 /// without it, as {8-4-4-4-12} hex.
 pub fn token_of<M: Model>(vars: &[Variable<M>]) -> String {
-    let digest = Sha256::digest(render(vars, TOKEN_PLACEHOLDER).as_bytes());
-    let h: String = digest.iter().take(16).map(|b| format!("{b:02x}")).collect();
-    format!(
-        "{{{}-{}-{}-{}-{}}}",
-        &h[0..8],
-        &h[8..12],
-        &h[12..16],
-        &h[16..20],
-        &h[20..32]
-    )
+    crate::model_description::content_uuid(&render(vars, TOKEN_PLACEHOLDER))
 }
 
 /// The model's instantiationToken.
