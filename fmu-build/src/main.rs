@@ -190,7 +190,7 @@ fn text_of(lib: &Path, symbol: &str) -> Result<String, String> {
         let f: libloading::Symbol<unsafe extern "C" fn(*mut std::ffi::c_char, usize) -> usize> =
             l.get(symbol.as_bytes()).map_err(|e| {
                 format!(
-                    "{}: {e} (not built with fmi2_export::export_fmu!?)",
+                    "{}: {e} (not built with fmi_export::export_fmu!?)",
                     lib.display()
                 )
             })?;

@@ -444,7 +444,7 @@ pub fn to_json(folder: &str, lib: &Library) -> serde_json::Value {
         "format": lib.format,
         "slices": lib.slices.iter().map(|s| serde_json::json!({
             "arch": s.arch,
-            "fmi2_exports": s.exports.iter().filter(|e| e.starts_with("fmi2")).collect::<Vec<_>>(),
+            "fmi_exports": s.exports.iter().filter(|e| e.starts_with("fmi2")).collect::<Vec<_>>(),
             "fmi3_exports": s.exports.iter().filter(|e| e.starts_with("fmi3")).collect::<Vec<_>>(),
             "libraries": s.libraries,
             "undefined": s.undefined.len(),

@@ -5,7 +5,7 @@
 //! its work bound, so no input can hang the target.
 #![no_main]
 
-use fmi2_export::{guid, Instance, Model, VarType};
+use fmi_export::{guid, Instance, Model, VarType};
 use libfuzzer_sys::fuzz_target;
 use uuv_tmv_fmu::Separation;
 
@@ -19,12 +19,12 @@ fuzz_target!(|data: &[u8]| {
     let vars = Separation::variables();
     let n_vars = vars.len() as u32 + 3;
     let model = match <Separation as Model>::instantiate(
-        &fmi2_export::InstantiateContext {
+        &fmi_export::InstantiateContext {
             instance_name: "fuzz",
             resource_dir: None,
             logging_on: false,
         },
-        &fmi2_export::Logger::new(&|_, _, _| {}, &fmi2_export::logging::LogFilter::new(&[], false)),
+        &fmi_export::Logger::new(&|_, _, _| {}, &fmi_export::logging::LogFilter::new(&[], false)),
     ) {
         Ok(m) => m,
         Err(_) => return,

@@ -4,18 +4,18 @@
 //! stepped, and stepping it never yields a non-finite output.
 #![no_main]
 
-use fmi2_export::{guid, Instance, Model, VarType};
+use fmi_export::{guid, Instance, Model, VarType};
 use libfuzzer_sys::fuzz_target;
 use uuv_tmv_fmu::Separation;
 
 fn instance() -> Option<Instance<Separation>> {
     let model = <Separation as Model>::instantiate(
-        &fmi2_export::InstantiateContext {
+        &fmi_export::InstantiateContext {
             instance_name: "fuzz",
             resource_dir: None,
             logging_on: false,
         },
-        &fmi2_export::Logger::new(&|_, _, _| {}, &fmi2_export::logging::LogFilter::new(&[], false)),
+        &fmi_export::Logger::new(&|_, _, _| {}, &fmi_export::logging::LogFilter::new(&[], false)),
     )
     .ok()?;
     Instance::new("fuzz".into(), guid::<Separation>(), Separation::variables(), model, false, Box::new(|_, _, _| {})).ok()
@@ -43,7 +43,7 @@ fuzz_target!(|data: &[u8]| {
     };
     let Ok(p) = inst.deserialize_fmu_state(&candidate) else { return };
     inst.set_fmu_state(p).expect("an accepted state can be set");
-    if inst.state() == fmi2_export::ModelState::StepComplete {
+    if inst.state() == fmi_export::ModelState::StepComplete {
         let t = inst.time();
         if inst.do_step(t, 1e-3).is_ok() {
             let mut out = Vec::new();

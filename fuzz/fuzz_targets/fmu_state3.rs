@@ -5,20 +5,20 @@
 //! stepping it never yields a non-finite output.
 #![no_main]
 
-use fmi2_export::fmi3::model_description::instantiation_token;
-use fmi2_export::instance::Fmi3Options;
-use fmi2_export::{Instance, Model, ModelState, VarType};
+use fmi_export::fmi3::model_description::instantiation_token;
+use fmi_export::instance::Fmi3Options;
+use fmi_export::{Instance, Model, ModelState, VarType};
 use libfuzzer_sys::fuzz_target;
 use uuv_tmv_fmu::Separation;
 
 fn instance() -> Option<Instance<Separation>> {
     let model = <Separation as Model>::instantiate(
-        &fmi2_export::InstantiateContext {
+        &fmi_export::InstantiateContext {
             instance_name: "fuzz3",
             resource_dir: None,
             logging_on: false,
         },
-        &fmi2_export::Logger::new(&|_, _, _| {}, &fmi2_export::logging::LogFilter::new(&[], false)),
+        &fmi_export::Logger::new(&|_, _, _| {}, &fmi_export::logging::LogFilter::new(&[], false)),
     )
     .ok()?;
     let inst = Instance::new(

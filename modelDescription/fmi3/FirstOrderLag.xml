@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="FirstOrderLag" instantiationToken="{77f81ae7-d143-60ae-eda9-b450a7c5e89f}" description="First-order lag tau*dy/dt = k*u - y (the fmi2-export layer's test model)" generationTool="fmi2-export-lag 0.1.0" version="0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="FirstOrderLag" instantiationToken="{77f81ae7-d143-60ae-eda9-b450a7c5e89f}" description="First-order lag tau*dy/dt = k*u - y (the fmi-export layer's test model)" generationTool="fmi-export-lag 0.1.0" version="0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="FirstOrderLag" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="true" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="1">

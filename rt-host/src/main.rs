@@ -32,7 +32,7 @@ type Status = i32;
 const OK: Status = 0;
 const CO_SIMULATION: i32 = 1;
 
-/// fmi2CallbackLogger with the arguments the fmi2-export layer passes ("%s", message).
+/// fmi2CallbackLogger with the arguments the fmi-export layer passes ("%s", message).
 /// FMI declares it variadic; on x86-64 System V a function with the same leading
 /// arguments receives them in the same registers.
 type LoggerFn = unsafe extern "C" fn(

@@ -537,4 +537,4 @@ def test_fmu_check_passes_every_fmi3_binary_under_its_platform_tuple(name, tmp_p
     for lib in rep["libraries"]:
         for s in lib["slices"]:
             assert len(s["fmi3_exports"]) >= 64, (lib["folder"], s["arch"])
-            assert len(s["fmi2_exports"]) == 34  # the same binary serves both
+            assert len(s["fmi_exports"]) == 34  # the same binary serves both

@@ -111,7 +111,7 @@ def test_each_binary_exports_fmi2_and_needs_system_libraries_only(fmu_dir, model
     assert [s["arch"] for s in libs["darwin64"]["slices"]] == ["x86_64", "arm64"]
     for lib in libs.values():
         for s in lib["slices"]:
-            assert len(s["fmi2_exports"]) == 34, (lib["folder"], s["arch"], s["fmi2_exports"])
+            assert len(s["fmi_exports"]) == 34, (lib["folder"], s["arch"], s["fmi_exports"])
     win = {n.lower() for n in libs["win64"]["slices"][0]["libraries"]}
     assert not {"libgcc_s_seh-1.dll", "libwinpthread-1.dll", "libstdc++-6.dll"} & win, win
     for s in libs["darwin64"]["slices"]:
@@ -215,4 +215,4 @@ def test_every_fmu_of_the_workspace_carries_the_three_platforms(profile, tmp_pat
     assert rc == 0 and rep["problems"] == [], err
     for lib in rep["libraries"]:
         for s in lib["slices"]:
-            assert len(s["fmi2_exports"]) == 34, (profile["name"], lib["folder"], s["arch"])
+            assert len(s["fmi_exports"]) == 34, (profile["name"], lib["folder"], s["arch"])

@@ -1,5 +1,5 @@
 //! The `Autopilot` FMU: the sampled pitch/depth autopilot of [`controller`] on the
-//! clock of [`sampled`], adapted to the `fmi2-export` layer. This file is the only one
+//! clock of [`sampled`], adapted to the `fmi-export` layer. This file is the only one
 //! that knows FMI: it maps the declared parameters, inputs and outputs onto value
 //! references (pinned: never renumbered, new variables get new numbers) and the life
 //! cycle onto the layer's [`Model`] hooks.
@@ -7,7 +7,7 @@
 pub mod controller;
 pub mod sampled;
 
-use fmi2_export::{
+use fmi_export::{
     record_variables, Causality, DefaultExperiment, Experiment, InstantiateContext, Logger, Model,
     ModelError, ModelInfo, StepError, UnitDef, VarType, Variable,
 };
@@ -227,12 +227,12 @@ impl Model for Autopilot {
     }
 }
 
-fmi2_export::export_fmu!(Autopilot);
+fmi_export::export_fmu!(Autopilot);
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use fmi2_export::check_record_map;
+    use fmi_export::check_record_map;
 
     /// The reference geometry of the elevator moment is the paper's (data/paper.json).
     #[test]

@@ -1,6 +1,6 @@
 //! The launch tube's separation force f_sep(t), exported as the `Launcher` FMU: the
 //! pulse arithmetic of [`pulse`] and the state of [`launcher`], adapted to the
-//! `fmi2-export` layer. This file is the only one that knows FMI: value references
+//! `fmi-export` layer. This file is the only one that knows FMI: value references
 //! (pinned) and the life cycle.
 //!
 //! One pulse of peak force F and duration T starting at t_s; the table of shape 3
@@ -10,7 +10,7 @@
 pub mod launcher;
 pub mod pulse;
 
-use fmi2_export::{
+use fmi_export::{
     record_variables, Causality, DefaultExperiment, Experiment, InstantiateContext, Logger, Model,
     ModelError, ModelInfo, StepError, VarType, Variability, Variable,
 };
@@ -210,7 +210,7 @@ fn load_table(path: &std::path::Path) -> Result<Option<Table>, ModelError> {
     }
 }
 
-fmi2_export::export_fmu!(Launcher);
+fmi_export::export_fmu!(Launcher);
 
 #[cfg(test)]
 mod tests {
@@ -412,8 +412,8 @@ mod tests {
 
     #[test]
     fn every_declared_field_has_one_value_reference() {
-        fmi2_export::check_record_map::<Params>(PARAMETER_VRS).unwrap();
-        fmi2_export::check_record_map::<Inputs>(INPUT_VRS).unwrap();
+        fmi_export::check_record_map::<Params>(PARAMETER_VRS).unwrap();
+        fmi_export::check_record_map::<Inputs>(INPUT_VRS).unwrap();
     }
 
     #[test]

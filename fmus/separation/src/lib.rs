@@ -1,4 +1,4 @@
-//! The `UuvTmvSeparation` FMU: the `uuv-tmv` plant adapted to the `fmi2-export`
+//! The `UuvTmvSeparation` FMU: the `uuv-tmv` plant adapted to the `fmi-export`
 //! layer. This file is the only place where the plant meets FMI: it maps the plant's
 //! parameter and input records, its report and its trim onto FMU variables with
 //! stable value references, and its life cycle onto the layer's [`Model`] hooks.
@@ -11,7 +11,7 @@
 use std::cell::OnceCell;
 use std::path::Path;
 
-use fmi2_export::{
+use fmi_export::{
     record_variables, Causality, DefaultExperiment, Experiment, InstantiateContext, Logger, Model,
     ModelError, ModelInfo, StepEnd, StepError, UnitDef, VarType, Variability, Variable,
 };
@@ -773,14 +773,14 @@ impl Separation {
         match plant.advance_into_with(t + h, &mut self.events, stop_at_event) {
             Ok(stopped) => {
                 let new = plant.validity_log().ever & !before;
-                if new != 0 && log.enabled(fmi2_export::logging::LOG_STATUS_WARNING) {
+                if new != 0 && log.enabled(fmi_export::logging::LOG_STATUS_WARNING) {
                     warn_validity(plant, new, log);
                 }
                 if log.enabled(LOG_EVENTS) {
                     for e in &self.events {
                         log.log(
                             LOG_EVENTS,
-                            fmi2_export::Status::Ok,
+                            fmi_export::Status::Ok,
                             &event_message(e.kind, e.t, plant),
                         );
                     }
@@ -822,7 +822,7 @@ impl Model for Separation {
             ..ModelInfo::new(
                 "UuvTmvSeparation",
                 "Coupled planar dynamics of a UUV ejecting a trans-medium vehicle through a launch tube (Chen et al., Drones 2024, 8, 533)",
-                format!("uuv-tmv-fmu {} on fmi2-export", env!("CARGO_PKG_VERSION")),
+                format!("uuv-tmv-fmu {} on fmi-export", env!("CARGO_PKG_VERSION")),
             )
         }
     }
@@ -976,4 +976,4 @@ impl Model for Separation {
     }
 }
 
-fmi2_export::export_fmu!(Separation);
+fmi_export::export_fmu!(Separation);

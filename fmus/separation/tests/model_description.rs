@@ -3,7 +3,7 @@
 
 use std::collections::BTreeSet;
 
-use fmi2_export::{guid, model_description, Causality};
+use fmi_export::{guid, model_description, Causality};
 use uuv_tmv::physics::Params;
 use uuv_tmv_fmu::{variables, Separation};
 

@@ -17,8 +17,8 @@ use std::cell::Cell;
 use std::ffi::{c_char, c_void, CString};
 use std::sync::atomic::{AtomicU64, Ordering};
 
-use fmi2_export::ffi;
-use fmi2_export::fmi_sys::fmi2::*;
+use fmi_export::ffi;
+use fmi_export::fmi_sys::fmi2::*;
 use uuv_tmv_fmu::Separation;
 
 thread_local! {
@@ -100,7 +100,7 @@ const H: f64 = 1e-3;
 
 #[test]
 fn a_hundred_thousand_closed_loop_dosteps_allocate_nothing_and_do_no_io() {
-    let guid = CString::new(fmi2_export::guid::<Separation>()).unwrap();
+    let guid = CString::new(fmi_export::guid::<Separation>()).unwrap();
     let resources = CString::new(format!(
         "file://{}/../../resources",
         env!("CARGO_MANIFEST_DIR")

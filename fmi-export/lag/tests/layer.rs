@@ -3,11 +3,11 @@
 
 use std::sync::{Arc, Mutex};
 
-use fmi2_export::ffi::with_instance;
-use fmi2_export::fmi_sys::fmi2::*;
-use fmi2_export::instance::{Fmi3Options, StepReport, TIME_VALUE_REFERENCE};
-use fmi2_export::{guid, Instance, Model, ModelState, VarType, Variable};
-use fmi2_export_lag::Lag;
+use fmi_export::ffi::with_instance;
+use fmi_export::fmi_sys::fmi2::*;
+use fmi_export::instance::{Fmi3Options, StepReport, TIME_VALUE_REFERENCE};
+use fmi_export::{guid, Instance, Model, ModelState, VarType, Variable};
+use fmi_export_lag::Lag;
 
 fn instance(log: Arc<Mutex<Vec<String>>>) -> Instance<Lag> {
     Instance::new(
@@ -104,7 +104,7 @@ fn instance3(event_mode_used: bool) -> (Instance<Lag>, Arc<Mutex<Vec<String>>>) 
     let l = log.clone();
     let inst = Instance::new(
         "t3".into(),
-        fmi2_export::fmi3::model_description::instantiation_token::<Lag>(),
+        fmi_export::fmi3::model_description::instantiation_token::<Lag>(),
         Lag::variables(),
         Lag::default(),
         true,
@@ -143,7 +143,7 @@ fn fmi3_event_mode_and_step_mode() {
     assert!(inst.enter_event_mode().is_err());
     assert_eq!(
         inst.update_discrete_states().unwrap(),
-        fmi2_export::DiscreteStates::default()
+        fmi_export::DiscreteStates::default()
     );
     inst.set("fmi3SetFloat64", VarType::Real, &[3], &[1.0])
         .unwrap();
@@ -216,8 +216,8 @@ fn fmi3_bad_experiment_changes_nothing() {
 /// The value reference and the name of FMI 3.0's `time` are kept free in every table.
 #[test]
 fn the_time_variable_collides_with_nothing() {
-    use fmi2_export::variable::check_table;
-    use fmi2_export::{Causality, SI_UNITS};
+    use fmi_export::variable::check_table;
+    use fmi_export::{Causality, SI_UNITS};
     let mut vars = Lag::variables();
     assert!(check_table(&vars, SI_UNITS).is_ok());
     assert!(vars
@@ -244,7 +244,7 @@ fn the_time_variable_collides_with_nothing() {
     assert!(check_table(&vars, SI_UNITS)
         .unwrap_err()
         .contains("reserved"));
-    let md3 = fmi2_export::fmi3::model_description::model_description::<Lag>();
+    let md3 = fmi_export::fmi3::model_description::model_description::<Lag>();
     assert!(md3.contains(r#"fmiVersion="3.0""#));
     assert!(md3.contains(r#"<Float64 name="time" valueReference="1048576""#));
     assert!(!md3.contains(&guid::<Lag>()));

@@ -1,4 +1,4 @@
-//! A deliberately tiny model on the `fmi2-export` layer, the layer's own test model:
+//! A deliberately tiny model on the `fmi-export` layer, the layer's own test model:
 //! the first-order lag
 //!
 //! ```text
@@ -10,7 +10,7 @@
 //! bad-call table and random call sequence as the plant, which shows that the layer
 //! is generic.
 
-use fmi2_export::{
+use fmi_export::{
     Causality, DefaultExperiment, Experiment, InstantiateContext, Logger, Model, ModelError,
     ModelInfo, StepError, VarType, Variable,
 };
@@ -58,8 +58,8 @@ impl Model for Lag {
             }),
             ..ModelInfo::new(
                 "FirstOrderLag",
-                "First-order lag tau*dy/dt = k*u - y (the fmi2-export layer's test model)",
-                format!("fmi2-export-lag {}", env!("CARGO_PKG_VERSION")),
+                "First-order lag tau*dy/dt = k*u - y (the fmi-export layer's test model)",
+                format!("fmi-export-lag {}", env!("CARGO_PKG_VERSION")),
             )
         }
     }
@@ -152,4 +152,4 @@ impl Model for Lag {
     }
 }
 
-fmi2_export::export_fmu!(Lag);
+fmi_export::export_fmu!(Lag);

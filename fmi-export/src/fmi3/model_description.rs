@@ -8,7 +8,6 @@
 
 use std::fmt::Write;
 
-
 use crate::instance::{TIME_NAME, TIME_VALUE_REFERENCE};
 use crate::logging::LAYER_CATEGORIES;
 use crate::model::Model;

@@ -2,7 +2,7 @@
 //!
 //! A model implements [`Model`] — its variable table, instantiate, initialise,
 //! `do_step` to a communication point, save/restore, reset, and optionally the FMI 3.0
-//! event hooks — and one line, `fmi2_export::export_fmu!(MyModel);`, in a `cdylib`
+//! event hooks — and one line, `fmi_export::export_fmu!(MyModel);`, in a `cdylib`
 //! crate emits the 34 `fmi2*` C functions and every `fmi3*` one ([`fmi3`]). The layer
 //! holds every FMI rule so that models don't:
 //!
@@ -21,7 +21,7 @@
 //! * `modelDescription.xml` and its content-derived GUID ([`model_description`]);
 //! * panics caught at the boundary, silently: the master's logger is the only channel.
 //!
-//! The crate `fmi2-export-lag` (`fmi2-export/lag/`) is a complete first-order lag
+//! The crate `fmi-export-lag` (`fmi-export/lag/`) is a complete first-order lag
 //! exported with it, and the layer's test model.
 #![deny(missing_docs)]
 
@@ -55,7 +55,7 @@ pub use variable::{
 /// ([`fmi3`]) for a [`Model`] type, in a `cdylib`:
 ///
 /// ```ignore
-/// fmi2_export::export_fmu!(my_crate::MyModel);
+/// fmi_export::export_fmu!(my_crate::MyModel);
 /// ```
 ///
 /// Each symbol calls the generic function of the same name in [`ffi`]; nothing else

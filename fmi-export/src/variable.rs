@@ -56,7 +56,7 @@ pub type Check = Box<dyn Fn(f64) -> Result<(), String> + Send + Sync>;
 /// Build one with [`Variable::new`] and the builder methods:
 ///
 /// ```
-/// use fmi2_export::{Causality, VarType, Variable};
+/// use fmi_export::{Causality, VarType, Variable};
 /// struct Lag { k: f64 }
 /// let v = Variable::<Lag>::new(0, "k", VarType::Real, Causality::Parameter, |m| m.k)
 ///     .unit("1", "")
