@@ -126,6 +126,7 @@ def model_variables(component: str, fmu_dir: str = FMU_DIR):
     """name -> fmpy ScalarVariable, from the committed model description (the FMU's
     own is checked equal to it by fmu-build)."""
     from fmpy import read_model_description
+
     md = read_model_description(os.path.join(ROOT, "modelDescription", COMPONENTS[component] + ".xml"))
     return {v.name: v for v in md.modelVariables}
 
@@ -144,13 +145,17 @@ def trim_values(fmu_dir: str = FMU_DIR) -> dict:
     md = read_model_description(path)
     variables = {v.name: v for v in md.modelVariables}
     unzipdir = extract(path)
-    fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir, modelIdentifier=md.coSimulation.modelIdentifier,
-                    instanceName="plant")
+    fmu = FMU2Slave(
+        guid=md.guid, unzipDirectory=unzipdir, modelIdentifier=md.coSimulation.modelIdentifier, instanceName="plant"
+    )
     try:
         fmu.instantiate()
         fmu.setupExperiment(startTime=START_TIME)
-        reals = [(variables[k].valueReference, float(v)) for k, v in VALUES["plant"].items()
-                 if v is not None and variables[k].type == "Real"]
+        reals = [
+            (variables[k].valueReference, float(v))
+            for k, v in VALUES["plant"].items()
+            if v is not None and variables[k].type == "Real"
+        ]
         fmu.setReal([r for r, _ in reals], [v for _, v in reals])
         fmu.enterInitializationMode()
         fmu.exitInitializationMode()
@@ -225,8 +230,9 @@ def render_ssd(desc: dict, step: float = STEP, stop: float = STOP_TIME) -> str:
         for name, t, causality, _ in desc["components"][comp]:
             if causality == "parameter":
                 connectors.append((name, "parameter", t))
-        lines.append(f'      <ssd:Component name="{comp}" source="resources/{ident}.fmu"'
-                     ' type="application/x-fmu-sharedlibrary">')
+        lines.append(
+            f'      <ssd:Component name="{comp}" source="resources/{ident}.fmu" type="application/x-fmu-sharedlibrary">'
+        )
         lines.append("        <ssd:Connectors>")
         for name, kind, t in connectors:
             lines.append(f'          <ssd:Connector name="{name}" kind="{kind}"><ssc:{t}/></ssd:Connector>')
@@ -237,8 +243,9 @@ def render_ssd(desc: dict, step: float = STEP, stop: float = STOP_TIME) -> str:
         lines.append(f'              <ssv:ParameterSet version="1.0" name="{comp}">')
         lines.append("                <ssv:Parameters>")
         for name, t, _, value in desc["components"][comp]:
-            lines.append(f'                  <ssv:Parameter name="{name}"><ssv:{t} value="{fmt(t, value)}"/>'
-                         "</ssv:Parameter>")
+            lines.append(
+                f'                  <ssv:Parameter name="{name}"><ssv:{t} value="{fmt(t, value)}"/></ssv:Parameter>'
+            )
         lines.append("                </ssv:Parameters>")
         lines.append("              </ssv:ParameterSet>")
         lines.append("            </ssd:ParameterValues>")
@@ -248,8 +255,9 @@ def render_ssd(desc: dict, step: float = STEP, stop: float = STOP_TIME) -> str:
     lines.append("    </ssd:Elements>")
     lines.append("    <ssd:Connections>")
     for a, out, b, inp, _ in desc["connections"]:
-        lines.append(f'      <ssd:Connection startElement="{a}" startConnector="{out}" endElement="{b}"'
-                     f' endConnector="{inp}"/>')
+        lines.append(
+            f'      <ssd:Connection startElement="{a}" startConnector="{out}" endElement="{b}" endConnector="{inp}"/>'
+        )
     lines.append("    </ssd:Connections>")
     lines.append("  </ssd:System>")
     lines.append(f'  <ssd:DefaultExperiment startTime="{START_TIME!r}" stopTime="{stop!r}">')

@@ -91,10 +91,15 @@ def run_fmpy(ssp: str, stop: float, step: float):
             path = os.path.join(unzipdir, e.source)
             dirs.append(extract(path))
             comps[e.name] = Plant(path, e.name, unzipdir=dirs[-1])
-        bindings = {e.name: [(p.name, p.type, p.value) for b in e.parameterBindings for s in b.parameterValues
-                             for p in s.parameters] for e in ssd.system.elements}
-        conns = [Connection(c.startElement, c.startConnector, c.endElement, c.endConnector)
-                 for c in ssd.system.connections]
+        bindings = {
+            e.name: [
+                (p.name, p.type, p.value) for b in e.parameterBindings for s in b.parameterValues for p in s.parameters
+            ]
+            for e in ssd.system.elements
+        }
+        conns = [
+            Connection(c.startElement, c.startConnector, c.endElement, c.endConnector) for c in ssd.system.connections
+        ]
         for name, c in comps.items():
             c.fmu.setupExperiment(startTime=make_bench.START_TIME)
             c.fmu.enterInitializationMode()
@@ -163,9 +168,11 @@ def osp_file_for(step: float, work: str, osp: str = make_bench.OSP, fmu_dir: str
     ns = {"o": make_bench.OSP_NS}
     root = tree.getroot()
     base = float(root.find("o:BaseStepSize", ns).text)
-    sources_ok = all(os.path.abspath(os.path.join(os.path.dirname(osp), s.get("source")))
-                     == os.path.abspath(os.path.join(fmu_dir, os.path.basename(s.get("source"))))
-                     for s in root.iter(f"{{{make_bench.OSP_NS}}}Simulator"))
+    sources_ok = all(
+        os.path.abspath(os.path.join(os.path.dirname(osp), s.get("source")))
+        == os.path.abspath(os.path.join(fmu_dir, os.path.basename(s.get("source"))))
+        for s in root.iter(f"{{{make_bench.OSP_NS}}}Simulator")
+    )
     if base == step and sources_ok:
         return osp
     ET.register_namespace("", make_bench.OSP_NS)
@@ -180,16 +187,19 @@ def osp_file_for(step: float, work: str, osp: str = make_bench.OSP, fmu_dir: str
 def libcosim_log_level(level: str = "WARNING"):
     """libcosim's own log output (it logs every FMU message at trace level otherwise)."""
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+
     log_output_level(CosimLogLevel[level.upper()])
 
 
 def run_osp(osp: str, stop: float, step: float):
     from libcosimpy.CosimExecution import CosimExecution
+
     return _run_cosim(CosimExecution.from_osp_config_file(osp), stop, step)
 
 
 def run_ssp(ssp: str, stop: float, step: float):
     from libcosimpy.CosimExecution import CosimExecution
+
     return _run_cosim(CosimExecution.from_ssp_file(ssp, step_size=step_ns(step)), stop, step)
 
 
@@ -243,8 +253,11 @@ def main(argv=None) -> int:
     ap.add_argument("--stop", type=float, default=make_bench.STOP_TIME, help="end time [s] (default 5)")
     ap.add_argument("--step", type=float, default=make_bench.STEP, help="communication step [s] (default 0.001)")
     ap.add_argument("--runs", default=",".join(RUNS), help="comma-separated subset of fmpy,osp,ssp")
-    ap.add_argument("--csv", default=os.path.join(make_bench.ROOT, "out", "bench.csv"),
-                    help="CSV of the first run's trajectories (one file per run: NAME-RUN.csv with --all-csv)")
+    ap.add_argument(
+        "--csv",
+        default=os.path.join(make_bench.ROOT, "out", "bench.csv"),
+        help="CSV of the first run's trajectories (one file per run: NAME-RUN.csv with --all-csv)",
+    )
     ap.add_argument("--all-csv", action="store_true", help="write one CSV per run")
     ap.add_argument("--fmu-dir", default=make_bench.FMU_DIR)
     ap.add_argument("--log", default="WARNING", help="libcosim log level (TRACE ... FATAL; default WARNING)")
@@ -254,9 +267,11 @@ def main(argv=None) -> int:
     res = run_all(args.stop, args.step, runs, args.fmu_dir)
     first = runs[0]
     for r, (t, cols, secs) in res.items():
-        print(f"{r:5s} {len(t)} steps of {args.step} s to {t[-1]:.6g} s in {secs:.2f} s wall;"
-              f" final y_u {cols['plant.y_u'][-1]:.6f} m, eta {np.degrees(cols['plant.eta'][-1]):.6f} deg,"
-              f" phase {int(cols['plant.phase'][-1])}, m_ballast {cols['plant.m_ballast'][-1]:.3f} kg")
+        print(
+            f"{r:5s} {len(t)} steps of {args.step} s to {t[-1]:.6g} s in {secs:.2f} s wall;"
+            f" final y_u {cols['plant.y_u'][-1]:.6f} m, eta {np.degrees(cols['plant.eta'][-1]):.6f} deg,"
+            f" phase {int(cols['plant.phase'][-1])}, m_ballast {cols['plant.m_ballast'][-1]:.3f} kg"
+        )
         if r != first:
             dev = deviation(cols, res[first][1])
             worst = max(dev, key=dev.get)

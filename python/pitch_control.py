@@ -47,11 +47,15 @@ def main():
     _, pd_eta, pd_m = run(args.fmu, args.kp, args.kd)
     eta0 = open_eta[0]
     worst = lambda e: max(abs(x - eta0) for x in e)  # noqa: E731
-    print(f"max |η − η0| over {t[-1]:.1f} s: open loop {math.degrees(worst(open_eta)):.3f}°, "
-          f"PD (K_p {args.kp:g}, K_d {args.kd:g}) {math.degrees(worst(pd_eta)):.3f}°")
+    print(
+        f"max |η − η0| over {t[-1]:.1f} s: open loop {math.degrees(worst(open_eta)):.3f}°, "
+        f"PD (K_p {args.kp:g}, K_d {args.kd:g}) {math.degrees(worst(pd_eta)):.3f}°"
+    )
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
     fig, ax = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
     ax[0].plot(t, [math.degrees(e) for e in open_eta], label="open loop")
     ax[0].plot(t, [math.degrees(e) for e in pd_eta], label="PD")

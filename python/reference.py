@@ -30,8 +30,10 @@ def main():
     released = r.phase >= 1
     min_rate = np.degrees(r.series["etad"][released].min())
     print(f"UuvTmvSeparation.fmu through FMPy, k_m = 5, depth 10 m, communication step {args.step} s")
-    print(f"trim: T = {r.trim['T']:.4f} N, M_elev = {r.trim['M_elev']:.4f} N m, "
-          f"vertical residual {r.trim['residual']:.3e} N")
+    print(
+        f"trim: T = {r.trim['T']:.4f} N, M_elev = {r.trim['M_elev']:.4f} N m, "
+        f"vertical residual {r.trim['residual']:.3e} N"
+    )
     print()
     print(f"{'quantity':<22}{'paper':>10}{'FMU':>12}{'diff':>10}")
     rows = [
@@ -42,10 +44,13 @@ def main():
     ]
     for name, paper, model in rows:
         print(f"{name:<22}{paper:>10.3f}{model:>12.4f}{100 * (model - paper) / abs(paper):>+9.2f}%")
-    print(f"\nt_release = {m['t_release']:.4f} s, t_exit = {m['t_exit']:.6f} s, "
-          f"|v_t| at exit = {m['v_t_exit']:.4f} m/s, impulse = {m['impulse_sep']:.1f} N s")
+    print(
+        f"\nt_release = {m['t_release']:.4f} s, t_exit = {m['t_exit']:.6f} s, "
+        f"|v_t| at exit = {m['v_t_exit']:.4f} m/s, impulse = {m['impulse_sep']:.1f} N s"
+    )
 
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 

@@ -44,8 +44,9 @@ def build_trivial(out_dir):
         sys.exit("bench_dostep: FMI 2 headers not found (build the project once: they come with fmi-sys)")
     src = os.path.join(ROOT, "benches", "trivial_fmu")
     so = os.path.join(out_dir, "Trivial.so")
-    subprocess.run(["gcc", "-O2", "-shared", "-fPIC", "-I", hdr[0], os.path.join(src, "trivial.c"), "-o", so],
-                   check=True)
+    subprocess.run(
+        ["gcc", "-O2", "-shared", "-fPIC", "-I", hdr[0], os.path.join(src, "trivial.c"), "-o", so], check=True
+    )
     fmu = os.path.join(out_dir, "Trivial.fmu")
     with zipfile.ZipFile(fmu, "w") as z:
         z.write(os.path.join(src, "modelDescription.xml"), "modelDescription.xml")
@@ -55,8 +56,9 @@ def build_trivial(out_dir):
 
 def slave(path, name):
     md = read_model_description(path)
-    s = FMU2Slave(guid=md.guid, unzipDirectory=extract(path), modelIdentifier=md.coSimulation.modelIdentifier,
-                  instanceName=name)
+    s = FMU2Slave(
+        guid=md.guid, unzipDirectory=extract(path), modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name
+    )
     s.instantiate()
     s.setupExperiment(startTime=0.0)
     s.enterInitializationMode()
@@ -114,8 +116,11 @@ def main():
                 tt.append(time_run(trivial, n, mode, None, 0, 0.0, [0] * len(outs)))
             results[mode] = (min(tp), min(tt))
         print(f"per 1-ms communication step through FMPy 0.3.32 (best of {args.repeat} runs of {n} steps; {load()})")
-        labels = dict(plain="plain: doStep", closed="closed loop: setReal(M_elev) + doStep",
-                      triple=f"setReal + doStep + getReal({len(OUTPUTS)})")
+        labels = dict(
+            plain="plain: doStep",
+            closed="closed loop: setReal(M_elev) + doStep",
+            triple=f"setReal + doStep + getReal({len(OUTPUTS)})",
+        )
         targets = dict(plain="<= 1.2", closed="<= 1.3", triple="")
         for mode, label in labels.items():
             p, t = results[mode]
@@ -147,8 +152,7 @@ def fmi3_beside_fmi2(plant2, pvr, T, M, n, k0, k1, repeat):
     h = 1e-3
 
     def slave3(event_mode):
-        s = FMU3Slave(guid=md3.guid, unzipDirectory=d3, modelIdentifier="UuvTmvSeparation",
-                      instanceName="plant3")
+        s = FMU3Slave(guid=md3.guid, unzipDirectory=d3, modelIdentifier="UuvTmvSeparation", instanceName="plant3")
         s.instantiate(eventModeUsed=event_mode, earlyReturnAllowed=event_mode)
         return s
 
@@ -252,17 +256,26 @@ def fmi3_beside_fmi2(plant2, pvr, T, M, n, k0, k1, repeat):
     b = {k: min(v) for k, v in best.items()}
     s3.freeInstance()
     s3e.freeInstance()
-    print(f"FMI 3.0 beside FMI 2.0: the plant's doStep, the same binary (best of {repeat} interleaved runs "
-          f"of {n} steps)")
+    print(
+        f"FMI 3.0 beside FMI 2.0: the plant's doStep, the same binary (best of {repeat} interleaved runs of {n} steps)"
+    )
     in2, in3 = b["bare2"] - b["null2"], b["bare3"] - b["null3"]
-    print(f"  inside the FMU (bare call less the same call on a NULL instance):"
-          f" fmi2DoStep {in2:5.2f} µs   fmi3DoStep {in3:5.2f} µs   ratio {in3 / in2:5.2f} (target <= 1)")
-    print(f"  bare C call:   fmi2DoStep {b['bare2']:7.2f} µs   fmi3DoStep {b['bare3']:7.2f} µs"
-          f"   ratio {b['bare3'] / b['bare2']:5.2f} (ctypes converts 8 arguments, not 4)")
-    print(f"  through FMPy:  fmi2DoStep {b['fmpy2']:7.2f} µs   fmi3DoStep {b['fmpy3']:7.2f} µs"
-          f"   ratio {b['fmpy3'] / b['fmpy2']:5.2f} (FMPy's FMU3Slave.doStep allocates its outputs)")
-    print(f"  through FMPy, event mode + early return, events handled: {b['fmpy3e']:7.2f} µs"
-          f"   ratio {b['fmpy3e'] / b['fmpy2']:5.2f}")
+    print(
+        f"  inside the FMU (bare call less the same call on a NULL instance):"
+        f" fmi2DoStep {in2:5.2f} µs   fmi3DoStep {in3:5.2f} µs   ratio {in3 / in2:5.2f} (target <= 1)"
+    )
+    print(
+        f"  bare C call:   fmi2DoStep {b['bare2']:7.2f} µs   fmi3DoStep {b['bare3']:7.2f} µs"
+        f"   ratio {b['bare3'] / b['bare2']:5.2f} (ctypes converts 8 arguments, not 4)"
+    )
+    print(
+        f"  through FMPy:  fmi2DoStep {b['fmpy2']:7.2f} µs   fmi3DoStep {b['fmpy3']:7.2f} µs"
+        f"   ratio {b['fmpy3'] / b['fmpy2']:5.2f} (FMPy's FMU3Slave.doStep allocates its outputs)"
+    )
+    print(
+        f"  through FMPy, event mode + early return, events handled: {b['fmpy3e']:7.2f} µs"
+        f"   ratio {b['fmpy3e'] / b['fmpy2']:5.2f}"
+    )
 
 
 def load():

@@ -105,8 +105,7 @@ def compiled_runner(plan, src, batch=20000):
     run_serial_batch(plan, src, [0], "compiled")  # warm: FMU unpacked, library loaded, instance made
     m0 = rss()
     t, c = time.perf_counter(), time.process_time()
-    parts = [run_serial_batch(plan, src, range(k, min(plan.n, k + batch)), "compiled")
-             for k in range(0, plan.n, batch)]
+    parts = [run_serial_batch(plan, src, range(k, min(plan.n, k + batch)), "compiled") for k in range(0, plan.n, batch)]
     dt, cpu = time.perf_counter() - t, time.process_time() - c
     d_eta = np.concatenate([p.column("d_eta").to_numpy(zero_copy_only=False) for p in parts])
     return dt, cpu, rss() - m0, d_eta, parts
@@ -118,18 +117,31 @@ def native(plan, fmu):
     if not os.path.exists(exe):
         return None
     from fmpy import extract
+
     st = plan.study
     fmu_cols, scen = plan._target_columns()
-    lines = "\n".join(f"{d!r} {f!r} {s!r} {u!r}" for d, f, s, u in
-                      zip(fmu_cols["depth0"].tolist(), scen["pulse_force"].tolist(), scen["fire_time"].tolist(),
-                          scen["pulse_duration"].tolist()))
+    lines = "\n".join(
+        f"{d!r} {f!r} {s!r} {u!r}"
+        for d, f, s, u in zip(
+            fmu_cols["depth0"].tolist(),
+            scen["pulse_force"].tolist(),
+            scen["fire_time"].tolist(),
+            scen["pulse_duration"].tolist(),
+        )
+    )
     with tempfile.TemporaryDirectory() as tmp:
         unz = extract(fmu, unzipdir=tmp)
         res = os.path.join(unz, "resources")
-        subprocess.run([exe, res, repr(st.step), repr(st.end)], input="\n".join(lines.splitlines()[:200]),
-                       capture_output=True, text=True, check=True)  # warm
-        r = subprocess.run([exe, res, repr(st.step), repr(st.end)], input=lines, capture_output=True, text=True,
-                           check=True)
+        subprocess.run(
+            [exe, res, repr(st.step), repr(st.end)],
+            input="\n".join(lines.splitlines()[:200]),
+            capture_output=True,
+            text=True,
+            check=True,
+        )  # warm
+        r = subprocess.run(
+            [exe, res, repr(st.step), repr(st.end)], input=lines, capture_output=True, text=True, check=True
+        )
     n, dt, cpu, total = r.stdout.split()
     return float(dt), float(cpu), float(total)
 
@@ -138,8 +150,11 @@ def cli(study_path, fmu, workers, out):
     """`uuvtmv sweep` as a user types it: wall time from the command's start to its exit."""
     exe = os.path.join(os.path.dirname(sys.executable), "uuvtmv")
     t = time.perf_counter()
-    r = subprocess.run([exe, "sweep", study_path, "--workers", str(workers), "--out", out, "--fmu", fmu, "--quiet"],
-                       capture_output=True, text=True)
+    r = subprocess.run(
+        [exe, "sweep", study_path, "--workers", str(workers), "--out", out, "--fmu", fmu, "--quiet"],
+        capture_output=True,
+        text=True,
+    )
     dt = time.perf_counter() - t
     if r.returncode != 0:
         raise SystemExit(f"uuvtmv sweep failed: {r.stderr}")
@@ -156,19 +171,40 @@ def memory(plan, text, study, src, fmu, workers=2):
     from distributed import Client, LocalCluster
 
     from uuvtmv.sweep import sweep
-    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
-                           silence_logs=logging.ERROR, memory_limit=0)
+
+    cluster = LocalCluster(
+        n_workers=workers,
+        threads_per_worker=1,
+        processes=True,
+        dashboard_address=None,
+        silence_logs=logging.ERROR,
+        memory_limit=0,
+    )
     client = Client(cluster)
     try:
         client.wait_for_workers(workers)
         with tempfile.TemporaryDirectory() as out:  # warm: imports, FMU unpacked, instance made
-            sweep(None, os.path.join(out, "warm"), scheduler=cluster.scheduler_address, fmu=fmu,
-                  study=load_study(with_settings(text, cases=200), study.info, text=True), progress=False,
-                  report=False)
+            sweep(
+                None,
+                os.path.join(out, "warm"),
+                scheduler=cluster.scheduler_address,
+                fmu=fmu,
+                study=load_study(with_settings(text, cases=200), study.info, text=True),
+                progress=False,
+                report=False,
+            )
             m0 = client.run(rss)
             t = time.perf_counter()
-            r = sweep(None, os.path.join(out, "run"), scheduler=cluster.scheduler_address, fmu=fmu, study=study,
-                      study_text=text, progress=False, report=False)
+            r = sweep(
+                None,
+                os.path.join(out, "run"),
+                scheduler=cluster.scheduler_address,
+                fmu=fmu,
+                study=study,
+                study_text=text,
+                progress=False,
+                report=False,
+            )
             dt = time.perf_counter() - t
             m1 = client.run(rss)
         return dt, r.timing["batch"], [m1[a] - m0[a] for a in m0]
@@ -187,8 +223,11 @@ def main():
     ap.add_argument("--baseline-cases", type=int, default=20000, help="cases of the FMPy loops (1, 2)")
     ap.add_argument("--fmu", default=DEFAULT_FMU)
     ap.add_argument("--step", type=float, default=0.01, help="communication step, s")
-    ap.add_argument("--memory", action="store_true",
-                    help="only the worker memory growth over one sweep of --cases on 2 warmed workers")
+    ap.add_argument(
+        "--memory",
+        action="store_true",
+        help="only the worker memory growth over one sweep of --cases on 2 warmed workers",
+    )
     a = ap.parse_args()
     if not compiled.available():
         raise SystemExit("the compiled runner is not installed: scripts/setup.sh builds it")
@@ -199,37 +238,47 @@ def main():
     src = FmuSource.of(a.fmu)
     n, nb = plan.n, min(a.baseline_cases, plan.n)
     load0 = os.getloadavg()
-    print(f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}: {n} cases (Monte Carlo over depth0, pulse_force, "
-          f"pulse_duration), {a.step * 1e3:g}-ms step to 0.9 s, {os.cpu_count()} cores, load average "
-          f"{load0[0]:.2f} {load0[1]:.2f} {load0[2]:.2f} at the start")
-    mb = 1 / 2 ** 20
+    print(
+        f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}: {n} cases (Monte Carlo over depth0, pulse_force, "
+        f"pulse_duration), {a.step * 1e3:g}-ms step to 0.9 s, {os.cpu_count()} cores, load average "
+        f"{load0[0]:.2f} {load0[1]:.2f} {load0[2]:.2f} at the start"
+    )
+    mb = 1 / 2**20
     if a.memory:
         dt, b, growth = memory(plan, text, study, src, a.fmu)
-        print(f"sweep of {n} cases on 2 workers in {dt:.1f} s ({60 * n / dt:.0f} cases/min, batches of {b}): "
-              f"worker RSS +{', +'.join(f'{g * mb:.1f}' for g in growth)} MiB; load average "
-              f"{os.getloadavg()[0]:.2f} at the end")
+        print(
+            f"sweep of {n} cases on 2 workers in {dt:.1f} s ({60 * n / dt:.0f} cases/min, batches of {b}): "
+            f"worker RSS +{', +'.join(f'{g * mb:.1f}' for g in growth)} MiB; load average "
+            f"{os.getloadavg()[0]:.2f} at the end"
+        )
         return
     print(f"{'':<40}{'cases/min':>11}{'CPU µs/case':>13}")
     dt, cpu, _, ref = plain_loop(plan, a.fmu, nb)
     plain_rate = 60 * nb / dt
     print(f"{f'plain FMPy loop, 1 process ({nb})':<40}{plain_rate:>11.0f}{1e6 * cpu / nb:>13.0f}")
     dt, cpu, d = fmpy_runner(plan, src, nb)
-    print(f"{f'FMPy case runner, 1 process ({nb})':<40}{60 * nb / dt:>11.0f}{1e6 * cpu / nb:>13.0f}  "
-          f"same d_eta bits as the loop: {same(d, ref)}")
+    print(
+        f"{f'FMPy case runner, 1 process ({nb})':<40}{60 * nb / dt:>11.0f}{1e6 * cpu / nb:>13.0f}  "
+        f"same d_eta bits as the loop: {same(d, ref)}"
+    )
     dt, cpu, dm, d_c, _ = compiled_runner(plan, src)
     comp_us, comp_cpu = 1e6 * dt / n, 1e6 * cpu / n
-    print(f"{f'compiled case runner, 1 process ({n})':<40}{60 * n / dt:>11.0f}{1e6 * cpu / n:>13.0f}  "
-          f"{comp_us:.1f} µs/case wall; RSS +{dm * mb:.1f} MiB; same d_eta bits as the FMPy loop: "
-          f"{same(d_c[:nb], ref)}")
+    print(
+        f"{f'compiled case runner, 1 process ({n})':<40}{60 * n / dt:>11.0f}{1e6 * cpu / n:>13.0f}  "
+        f"{comp_us:.1f} µs/case wall; RSS +{dm * mb:.1f} MiB; same d_eta bits as the FMPy loop: "
+        f"{same(d_c[:nb], ref)}"
+    )
     nat = native(plan, a.fmu)
     if nat is None:
         print("native plant: not built (cargo build --release -p uuv-tmv-fmu --example native_cases)")
     else:
         ndt, ncpu, nsum = nat
         csum = float(np.nansum(d_c))
-        print(f"{f'native plant, 1 process ({n})':<40}{60 * n / ndt:>11.0f}{1e6 * ncpu / n:>13.0f}  "
-              f"{1e6 * ndt / n:.1f} µs/case wall; sum of d_eta native {nsum:.12g}, compiled {csum:.12g} "
-              f"(rel. diff {abs(nsum - csum) / abs(csum):.1e})")
+        print(
+            f"{f'native plant, 1 process ({n})':<40}{60 * n / ndt:>11.0f}{1e6 * ncpu / n:>13.0f}  "
+            f"{1e6 * ndt / n:.1f} µs/case wall; sum of d_eta native {nsum:.12g}, compiled {csum:.12g} "
+            f"(rel. diff {abs(nsum - csum) / abs(csum):.1e})"
+        )
     with tempfile.TemporaryDirectory() as tmp:
         sp = os.path.join(tmp, "study.toml")
         with open(sp, "w") as f:
@@ -238,10 +287,12 @@ def main():
         for w in (1, 2):
             dt, timing, d = cli(sp, a.fmu, w, os.path.join(tmp, f"w{w}"))
             runs[w] = (dt, timing)
-            print(f"{f'uuvtmv sweep --workers {w} ({n})':<40}{60 * n / dt:>11.0f}{'':>13}  wall {dt:.2f} s "
-                  f"(Dask start-up {timing['startup_s']:.2f} s, cases {timing['run_s']:.2f} s = "
-                  f"{timing['cases_per_min']:.0f} cases/min, batches of {timing['batch']}); "
-                  f"same d_eta bits as in process: {same(d, d_c)}")
+            print(
+                f"{f'uuvtmv sweep --workers {w} ({n})':<40}{60 * n / dt:>11.0f}{'':>13}  wall {dt:.2f} s "
+                f"(Dask start-up {timing['startup_s']:.2f} s, cases {timing['run_s']:.2f} s = "
+                f"{timing['cases_per_min']:.0f} cases/min, batches of {timing['batch']}); "
+                f"same d_eta bits as in process: {same(d, d_c)}"
+            )
     # results independent of the step
     m = min(2000, n)
     t1 = load_study(with_settings(text, step=1.0), study.info, text=True)
@@ -261,11 +312,15 @@ def main():
     r1 = 60 * n / runs[2][0] / plain_rate
     print(f"uuvtmv sweep --workers 2 (everything included) / plain FMPy loop = {r1:.2f}x (target >= 4x)")
     if nat is not None:
-        print(f"compiled runner / native plant, cost per case = {comp_cpu / (1e6 * ncpu / n):.2f}x CPU time, "
-              f"{comp_us / (1e6 * ndt / n):.2f}x wall (target <= 1.5x); "
-              f"{comp_cpu - 1e6 * ncpu / n:.1f} µs/case of CPU between them")
-    print(f"uuvtmv sweep --workers 2 / --workers 1 = {runs[1][0] / runs[2][0]:.2f}x end to end, "
-          f"{runs[1][1]['run_s'] / runs[2][1]['run_s']:.2f}x the cases' phase (target >= 1.8x)")
+        print(
+            f"compiled runner / native plant, cost per case = {comp_cpu / (1e6 * ncpu / n):.2f}x CPU time, "
+            f"{comp_us / (1e6 * ndt / n):.2f}x wall (target <= 1.5x); "
+            f"{comp_cpu - 1e6 * ncpu / n:.1f} µs/case of CPU between them"
+        )
+    print(
+        f"uuvtmv sweep --workers 2 / --workers 1 = {runs[1][0] / runs[2][0]:.2f}x end to end, "
+        f"{runs[1][1]['run_s'] / runs[2][1]['run_s']:.2f}x the cases' phase (target >= 1.8x)"
+    )
     print(f"results at a 1-s step vs {a.step:g} s ({m} cases): {'; '.join(indep)}")
     print(f"load average {load1[0]:.2f} {load1[1]:.2f} {load1[2]:.2f} at the end")
 

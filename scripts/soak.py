@@ -44,8 +44,13 @@ STEP_FINISHED = C.CFUNCTYPE(None, C.c_void_p, C.c_int)
 
 
 class Callbacks(C.Structure):
-    _fields_ = [("logger", LOGGER), ("allocateMemory", ALLOC), ("freeMemory", FREE),
-                ("stepFinished", STEP_FINISHED), ("componentEnvironment", C.c_void_p)]
+    _fields_ = [
+        ("logger", LOGGER),
+        ("allocateMemory", ALLOC),
+        ("freeMemory", FREE),
+        ("stepFinished", STEP_FINISHED),
+        ("componentEnvironment", C.c_void_p),
+    ]
 
 
 def rss_kib() -> int:
@@ -71,17 +76,21 @@ class Fmu:
         self.lib = C.CDLL(str(lib))
         L = self.lib
         L.fmi2Instantiate.restype = fmi2Component
-        L.fmi2Instantiate.argtypes = [C.c_char_p, C.c_int, C.c_char_p, C.c_char_p,
-                                      C.POINTER(Callbacks), C.c_int, C.c_int]
+        L.fmi2Instantiate.argtypes = [
+            C.c_char_p,
+            C.c_int,
+            C.c_char_p,
+            C.c_char_p,
+            C.POINTER(Callbacks),
+            C.c_int,
+            C.c_int,
+        ]
         L.fmi2FreeInstance.argtypes = [fmi2Component]
         L.fmi2FreeInstance.restype = None
-        for name in ("fmi2EnterInitializationMode", "fmi2ExitInitializationMode", "fmi2Terminate",
-                     "fmi2Reset"):
+        for name in ("fmi2EnterInitializationMode", "fmi2ExitInitializationMode", "fmi2Terminate", "fmi2Reset"):
             getattr(L, name).argtypes = [fmi2Component]
-        L.fmi2SetupExperiment.argtypes = [fmi2Component, C.c_int, C.c_double, C.c_double, C.c_int,
-                                          C.c_double]
-        L.fmi2SetReal.argtypes = [fmi2Component, C.POINTER(C.c_uint), C.c_size_t,
-                                  C.POINTER(C.c_double)]
+        L.fmi2SetupExperiment.argtypes = [fmi2Component, C.c_int, C.c_double, C.c_double, C.c_int, C.c_double]
+        L.fmi2SetReal.argtypes = [fmi2Component, C.POINTER(C.c_uint), C.c_size_t, C.POINTER(C.c_double)]
         L.fmi2GetReal.argtypes = L.fmi2SetReal.argtypes
         L.fmi2DoStep.argtypes = [fmi2Component, C.c_double, C.c_double, C.c_int]
         L.fmi2GetFMUstate.argtypes = [fmi2Component, C.POINTER(C.c_void_p)]
@@ -153,12 +162,22 @@ def main() -> int:
     p.add_argument("--cycles", type=int, default=1000, help="instantiate/free cycles (default 10^3)")
     p.add_argument("--step-size", type=float, default=1e-3, help="communication step, s")
     p.add_argument("--episode", type=float, default=1.0, help="simulated seconds between Resets")
-    p.add_argument("--max-growth-kib", type=int, default=2048,
-                   help="fail if VmRSS grows by more than this after warm-up over the DoSteps (KiB)")
-    p.add_argument("--max-cycle-growth-kib", type=int, default=256,
-                   help="the same bound over the instantiate/free cycles (KiB)")
-    p.add_argument("--inject-leak", type=int, default=0, metavar="BYTES",
-                   help="self-test: leak BYTES (libc malloc) per DoStep and per cycle, to see the check fail")
+    p.add_argument(
+        "--max-growth-kib",
+        type=int,
+        default=2048,
+        help="fail if VmRSS grows by more than this after warm-up over the DoSteps (KiB)",
+    )
+    p.add_argument(
+        "--max-cycle-growth-kib", type=int, default=256, help="the same bound over the instantiate/free cycles (KiB)"
+    )
+    p.add_argument(
+        "--inject-leak",
+        type=int,
+        default=0,
+        metavar="BYTES",
+        help="self-test: leak BYTES (libc malloc) per DoStep and per cycle, to see the check fail",
+    )
     p.add_argument("--fmu", default=env("FMU"))
     p.add_argument("--lib", default=env("FMU_LIB", str(ROOT / "target/release/libuuv_tmv_fmu.so")))
     p.add_argument("--md", default=env("MODEL_DESCRIPTION", str(ROOT / "modelDescription/UuvTmvSeparation.xml")))
@@ -182,9 +201,11 @@ def main() -> int:
 
         fmu.episode = leaky
     failed = []
-    print(f"soak: {lib}, {a.steps} DoSteps of {a.step_size} s in episodes of {a.episode} s, "
-          f"{a.cycles} instantiate/free cycles; VmRSS growth bounds {a.max_growth_kib} KiB (steps), "
-          f"{a.max_cycle_growth_kib} KiB (cycles)")
+    print(
+        f"soak: {lib}, {a.steps} DoSteps of {a.step_size} s in episodes of {a.episode} s, "
+        f"{a.cycles} instantiate/free cycles; VmRSS growth bounds {a.max_growth_kib} KiB (steps), "
+        f"{a.max_cycle_growth_kib} KiB (cycles)"
+    )
 
     # Phase 1: DoSteps.
     per_episode = max(1, round(a.episode / a.step_size))
@@ -218,8 +239,10 @@ def main() -> int:
     growth = end - base
     print(f"{done:>10} {end:>10} {growth:>+8d} {done / elapsed:>10.0f}")
     verdict = "ok" if growth <= a.max_growth_kib else "FAILED"
-    print(f"soak: DoSteps: {done} in {elapsed:.1f} s; VmRSS {base} -> {end} KiB after warm-up "
-          f"({growth:+d} KiB, bound {a.max_growth_kib}): {verdict}")
+    print(
+        f"soak: DoSteps: {done} in {elapsed:.1f} s; VmRSS {base} -> {end} KiB after warm-up "
+        f"({growth:+d} KiB, bound {a.max_growth_kib}): {verdict}"
+    )
     if verdict != "ok":
         failed.append("DoSteps")
 
@@ -249,8 +272,10 @@ def main() -> int:
     growth = end - base
     print(f"{a.cycles:>10} {end:>10} {growth:>+8d}")
     verdict = "ok" if growth <= a.max_cycle_growth_kib else "FAILED"
-    print(f"soak: cycles: {a.cycles} in {time.monotonic() - t0:.1f} s; VmRSS {base} -> {end} KiB "
-          f"after warm-up ({growth:+d} KiB, bound {a.max_cycle_growth_kib}): {verdict}")
+    print(
+        f"soak: cycles: {a.cycles} in {time.monotonic() - t0:.1f} s; VmRSS {base} -> {end} KiB "
+        f"after warm-up ({growth:+d} KiB, bound {a.max_cycle_growth_kib}): {verdict}"
+    )
     if verdict != "ok":
         failed.append("cycles")
     print(f"soak: {2 - len(failed)} passed, {len(failed)} failed")

@@ -8,6 +8,7 @@ scripts/setup.sh
 cargo fmt --all -- --check
 cargo clippy --workspace --all-targets -q -- -D warnings
 .venv/bin/ruff check .
+.venv/bin/ruff format --check .
 .venv/bin/mypy --config-file python/pyproject.toml
 cargo run -q --release -p fmu-build -- --check
 cargo run -q --release -p fmu-build -- --osp

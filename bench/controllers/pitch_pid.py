@@ -42,8 +42,15 @@ class PitchPid(Fmi2Slave):
         self.integral = 0.0
         for name in ("kp", "ki", "kd", "moment_max_Nm", "kq", "kqd", "flow_max_kg_s"):
             self.register_variable(Real(name, causality=Fmi2Causality.parameter, variability=Fmi2Variability.tunable))
-        for name in ("pitch_deg", "pitch_rate_dps", "pitch_ref_deg", "moment_trim_Nm", "depth_m", "depth_rate_m_s",
-                     "depth_ref_m"):
+        for name in (
+            "pitch_deg",
+            "pitch_rate_dps",
+            "pitch_ref_deg",
+            "moment_trim_Nm",
+            "depth_m",
+            "depth_rate_m_s",
+            "depth_ref_m",
+        ):
             self.register_variable(Real(name, causality=Fmi2Causality.input))
         for name in ("moment_Nm", "flow_kg_s"):
             self.register_variable(Real(name, causality=Fmi2Causality.output))

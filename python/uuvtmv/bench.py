@@ -39,6 +39,7 @@ from .sensors import Sensor
 class ScenarioResult:
     """One scenario's trace (column -> array), its outcome per criterion, and the FMU
     error it stopped on (None if it ran to the end)."""
+
     name: str
     trace: dict
     outcomes: list[Outcome]
@@ -101,6 +102,7 @@ def _schedule_fn(rows: tuple, col: int, linear: bool):
         t0, t1 = times[i], times[i + 1]
         a, b = rows[i][col], rows[i + 1][col]
         return a + (b - a) * (t - t0) / (t1 - t0)
+
     return f
 
 
@@ -109,6 +111,7 @@ def _pulse_fn(sc: Scenario):
 
     def f(t: float) -> float:
         return p.force if p.start - 1e-12 <= t < p.start + p.duration - 1e-12 else 0.0
+
     return f
 
 
@@ -148,8 +151,9 @@ def initial_values(bench: Bench, sc: Scenario) -> dict:
     (constants "plant.NAME" read from a plant initialized beforehand)."""
     params = plant_parameters(bench, sc)
     refs = plant_values(bench, params, _refs(bench))
-    lp = dict(bench.launcher_params, pulse_force=sc.pulse.force, pulse_duration=sc.pulse.duration,
-              fire_time=sc.pulse.start)
+    lp = dict(
+        bench.launcher_params, pulse_force=sc.pulse.force, pulse_duration=sc.pulse.duration, fire_time=sc.pulse.start
+    )
     return {
         "plant": dict(params, **{n: _constant(v, refs) for n, v in bench.plant_inputs.items()}),
         "controller": dict(sc.controller_params, **{n: _constant(v, refs) for n, v in bench.controller_inputs.items()}),
@@ -178,8 +182,9 @@ def run_scenario(bench: Bench, sc: Scenario) -> ScenarioResult:
         schedule = sc.current or sc.current_profile
         if schedule:
             linear = bool(sc.current_profile)
-            comps["current"] = Source({"current_x": _schedule_fn(schedule, 1, linear),
-                                       "current_y": _schedule_fn(schedule, 2, linear)})
+            comps["current"] = Source(
+                {"current_x": _schedule_fn(schedule, 1, linear), "current_y": _schedule_fn(schedule, 2, linear)}
+            )
         conns = [Connection("launcher", "f_sep", "plant", "f_sep")]
         if schedule:
             conns += [Connection("current", n, "plant", n) for n in ("current_x", "current_y")]
@@ -189,11 +194,9 @@ def run_scenario(bench: Bench, sc: Scenario) -> ScenarioResult:
                 if p.plant in BENCH_DRIVEN:
                     src = BENCH_DRIVEN[p.plant] if BENCH_DRIVEN[p.plant] == "launcher" else "current"
                     if src == "current" and not schedule:
-                        comps.setdefault("current", Source({"current_x": lambda t: 0.0,
-                                                            "current_y": lambda t: 0.0}))
+                        comps.setdefault("current", Source({"current_x": lambda t: 0.0, "current_y": lambda t: 0.0}))
                     out = p.plant
-                conns.append(Connection(src, out, "controller", p.controller,
-                                        _through(sensors.get(p.plant), p.factor)))
+                conns.append(Connection(src, out, "controller", p.controller, _through(sensors.get(p.plant), p.factor)))
             else:
                 conns.append(Connection("controller", p.controller, "plant", p.plant, _divide_by(p.factor)))
         fmus = {n: c for n, c in comps.items() if isinstance(c, Plant)}
@@ -203,8 +206,11 @@ def run_scenario(bench: Bench, sc: Scenario) -> ScenarioResult:
             for vname, value in values[name].items():
                 set_value(c, vname, value)
         grid = NsGrid(sc.step) if bench.master == "jacobi" else FloatGrid(sc.step)
-        order: Any = "jacobi" if bench.master == "jacobi" else [n for n in ("controller", "plant", "launcher",
-                                                                           "current") if n in comps]
+        order: Any = (
+            "jacobi"
+            if bench.master == "jacobi"
+            else [n for n in ("controller", "plant", "launcher", "current") if n in comps]
+        )
         master = Master(comps, conns, grid, order=order)
         master.exchange(len(comps))
         for c in fmus.values():
@@ -232,9 +238,16 @@ def run_scenario(bench: Bench, sc: Scenario) -> ScenarioResult:
     trace = {col: arr[:, i] for i, col in enumerate(columns)}
     facts = RunFacts(fire=sc.pulse.start, error=error, validity_ever=validity)
     outcomes = [evaluate(c, sc.name, trace, facts) for c in bench.criteria]
-    return ScenarioResult(sc.name, trace, outcomes, error, validity, sc.pulse.start,
-                          {k: v for k, v in sc.sensors.items() if not v.is_ideal()},
-                          time.perf_counter() - t_start)
+    return ScenarioResult(
+        sc.name,
+        trace,
+        outcomes,
+        error,
+        validity,
+        sc.pulse.start,
+        {k: v for k, v in sc.sensors.items() if not v.is_ideal()},
+        time.perf_counter() - t_start,
+    )
 
 
 def _release(comp: Any, status: int | None) -> None:
@@ -268,11 +281,15 @@ class _Reader:
         self.groups = []  # (fmu, getter, value references, column names)
         for comp, prefix in ((plant, ""), (ctrl, "controller.")):
             names = [c for c in columns[1:] if c != "depth" and (c.startswith("controller.") == bool(prefix))]
-            for typ, getter in (("Real", comp.fmu.getReal), ("Integer", comp.fmu.getInteger),
-                                ("Enumeration", comp.fmu.getInteger), ("Boolean", comp.fmu.getBoolean)):
-                group = [c for c in names if comp.types[c[len(prefix):]] == typ]
+            for typ, getter in (
+                ("Real", comp.fmu.getReal),
+                ("Integer", comp.fmu.getInteger),
+                ("Enumeration", comp.fmu.getInteger),
+                ("Boolean", comp.fmu.getBoolean),
+            ):
+                group = [c for c in names if comp.types[c[len(prefix) :]] == typ]
                 if group:
-                    self.groups.append((getter, [comp.vr[c[len(prefix):]] for c in group], group))
+                    self.groups.append((getter, [comp.vr[c[len(prefix) :]] for c in group], group))
 
     def row(self, t: float) -> list[float]:
         """The values at the current communication point t."""
@@ -291,8 +308,17 @@ def run_bench(bench: Bench, workers: int = 1) -> list[ScenarioResult]:
     import logging
 
     from distributed import Client, LocalCluster
-    with LocalCluster(n_workers=min(workers, len(bench.scenarios)), threads_per_worker=1, processes=True,
-                      dashboard_address=":0", silence_logs=logging.WARNING) as cluster, Client(cluster) as client:
+
+    with (
+        LocalCluster(
+            n_workers=min(workers, len(bench.scenarios)),
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=":0",
+            silence_logs=logging.WARNING,
+        ) as cluster,
+        Client(cluster) as client,
+    ):
         futures = [client.submit(run_scenario, bench, sc, pure=False) for sc in bench.scenarios]
         return client.gather(futures)
 
@@ -303,4 +329,3 @@ def max_deviation(a: np.ndarray, b: np.ndarray) -> float:
     both_nan = np.isnan(a) & np.isnan(b)
     d = np.where(both_nan, 0.0, np.abs(a - b) / np.maximum(1.0, np.abs(b)))
     return float(np.max(d)) if len(d) else 0.0
-

@@ -61,17 +61,22 @@ def osp_structure(bench: Bench, sc: Scenario) -> str:
     """The OspSystemStructure.xml text of a scenario (see the module's doc)."""
     values = initial_values(bench, sc)
     sources = {"plant": bench.plant_fmu, "controller": bench.controller_fmu, "launcher": bench.launcher_fmu}
-    lines = ['<?xml version="1.0" encoding="UTF-8"?>',
-             f'<OspSystemStructure xmlns="{OSP_NS}" version="0.1">',
-             "  <StartTime>0.0</StartTime>", f"  <BaseStepSize>{sc.step!r}</BaseStepSize>",
-             "  <Algorithm>fixedStep</Algorithm>", "  <Simulators>"]
+    lines = [
+        '<?xml version="1.0" encoding="UTF-8"?>',
+        f'<OspSystemStructure xmlns="{OSP_NS}" version="0.1">',
+        "  <StartTime>0.0</StartTime>",
+        f"  <BaseStepSize>{sc.step!r}</BaseStepSize>",
+        "  <Algorithm>fixedStep</Algorithm>",
+        "  <Simulators>",
+    ]
     for comp, src in sources.items():
         lines.append(f"    <Simulator name={quoteattr(comp)} source={quoteattr(os.path.abspath(str(src)))}>")
         lines.append("      <InitialValues>")
         variables = bench.variables[comp]
         for name, value in values[comp].items():
-            lines.append(f"        <InitialValue variable={quoteattr(name)}>{_typed(variables[name], value)}"
-                         "</InitialValue>")
+            lines.append(
+                f"        <InitialValue variable={quoteattr(name)}>{_typed(variables[name], value)}</InitialValue>"
+            )
         lines.append("      </InitialValues>")
         lines.append("    </Simulator>")
     lines.append("  </Simulators>")
@@ -84,8 +89,12 @@ def osp_structure(bench: Bench, sc: Scenario) -> str:
         else:
             conns.append(("controller", p.controller, "plant", p.plant))
     for a, out, b, inp in conns:
-        lines += ["    <VariableConnection>", f"      <Variable simulator={quoteattr(a)} name={quoteattr(out)}/>",
-                  f"      <Variable simulator={quoteattr(b)} name={quoteattr(inp)}/>", "    </VariableConnection>"]
+        lines += [
+            "    <VariableConnection>",
+            f"      <Variable simulator={quoteattr(a)} name={quoteattr(out)}/>",
+            f"      <Variable simulator={quoteattr(b)} name={quoteattr(inp)}/>",
+            "    </VariableConnection>",
+        ]
     lines += ["  </Connections>", "</OspSystemStructure>"]
     return "\n".join(lines) + "\n"
 
@@ -111,7 +120,7 @@ def run_libcosim(bench: Bench, sc: Scenario, work: str) -> dict:
     cols = [c for c in bench.columns()[1:] if c != "depth"]
     reads = []
     for col in cols:
-        comp, name = ("controller", col[len("controller."):]) if col.startswith("controller.") else ("plant", col)
+        comp, name = ("controller", col[len("controller.") :]) if col.startswith("controller.") else ("plant", col)
         var = {v.name.decode(): v for v in ex.slave_variables(index[comp])}[name]
         reads.append((col, index[comp], int(var.type), var.reference))  # 0 real, 1 integer, 2 boolean
     n = int(round(sc.duration / sc.step))
@@ -153,6 +162,7 @@ def cross_check(bench: Bench, results: list, work: str, tol: float = 1e-9) -> li
     agrees" (max deviation from the FMPy master's trace <= `tol`) to its result, and
     return one line per scenario saying what was run or why not."""
     from .criteria import Outcome
+
     lines = []
     by_name = {s.name: s for s in bench.scenarios}
     for r in results:
@@ -167,8 +177,11 @@ def cross_check(bench: Bench, results: list, work: str, tol: float = 1e-9) -> li
         dev, col = max_deviation(r.trace, run_libcosim(bench, sc, work))
         ok = dev <= tol
         measured = f"{dev:.3g}" + (f" ({col})" if col else "")
-        msg = f"libcosim agrees: max deviation from the FMPy master {measured} " + ("within" if ok else "violates") \
+        msg = (
+            f"libcosim agrees: max deviation from the FMPy master {measured} "
+            + ("within" if ok else "violates")
             + f" <= {tol:g}"
+        )
         r.outcomes.append(Outcome(r.name, "libcosim agrees", "libcosim", ok, measured, f"<= {tol:g}", msg))
         lines.append(f"libcosim: {sc.name}: {msg}")
     return lines

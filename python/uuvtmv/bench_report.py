@@ -34,9 +34,16 @@ def junit_xml(bench: Bench, results: list[ScenarioResult]) -> str:
     tests = failures = 0
     for r in results:
         n_fail = sum(not o.passed for o in r.outcomes)
-        suite = ET.SubElement(root, "testsuite", name=f"{bench.name}.{r.name}", tests=str(len(r.outcomes)),
-                              failures=str(n_fail), errors="0", skipped="0",
-                              time=f"{r.seconds:.3f}")
+        suite = ET.SubElement(
+            root,
+            "testsuite",
+            name=f"{bench.name}.{r.name}",
+            tests=str(len(r.outcomes)),
+            failures=str(n_fail),
+            errors="0",
+            skipped="0",
+            time=f"{r.seconds:.3f}",
+        )
         for o in r.outcomes:
             case = ET.SubElement(suite, "testcase", classname=f"{bench.name}.{r.name}", name=o.criterion, time="0")
             if not o.passed:
@@ -68,6 +75,7 @@ def write_parquet(path: str, trace: dict) -> None:
     """The trace as a Parquet table (float64 columns)."""
     import pyarrow as pa
     import pyarrow.parquet as pq
+
     pq.write_table(pa.table({k: np.asarray(v, dtype=float) for k, v in trace.items()}), path)
 
 
@@ -75,8 +83,10 @@ def plot(bench: Bench, r: ScenarioResult, path: str) -> None:
     """One panel per signal a criterion bounds, with the bounds drawn (peak: ref ± max;
     band: [min, max]; settle: ref ± band from the deadline on), the pulse start marked."""
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
     crits = [c for c in bench.criteria if c.signal is not None]
     signals = list(dict.fromkeys((c.signal, c.unit) for c in crits))
     shown = {(c.signal, c.unit): c.shown_unit() for c in crits}
@@ -109,8 +119,14 @@ def plot(bench: Bench, r: ScenarioResult, path: str) -> None:
             elif c.kind == "settle" and c.max is not None and c.band is not None:
                 start = (c.after if c.after is not None else r.fire) + c.max
                 if start < hi_t:
-                    ax.fill_between([start, hi_t], ref - c.band, ref + c.band, color=color, alpha=0.25,
-                                    label=label + ", inside from here")
+                    ax.fill_between(
+                        [start, hi_t],
+                        ref - c.band,
+                        ref + c.band,
+                        color=color,
+                        alpha=0.25,
+                        label=label + ", inside from here",
+                    )
                 else:  # the deadline is after the end of the run
                     ax.plot([], [], color=color, lw=4, label=label)
             elif c.kind == "saturation_time" and c.limit is not None:
@@ -130,12 +146,15 @@ def plot(bench: Bench, r: ScenarioResult, path: str) -> None:
 
 def summary_table(bench: Bench, results: list[ScenarioResult]) -> str:
     """Scenario, criterion, measured, bound, verdict: one line per test case, then totals."""
-    rows = [(r.name, o.criterion, o.measured, o.bound, "pass" if o.passed else "FAIL")
-            for r in results for o in r.outcomes]
+    rows = [
+        (r.name, o.criterion, o.measured, o.bound, "pass" if o.passed else "FAIL") for r in results for o in r.outcomes
+    ]
     head = ("scenario", "criterion", "measured", "bound", "")
     widths = [max(len(str(x[i])) for x in rows + [head]) for i in range(5)]
-    lines = [f"bench {bench.name}: controller {os.path.basename(bench.controller_fmu)}, "
-             f"{len(results)} scenarios × {len(bench.criteria)} criteria"]
+    lines = [
+        f"bench {bench.name}: controller {os.path.basename(bench.controller_fmu)}, "
+        f"{len(results)} scenarios × {len(bench.criteria)} criteria"
+    ]
     lines.append("  ".join(h.ljust(w) for h, w in zip(head, widths)).rstrip())
     for row in rows:
         lines.append("  ".join(str(x).ljust(w) for x, w in zip(row, widths)).rstrip())
@@ -145,8 +164,9 @@ def summary_table(bench: Bench, results: list[ScenarioResult]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def write_outputs(bench: Bench, results: list[ScenarioResult], out: str, parquet: bool = False,
-                  plots: bool = True) -> list[str]:
+def write_outputs(
+    bench: Bench, results: list[ScenarioResult], out: str, parquet: bool = False, plots: bool = True
+) -> list[str]:
     """junit.xml, summary.txt, SCENARIO.csv (.parquet), SCENARIO.png in `out`; the paths."""
     os.makedirs(out, exist_ok=True)
     paths = []

@@ -35,8 +35,20 @@ BENCH_DRIVEN = {"f_sep": "launcher", "current_x": "current", "current_y": "curre
 
 CRITERION_KINDS = ("peak", "band", "settle", "saturation_time", "validity", "no_fmu_error")
 MASTERS = ("jacobi", "gauss-seidel")
-SCENARIO_KEYS = ("name", "k_m", "depth", "speed", "duration", "step", "pulse", "current", "current_profile",
-                 "sensors", "plant", "controller")
+SCENARIO_KEYS = (
+    "name",
+    "k_m",
+    "depth",
+    "speed",
+    "duration",
+    "step",
+    "pulse",
+    "current",
+    "current_profile",
+    "sensors",
+    "plant",
+    "controller",
+)
 
 
 class BenchError(ValueError):
@@ -49,6 +61,7 @@ class Port:
     output (or a plant input the bench drives) feeds the controller's input, times
     `factor`; otherwise the controller's output divided by `factor` feeds the plant's
     input."""
+
     plant: str
     controller: str
     to_controller: bool
@@ -60,6 +73,7 @@ class Port:
 class Value:
     """A constant for a parameter or input: a number, or `ref` (a plant variable read
     after the plant's initialization, e.g. "plant.M_elev_trim"), times `factor`."""
+
     number: Any = None
     ref: str | None = None
     factor: float = 1.0
@@ -68,6 +82,7 @@ class Value:
 @dataclass(frozen=True)
 class Pulse:
     """A rectangular separation pulse: `force` N from `start` s for `duration` s."""
+
     force: float
     duration: float
     start: float
@@ -76,6 +91,7 @@ class Pulse:
 @dataclass(frozen=True)
 class Criterion:
     """A pass/fail bound on one scenario (docs/bench.md "Criteria")."""
+
     name: str
     kind: str
     signal: str | None = None
@@ -103,6 +119,7 @@ class Criterion:
 class Scenario:
     """One case: the plant's parameters, the pulse, the current schedule, the run length
     and step, and its sensors and controller parameters (the file's, overridden)."""
+
     name: str
     k_m: int
     depth: float
@@ -119,6 +136,7 @@ class Scenario:
 @dataclass
 class Bench:
     """A checked bench file."""
+
     path: str
     name: str
     master: str
@@ -140,11 +158,17 @@ class Bench:
         outputs and its inputs, depth (= −y_u), and the controller's inputs (as it read
         them) and outputs as controller.NAME."""
         plant = self.variables["plant"]
-        cols = ["time"] + [n for n, v in plant.items() if v.causality in ("output", "input")
-                           and v.type in ("Real", "Integer")] + ["depth"]
+        cols = (
+            ["time"]
+            + [n for n, v in plant.items() if v.causality in ("output", "input") and v.type in ("Real", "Integer")]
+            + ["depth"]
+        )
         ctrl = self.variables["controller"]
-        cols += [f"controller.{n}" for n, v in ctrl.items() if v.causality in ("input", "output")
-                 and v.type in ("Real", "Integer", "Boolean", "Enumeration")]
+        cols += [
+            f"controller.{n}"
+            for n, v in ctrl.items()
+            if v.causality in ("input", "output") and v.type in ("Real", "Integer", "Boolean", "Enumeration")
+        ]
         return cols
 
 
@@ -154,6 +178,7 @@ def _where(path: str) -> str:
 
 def _read_variables(fmu: str, what: str, where: str) -> tuple[dict, Any]:
     from fmpy import read_model_description
+
     if not os.path.exists(fmu):
         raise BenchError(f"{where}: {what} FMU {fmu} does not exist")
     try:
@@ -174,9 +199,11 @@ def _check_keys(table: dict, allowed: tuple | list, where: str) -> None:
 def _check_value(var: Any, value: Any, where: str) -> None:
     """A constant of the right type for `var`, inside its declared range."""
     t = var.type
-    ok = ((t == "Real" and isinstance(value, (int, float)) and not isinstance(value, bool))
-          or (t in ("Integer", "Enumeration") and isinstance(value, int) and not isinstance(value, bool))
-          or (t == "Boolean" and isinstance(value, bool)))
+    ok = (
+        (t == "Real" and isinstance(value, (int, float)) and not isinstance(value, bool))
+        or (t in ("Integer", "Enumeration") and isinstance(value, int) and not isinstance(value, bool))
+        or (t == "Boolean" and isinstance(value, bool))
+    )
     if not ok:
         raise BenchError(f"{where}: {var.name} is {t}, not {type(value).__name__} ({value!r})")
     if t == "Real":
@@ -216,7 +243,7 @@ def _constant(raw: Any, var: Any, plant_vars: dict, where: str) -> Value:
     if isinstance(raw, str):
         if not raw.startswith("plant."):
             raise BenchError(f"{where}: {raw!r}: a constant is a number or plant.NAME")
-        name = raw[len("plant."):]
+        name = raw[len("plant.") :]
         pv = plant_vars.get(name)
         if pv is None:
             raise BenchError(f"{where}: no variable {name!r} in the plant")
@@ -265,13 +292,17 @@ def _ports(raw: list, plant_vars: dict, ctrl_vars: dict, ctrl_fmu: str, where_fi
             raise BenchError(f"{where}: no variable {cn!r} in {_where(ctrl_fmu)}")
         if pv.causality == "output" or (pv.causality == "input" and pn in BENCH_DRIVEN and cv.causality == "input"):
             if cv.causality != "input":
-                raise BenchError(f"{where}: plant.{pn} is a plant {pv.causality}, so controller.{cn} must be an "
-                                 f"input, but it is {cv.causality}")
+                raise BenchError(
+                    f"{where}: plant.{pn} is a plant {pv.causality}, so controller.{cn} must be an "
+                    f"input, but it is {cv.causality}"
+                )
             to_controller = True
         elif pv.causality == "input":
             if cv.causality != "output":
-                raise BenchError(f"{where}: plant.{pn} is a plant input, so controller.{cn} must be an output, "
-                                 f"but it is {cv.causality}")
+                raise BenchError(
+                    f"{where}: plant.{pn} is a plant input, so controller.{cn} must be an output, "
+                    f"but it is {cv.causality}"
+                )
             if pn in BENCH_DRIVEN:
                 raise BenchError(f"{where}: plant.{pn} is driven by the bench ({BENCH_DRIVEN[pn]})")
             to_controller = False
@@ -307,16 +338,19 @@ def _sensors(raw: dict, ports: list[Port], where: str) -> dict[str, SensorSpec]:
     for name, table in raw.items():
         w = f"{where}.{name}"
         if name not in fed:
-            raise BenchError(f"{w}: plant.{name} feeds no controller input (sensors sit on wired plant signals: "
-                             f"{', '.join(sorted(fed)) or 'none'})")
+            raise BenchError(
+                f"{w}: plant.{name} feeds no controller input (sensors sit on wired plant signals: "
+                f"{', '.join(sorted(fed)) or 'none'})"
+            )
         if not isinstance(table, dict):
             raise BenchError(f"{w}: a table of {', '.join(SensorSpec.names())}")
         _check_keys(table, SensorSpec.names(), w)
         kw = dict(table)
         for k, v in kw.items():
             if k == "dropout":
-                if not (isinstance(v, list) and len(v) == 2 and all(isinstance(x, (int, float)) for x in v)
-                        and v[0] < v[1]):
+                if not (
+                    isinstance(v, list) and len(v) == 2 and all(isinstance(x, (int, float)) for x in v) and v[0] < v[1]
+                ):
                     raise BenchError(f"{w}: dropout = [t_start, t_end] with t_start < t_end")
                 kw[k] = (float(v[0]), float(v[1]))
             elif k == "seed":
@@ -339,8 +373,9 @@ def _schedule(raw: Any, where: str) -> tuple:
     return rows
 
 
-def _scenario(raw: dict, index: int, bench: dict, sensors: dict, ports: list[Port], variables: dict,
-              where_file: str) -> Scenario:
+def _scenario(
+    raw: dict, index: int, bench: dict, sensors: dict, ports: list[Port], variables: dict, where_file: str
+) -> Scenario:
     where = f"{where_file}: scenario {raw.get('name', index)!r}"
     _check_keys(raw, SCENARIO_KEYS, where)
     k_m = raw.get("k_m", 5)
@@ -359,9 +394,11 @@ def _scenario(raw: dict, index: int, bench: dict, sensors: dict, ports: list[Por
     if not isinstance(pulse_raw, dict):
         raise BenchError(f"{where}: pulse = {{ force = N, duration = s, start = s }}")
     _check_keys(pulse_raw, ("force", "duration", "start"), f"{where} pulse")
-    pulse = Pulse(force=float(pulse_raw.get("force", MASS_CASES[k_m]["f"])),
-                  duration=float(pulse_raw.get("duration", SCENARIO["pulse_duration_s"])),
-                  start=float(pulse_raw.get("start", FIRE_TIME)))
+    pulse = Pulse(
+        force=float(pulse_raw.get("force", MASS_CASES[k_m]["f"])),
+        duration=float(pulse_raw.get("duration", SCENARIO["pulse_duration_s"])),
+        start=float(pulse_raw.get("start", FIRE_TIME)),
+    )
     plant_params = dict(bench.get("plant", {}).get("parameters", {}))
     override = raw.get("plant", {})
     if not isinstance(override, dict):
@@ -389,9 +426,19 @@ def _scenario(raw: dict, index: int, bench: dict, sensors: dict, ports: list[Por
     if current and profile:
         raise BenchError(f"{where}: give current (steps) or current_profile (linear), not both")
     name = str(raw.get("name", f"scenario{index}"))
-    return Scenario(name=name, k_m=k_m, depth=depth, duration=duration, step=step, pulse=pulse,
-                    plant_params=plant_params, controller_params=ctrl_params, sensors=sens,
-                    current=current, current_profile=profile)
+    return Scenario(
+        name=name,
+        k_m=k_m,
+        depth=depth,
+        duration=duration,
+        step=step,
+        pulse=pulse,
+        plant_params=plant_params,
+        controller_params=ctrl_params,
+        sensors=sens,
+        current=current,
+        current_profile=profile,
+    )
 
 
 def _grid(raw: dict, where: str) -> list[dict]:
@@ -412,8 +459,9 @@ def _criterion(raw: dict, i: int, columns: list[str], where_file: str) -> Criter
     where = f"{where_file}: [[criteria]] {i}"
     if not isinstance(raw, dict):
         raise BenchError(f"{where}: a table")
-    _check_keys(raw, ("name", "kind", "signal", "unit", "min", "max", "band", "ref", "after", "before", "limit",
-                      "allow"), where)
+    _check_keys(
+        raw, ("name", "kind", "signal", "unit", "min", "max", "band", "ref", "after", "before", "limit", "allow"), where
+    )
     kind = raw.get("kind")
     if kind not in CRITERION_KINDS:
         raise BenchError(f"{where}: kind = {kind!r} (one of {', '.join(CRITERION_KINDS)})")
@@ -435,17 +483,31 @@ def _criterion(raw: dict, i: int, columns: list[str], where_file: str) -> Criter
     if kind == "band" and "min" not in raw and "max" not in raw:
         raise BenchError(f"{where}: band needs min or max")
     from .metrics import VALIDITY_FLAGS
+
     flag_names = [n for n, _ in VALIDITY_FLAGS]
     allow = tuple(raw.get("allow", ()))
     for a in allow:
         if a not in flag_names:
             raise BenchError(f"{where}: allow: unknown flag {a!r} (flags: {', '.join(flag_names)})")
     name = raw.get("name") or (f"{kind} {signal}" if signal else kind)
+
     def num(k: str) -> float | None:
         return float(raw[k]) if k in raw else None
-    return Criterion(name=str(name), kind=kind, signal=signal, unit=unit, allow=allow, min=num("min"),
-                     max=num("max"), band=num("band"), ref=num("ref"), after=num("after"), before=num("before"),
-                     limit=num("limit"))
+
+    return Criterion(
+        name=str(name),
+        kind=kind,
+        signal=signal,
+        unit=unit,
+        allow=allow,
+        min=num("min"),
+        max=num("max"),
+        band=num("band"),
+        ref=num("ref"),
+        after=num("after"),
+        before=num("before"),
+        limit=num("limit"),
+    )
 
 
 def load_bench(path: str, controller_fmu: str | None = None) -> Bench:
@@ -469,8 +531,11 @@ def check_bench(raw: dict, path: str, controller_fmu: str | None = None) -> Benc
     def resolve(p: str) -> str:
         return p if os.path.isabs(p) else os.path.normpath(os.path.join(base, p))
 
-    _check_keys(raw, ("name", "master", "plant", "controller", "launcher", "ports", "sensors", "scenarios", "grid",
-                      "criteria"), where)
+    _check_keys(
+        raw,
+        ("name", "master", "plant", "controller", "launcher", "ports", "sensors", "scenarios", "grid", "criteria"),
+        where,
+    )
     master = raw.get("master", "jacobi")
     if master not in MASTERS:
         raise BenchError(f"{where}: master = {master!r} (one of {', '.join(MASTERS)})")
@@ -498,8 +563,10 @@ def check_bench(raw: dict, path: str, controller_fmu: str | None = None) -> Benc
         lv, _ = _read_variables(launcher_fmu, "launcher", f"{where}: [launcher]")
         for n in ("pulse_force", "pulse_duration", "fire_time", "f_sep"):
             if n not in lv:
-                raise BenchError(f"{where}: [launcher] {_where(launcher_fmu)} has no {n}: not the project's "
-                                 "Launcher (use pulse = true for a pulse given in the file)")
+                raise BenchError(
+                    f"{where}: [launcher] {_where(launcher_fmu)} has no {n}: not the project's "
+                    "Launcher (use pulse = true for a pulse given in the file)"
+                )
         launcher_params = _params(launch_t.get("parameters", {}), lv, launcher_fmu, f"{where}: [launcher.parameters]")
         variables["launcher"] = lv
 
@@ -518,13 +585,17 @@ def check_bench(raw: dict, path: str, controller_fmu: str | None = None) -> Benc
         if v.causality != "input":
             raise BenchError(f"{w}: plant.{name} is {v.causality}, not an input")
         if name in driven or name in BENCH_DRIVEN:
-            raise BenchError(f"{w}: plant.{name} is already driven by the "
-                             + ("controller" if name in driven else BENCH_DRIVEN[name]))
+            raise BenchError(
+                f"{w}: plant.{name} is already driven by the "
+                + ("controller" if name in driven else BENCH_DRIVEN[name])
+            )
         plant_inputs[name] = _constant(value, v, plant_vars, w)
     for name, v in plant_vars.items():
         if v.causality == "input" and name not in driven and name not in BENCH_DRIVEN and name not in plant_inputs:
-            raise BenchError(f"{where}: plant input {name} is not connected: map a controller output to it in "
-                             f"[[ports]] or hold it in [plant.inputs] (e.g. {name} = 0.0)")
+            raise BenchError(
+                f"{where}: plant input {name} is not connected: map a controller output to it in "
+                f"[[ports]] or hold it in [plant.inputs] (e.g. {name} = 0.0)"
+            )
     fed = {p.controller for p in ports if p.to_controller}
     ctrl_inputs = {}
     for name, value in ctrl_t.get("inputs", {}).items():
@@ -539,8 +610,10 @@ def check_bench(raw: dict, path: str, controller_fmu: str | None = None) -> Benc
         ctrl_inputs[name] = _constant(value, v, plant_vars, w)
     for name, v in ctrl_vars.items():
         if v.causality == "input" and name not in fed and name not in ctrl_inputs:
-            raise BenchError(f"{where}: controller input {name} of {_where(ctrl_fmu)} is not connected: feed it "
-                             f"from a plant signal in [[ports]] or give it a value in [controller.inputs]")
+            raise BenchError(
+                f"{where}: controller input {name} of {_where(ctrl_fmu)} is not connected: feed it "
+                f"from a plant signal in [[ports]] or give it a value in [controller.inputs]"
+            )
     if not any(not p.to_controller for p in ports):
         raise BenchError(f"{where}: no controller output drives the plant ([[ports]] with a plant input)")
     for name in ctrl_t.get("parameters", {}):
@@ -558,19 +631,34 @@ def check_bench(raw: dict, path: str, controller_fmu: str | None = None) -> Benc
     dup = {n for n in names if names.count(n) > 1}
     if dup:
         raise BenchError(f"{where}: scenario names repeat: {', '.join(sorted(dup))}")
-    bench = Bench(path=os.path.abspath(path), name=str(raw.get("name", os.path.splitext(where)[0])), master=master,
-                  plant_fmu=plant_fmu, controller_fmu=ctrl_fmu, launcher_fmu=launcher_fmu, plant_inputs=plant_inputs,
-                  controller_inputs=ctrl_inputs, launcher_params=launcher_params, ports=ports,
-                  scenarios=scenarios, criteria=[], tank_at_stowed_tmv=bool(plant_t.get("tank_at_stowed_tmv", False)),
-                  variables=variables, controller_id=ctrl_md.coSimulation.modelIdentifier)
+    bench = Bench(
+        path=os.path.abspath(path),
+        name=str(raw.get("name", os.path.splitext(where)[0])),
+        master=master,
+        plant_fmu=plant_fmu,
+        controller_fmu=ctrl_fmu,
+        launcher_fmu=launcher_fmu,
+        plant_inputs=plant_inputs,
+        controller_inputs=ctrl_inputs,
+        launcher_params=launcher_params,
+        ports=ports,
+        scenarios=scenarios,
+        criteria=[],
+        tank_at_stowed_tmv=bool(plant_t.get("tank_at_stowed_tmv", False)),
+        variables=variables,
+        controller_id=ctrl_md.coSimulation.modelIdentifier,
+    )
     crit_raw = raw.get("criteria", [])
     if not crit_raw:
         raise BenchError(f"{where}: no criteria ([[criteria]])")
     bench.criteria = [_criterion(c, i, bench.columns(), where) for i, c in enumerate(crit_raw, 1)]
     for i, c in enumerate(bench.criteria):
         if c.signal is not None and c.unit is None:
-            comp, name = ("controller", c.signal[len("controller."):]) if c.signal.startswith("controller.") \
+            comp, name = (
+                ("controller", c.signal[len("controller.") :])
+                if c.signal.startswith("controller.")
                 else ("plant", "y_u" if c.signal == "depth" else c.signal)
+            )
             var = variables[comp].get(name)
             si = _plant_unit(var) if var is not None and var.type == "Real" else None
             if si is not None:

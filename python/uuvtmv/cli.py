@@ -1,11 +1,11 @@
 """`uuvtmv` command line: sweeps of the UuvTmvSeparation FMU on Dask, and their reports.
 
-    uuvtmv sweep STUDY.toml --workers N [--scheduler ADDRESS] --out DIR [--fmu PATH] [--batch N] [--dashboard]
-                [--runner compiled|fmpy]
-    uuvtmv report DIR
-    uuvtmv check STUDY.toml [--fmu PATH]     (validate a study file, print its design size)
-    uuvtmv bench BENCH.toml --out DIR [--controller FMU] [--workers N] [--libcosim] [--parquet] [--no-plots] [--check]
-                                              (a controller FMU against the plant: docs/bench.md)
+uuvtmv sweep STUDY.toml --workers N [--scheduler ADDRESS] --out DIR [--fmu PATH] [--batch N] [--dashboard]
+            [--runner compiled|fmpy]
+uuvtmv report DIR
+uuvtmv check STUDY.toml [--fmu PATH]     (validate a study file, print its design size)
+uuvtmv bench BENCH.toml --out DIR [--controller FMU] [--workers N] [--libcosim] [--parquet] [--no-plots] [--check]
+                                          (a controller FMU against the plant: docs/bench.md)
 """
 
 from __future__ import annotations
@@ -20,21 +20,35 @@ def _sweep(a):
     from .errors import SweepError
     from .study import StudyError
     from .sweep import sweep
+
     try:
-        r = sweep(a.study, a.out, workers=a.workers, scheduler=a.scheduler, fmu=a.fmu, batch=a.batch,
-                  dashboard=a.dashboard, progress=not a.quiet, report=not a.no_report,
-                  runner=a.runner)
+        r = sweep(
+            a.study,
+            a.out,
+            workers=a.workers,
+            scheduler=a.scheduler,
+            fmu=a.fmu,
+            batch=a.batch,
+            dashboard=a.dashboard,
+            progress=not a.quiet,
+            report=not a.no_report,
+            runner=a.runner,
+        )
     except (StudyError, SweepError) as e:
         print(f"uuvtmv: {e}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
-        print(f"\nuuvtmv: interrupted; finished batches are in {a.out}/parts, run the same command to resume",
-              file=sys.stderr)
+        print(
+            f"\nuuvtmv: interrupted; finished batches are in {a.out}/parts, run the same command to resume",
+            file=sys.stderr,
+        )
         return 130
     t = r.timing
-    print(f"{r.n_cases} cases: {r.skipped} already in {a.out}, {r.ran} run in {r.batches} batches of {t['batch']}"
-          + (f", {t['cases_per_min']:.0f} cases/min" if "cases_per_min" in t else "")
-          + (f", Dask start-up {t['startup_s']:.2f} s" if t.get("startup_s") else ""))
+    print(
+        f"{r.n_cases} cases: {r.skipped} already in {a.out}, {r.ran} run in {r.batches} batches of {t['batch']}"
+        + (f", {t['cases_per_min']:.0f} cases/min" if "cases_per_min" in t else "")
+        + (f", Dask start-up {t['startup_s']:.2f} s" if t.get("startup_s") else "")
+    )
     if not r.complete:
         print("uuvtmv: incomplete: run the same command again to finish", file=sys.stderr)
         return 1
@@ -47,6 +61,7 @@ def _sweep(a):
 def _report(a):
     from .errors import SweepError
     from .report import report_dir
+
     try:
         s = report_dir(a.dir)
     except SweepError as e:
@@ -60,13 +75,23 @@ def _report(a):
 def _check(a):
     from .driver import DEFAULT_FMU
     from .study import FmuInfo, StudyError, load_study
+
     try:
         st = load_study(a.study, FmuInfo.from_fmu(a.fmu or DEFAULT_FMU))
     except StudyError as e:
         print(f"uuvtmv: {e}", file=sys.stderr)
         return 2
-    print(json.dumps({"kind": st.kind, "cases": st.n_cases(), "factors": st.factor_names,
-                      "derived": st.derived_names(), "metrics": st.metric_names()}))
+    print(
+        json.dumps(
+            {
+                "kind": st.kind,
+                "cases": st.n_cases(),
+                "factors": st.factor_names,
+                "derived": st.derived_names(),
+                "metrics": st.metric_names(),
+            }
+        )
+    )
     return 0
 
 
@@ -74,6 +99,7 @@ def _bench(a):
     from .bench import run_bench
     from .bench_report import summary_table, write_outputs
     from .bench_spec import BenchError, load_bench
+
     try:
         b = load_bench(a.bench, controller_fmu=a.controller)
     except BenchError as e:
@@ -87,6 +113,7 @@ def _bench(a):
         from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
 
         from .bench_libcosim import cross_check
+
         log_output_level(CosimLogLevel.WARNING)  # libcosim logs every FMU call otherwise
         for line in cross_check(b, results, a.out):
             print(line)
@@ -95,15 +122,19 @@ def _bench(a):
     for r in results:
         if r.error:
             print(f"uuvtmv bench: {r.name}: {r.error}", file=sys.stderr)
-    print(f"wrote {os.path.join(a.out, 'junit.xml')}, summary.txt and one CSV"
-          + ("" if a.no_plots else " and one figure") + " per scenario")
+    print(
+        f"wrote {os.path.join(a.out, 'junit.xml')}, summary.txt and one CSV"
+        + ("" if a.no_plots else " and one figure")
+        + " per scenario"
+    )
     return 0 if all(r.passed for r in results) else 1
 
 
 def main(argv=None) -> int:
     """The `uuvtmv` command: parse `argv` (default sys.argv), run the subcommand, return its exit status."""
-    ap = argparse.ArgumentParser(prog="uuvtmv", description=__doc__,
-                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(
+        prog="uuvtmv", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     sub = ap.add_subparsers(dest="cmd", required=True)
     s = sub.add_parser("sweep", help="run or resume a study")
     s.add_argument("study")
@@ -113,9 +144,12 @@ def main(argv=None) -> int:
     s.add_argument("--fmu", help="the FMU (default target/fmu/UuvTmvSeparation.fmu)")
     s.add_argument("--batch", type=int, help="cases per task (default: about 8 tasks per worker, 20..1000)")
     s.add_argument("--dashboard", action="store_true", help="serve the dask dashboard (needs bokeh)")
-    s.add_argument("--runner", choices=("compiled", "fmpy"),
-                   help="case runner: compiled (the FMU's C API from Rust; default when installed) or fmpy "
-                        "(the pure-Python reference); the same results")
+    s.add_argument(
+        "--runner",
+        choices=("compiled", "fmpy"),
+        help="case runner: compiled (the FMU's C API from Rust; default when installed) or fmpy "
+        "(the pure-Python reference); the same results",
+    )
     s.add_argument("--quiet", action="store_true", help="no progress bar")
     s.add_argument("--no-report", action="store_true", help="summary only, no plots")
     s.set_defaults(fn=_sweep)
@@ -134,8 +168,11 @@ def main(argv=None) -> int:
     b.add_argument("--parquet", action="store_true", help="also write SCENARIO.parquet")
     b.add_argument("--no-plots", action="store_true", help="no figures")
     b.add_argument("--check", action="store_true", help="only check the file against the FMUs")
-    b.add_argument("--libcosim", action="store_true",
-                   help="also run each scenario libcosim can express from a generated OSP structure, and compare")
+    b.add_argument(
+        "--libcosim",
+        action="store_true",
+        help="also run each scenario libcosim can express from a generated OSP structure, and compare",
+    )
     b.set_defaults(fn=_bench)
     a = ap.parse_args(argv)
     if a.cmd == "bench" and not a.check and not a.out:

@@ -50,8 +50,15 @@ TANK_Q_MAX = 1000.0  # kg/s, assumed: flooding of the order of the tube volume p
 # Autopilot gains (rad of deflection per rad, per rad s, per rad/s; depth loop rad/m,
 # rad s/m; tank loop kg of water wanted per m, per m s, per m/s). Tuned on the k_m = 5,
 # 10 m case (docs/control-study.md).
-PID_GAINS = dict(kp_pitch_pre=3.0, ki_pitch_pre=0.3, kd_pitch_pre=6.0,
-                 kp_pitch_post=9.0, ki_pitch_post=0.9, kd_pitch_post=23.0, td_filter=0.05)
+PID_GAINS = dict(
+    kp_pitch_pre=3.0,
+    ki_pitch_pre=0.3,
+    kd_pitch_pre=6.0,
+    kp_pitch_post=9.0,
+    ki_pitch_post=0.9,
+    kd_pitch_post=23.0,
+    td_filter=0.05,
+)
 DEPTH_GAINS = dict(kp_depth=0.02, kd_depth=0.1, pitch_cmd_max=5.0 * DEG)
 TANK_GAINS = dict(kp_tank=183.0, ki_tank=15.0, kd_tank=585.0, tank_time_constant=0.5)
 
@@ -63,6 +70,7 @@ CHECK_STEPS = dict(elevator=(10.0, 0.0), thrust=(0.0, 1.0))
 @dataclass(frozen=True)
 class Controller:
     """One controller of the study: `kind` is "open", "pid", "cascade" or "lqr"."""
+
     name: str
     kind: str
     feedforward: bool = False
@@ -86,6 +94,7 @@ def start_values(md_path_or_plant: Plant | str, params: dict | None = None) -> d
         variables = md_path_or_plant.md.modelVariables
     else:
         from fmpy import read_model_description
+
         variables = read_model_description(md_path_or_plant).modelVariables
     values = {v.name: float(v.start) for v in variables if v.type == "Real" and v.start is not None}
     values.update(params or {})
@@ -111,6 +120,7 @@ def ejection_moment_arm(values: dict) -> float:
 class Case:
     """A scenario: mass case, depth, tank, controller, the time simulated after the fire
     (`recovery`, s) and the tank's flow limit (`q_max`, kg/s)."""
+
     k_m: int = 5
     depth: float = 10.0
     tank: bool = True
@@ -122,6 +132,7 @@ class Case:
 @dataclass
 class Result:
     """One run: its case, the series at every communication point, and its figures."""
+
     case: Case
     series: dict
     metrics: dict = field(default_factory=dict)
@@ -136,9 +147,15 @@ class CoSim:
     order Autopilot, plant, Launcher; grid k STEP). `lqr` commands the deflection through
     the Autopilot (as its actuator) when the controller is the LQR."""
 
-    def __init__(self, case: Case, lqr: Lqr | None = None, fmu: str = DEFAULT_FMU,
-                 autopilot: str = AUTOPILOT_FMU, launcher: str = LAUNCHER_FMU,
-                 start_params: dict | None = None):
+    def __init__(
+        self,
+        case: Case,
+        lqr: Lqr | None = None,
+        fmu: str = DEFAULT_FMU,
+        autopilot: str = AUTOPILOT_FMU,
+        launcher: str = LAUNCHER_FMU,
+        start_params: dict | None = None,
+    ):
         self.case = case
         c = case.controller
         self.plant = Plant(fmu, "uuv")
@@ -163,8 +180,14 @@ class CoSim:
             # The Autopilot as the actuator alone: with kp = 1 and eta_cmd = η + δ_c its
             # pitch error is the commanded deflection δ_c, which it rate- and
             # position-limits and turns into M_elev.
-            ap.update(kp_pitch_pre=1.0, ki_pitch_pre=0.0, kd_pitch_pre=0.0,
-                      kp_pitch_post=1.0, ki_pitch_post=0.0, kd_pitch_post=0.0)
+            ap.update(
+                kp_pitch_pre=1.0,
+                ki_pitch_pre=0.0,
+                kd_pitch_pre=0.0,
+                kp_pitch_post=1.0,
+                ki_pitch_post=0.0,
+                kd_pitch_post=0.0,
+            )
         if c.feedforward:
             ap.update(ff_moment_arm=self.arm)
         if case.tank:
@@ -177,9 +200,11 @@ class CoSim:
         self.ap.set(M_trim=self.M_trim, depth_cmd=case.depth, eta_cmd=self.eta0, vx_u=vx, vy_u=vy)
         self.plant.set(T_thrust=self.T, M_elev=self.M_trim)
         conns = [Connection("plant", n, "autopilot", n) for n in PLANT_TO_AUTOPILOT]
-        conns += [Connection("launcher", "f_sep", "autopilot", "f_sep"),
-                  Connection("launcher", "f_sep", "plant", "f_sep"),
-                  Connection("autopilot", "q_ballast", "plant", "q_ballast")]
+        conns += [
+            Connection("launcher", "f_sep", "autopilot", "f_sep"),
+            Connection("launcher", "f_sep", "plant", "f_sep"),
+            Connection("autopilot", "q_ballast", "plant", "q_ballast"),
+        ]
         if c.kind != "open":  # the open loop holds M_elev at the trim set above
             conns.append(Connection("autopilot", "M_elev", "plant", "M_elev"))
         self.lqr = lqr
@@ -187,8 +212,13 @@ class CoSim:
         if lqr is not None:
             lqr.reset()
             hooks["autopilot"] = self._lqr_command
-        self.master = Master({"autopilot": self.ap, "plant": self.plant, "launcher": self.launcher}, conns,
-                             FloatGrid(STEP), order=["autopilot", "plant", "launcher"], before_step=hooks)
+        self.master = Master(
+            {"autopilot": self.ap, "plant": self.plant, "launcher": self.launcher},
+            conns,
+            FloatGrid(STEP),
+            order=["autopilot", "plant", "launcher"],
+            before_step=hooks,
+        )
 
     def _lqr_command(self, master: Master) -> None:
         """The LQR's deflection δ_c through the Autopilot: eta_cmd = η + δ_c."""
@@ -267,7 +297,7 @@ def metrics(s: dict, eta0: float, y0: float, delta_max: float, delta_rate_max: f
         delta_max_deg=delta_max / DEG,
         delta_rate_max_deg_s=delta_rate_max / DEG,
         time_saturated_s=float(np.sum(s["saturated"][1:]) * STEP),
-        rms_delta_rate_deg_s=float(np.sqrt(np.mean(rate ** 2)) / DEG),
+        rms_delta_rate_deg_s=float(np.sqrt(np.mean(rate**2)) / DEG),
         peak_q_kg_s=float(np.max(np.abs(s["q_ballast"]))),
         rise_m=float(np.max(s["y_u"] - y0)),
         t_surface_s=float(t[surf[0]]) if len(surf) else math.nan,
@@ -298,8 +328,7 @@ def identify_both(k_m: int = 5, depth: float = 10.0, check: bool = False) -> dic
             out[phase] = identify(p, cs.t, u0, STEP)
             out[f"k_delta_{phase}"] = cs.ap.get("k_delta")[0]
             if check:
-                out[f"check_{phase}"] = {name: step_check(p, out[phase], cs.t, du)
-                                         for name, du in CHECK_STEPS.items()}
+                out[f"check_{phase}"] = {name: step_check(p, out[phase], cs.t, du) for name, du in CHECK_STEPS.items()}
     finally:
         cs.close()
     return out
@@ -314,9 +343,12 @@ def design_lqr(k_m: int = 5, depth: float = 10.0, models: dict | None = None) ->
 PAPER_CASES = [(5, 10.0), (5, 20.0), (5, 30.0), (50, 10.0), (300, 10.0)]
 
 
-def run_study(cases: Iterable[tuple[int, float]] = PAPER_CASES, recovery: float = 60.0,
-              controllers: Sequence[Controller] = CONTROLLERS,
-              tanks: Sequence[bool] = (True, False)) -> list[Result]:
+def run_study(
+    cases: Iterable[tuple[int, float]] = PAPER_CASES,
+    recovery: float = 60.0,
+    controllers: Sequence[Controller] = CONTROLLERS,
+    tanks: Sequence[bool] = (True, False),
+) -> list[Result]:
     """Every controller and tank setting for each (k_m, depth) of `cases`; the LQR is
     designed per case (with the tank, see `design_lqr`)."""
     results = []

@@ -40,6 +40,7 @@ def local_cluster(workers: int, dashboard: bool) -> Any:
 
     import dask
     from distributed import LocalCluster
+
     # spawned workers import uuvtmv too: make sure they find it even when not installed
     pp = os.environ.get("PYTHONPATH", "")
     if PKG_PARENT not in pp.split(os.pathsep):
@@ -51,25 +52,42 @@ def local_cluster(workers: int, dashboard: bool) -> Any:
     try:
         # a worker holds only the task it runs (worker-saturation 1.0 with one thread), so a
         # worker's death is held against that batch alone, and reported at once
-        with dask.config.set({"distributed.scheduler.allowed-failures": 0,
-                              "distributed.scheduler.worker-saturation": 1.0}):
-            return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                dashboard_address=":8787" if dashboard else None, silence_logs=logging.ERROR,
-                                memory_limit=0)
+        with dask.config.set(
+            {"distributed.scheduler.allowed-failures": 0, "distributed.scheduler.worker-saturation": 1.0}
+        ):
+            return LocalCluster(
+                n_workers=workers,
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address=":8787" if dashboard else None,
+                silence_logs=logging.ERROR,
+                memory_limit=0,
+            )
     finally:
         if old is not None:
             signal.signal(signal.SIGINT, old)
 
 
-def run_dask(plan: Plan, src: FmuSource, out: str, batches: Sequence[Sequence[int]], workers: int,
-             scheduler: str | None, dashboard: bool, progress: Callable[[int], None] | None,
-             timing: dict[str, Any], failures: list[str], runner: str = "fmpy") -> int:
+def run_dask(
+    plan: Plan,
+    src: FmuSource,
+    out: str,
+    batches: Sequence[Sequence[int]],
+    workers: int,
+    scheduler: str | None,
+    dashboard: bool,
+    progress: Callable[[int], None] | None,
+    timing: dict[str, Any],
+    failures: list[str],
+    runner: str = "fmpy",
+) -> int:
     """Run `batches` (lists of case indices) with `runner` ("compiled" or "fmpy") on a
     LocalCluster of `workers` or on the scheduler at `scheduler`, writing each finished
     batch to DIR/parts. A batch that fails twice is written as failed cases and its reason
     appended to `failures`. Records startup_s and run_s in `timing`; returns the number
     of cases written."""
     from distributed import Client, as_completed
+
     ts = time.perf_counter()
     cluster = None
     if scheduler is None:
@@ -98,11 +116,28 @@ def run_dask(plan: Plan, src: FmuSource, out: str, batches: Sequence[Sequence[in
         def submit(cases: Sequence[int], n: int = 0) -> Any:
             if runner == "compiled":
                 from .compiled import run_batch_compiled
-                fut = client.submit(run_batch_compiled, src, blob, st.step, st.end, plan.metric_vars,
-                                    plan.case_arrays(cases), pure=False)
+
+                fut = client.submit(
+                    run_batch_compiled,
+                    src,
+                    blob,
+                    st.step,
+                    st.end,
+                    plan.metric_vars,
+                    plan.case_arrays(cases),
+                    pure=False,
+                )
             else:
-                fut = client.submit(run_batch, src, blob, st.step, st.end, plan.metric_vars,
-                                    Cases(plan.case(i) for i in cases), pure=False)
+                fut = client.submit(
+                    run_batch,
+                    src,
+                    blob,
+                    st.step,
+                    st.end,
+                    plan.metric_vars,
+                    Cases(plan.case(i) for i in cases),
+                    pure=False,
+                )
             attempt[fut.key] = (cases, n)
             return fut
 

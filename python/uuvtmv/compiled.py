@@ -42,12 +42,15 @@ class CompiledRunner:
     batches it takes: which parameter goes to which typed column, which metric comes out
     of which."""
 
-    def __init__(self, src: FmuSource, blob: bytes | None, metric_vars: Sequence[tuple[str, str]],
-                 fmu_names: Sequence[str]):
+    def __init__(
+        self, src: FmuSource, blob: bytes | None, metric_vars: Sequence[tuple[str, str]], fmu_names: Sequence[str]
+    ):
         if _ext is None:
-            raise RuntimeError("the compiled runner (uuvtmv_sweep_runner) is not installed: run scripts/setup.sh, "
-                               "or use --runner fmpy")
+            raise RuntimeError(
+                "the compiled runner (uuvtmv_sweep_runner) is not installed: run scripts/setup.sh, or use --runner fmpy"
+            )
         from fmpy import platform, read_model_description, sharedLibraryExtension
+
         path, unzipdir = unpacked(src, blob)
         md = read_model_description(path)
         vr = {v.name: v.valueReference for v in md.modelVariables}
@@ -77,8 +80,16 @@ class CompiledRunner:
             spec.append((typ, kind, [vr[metric_vars[i][0]] for i in idx]))
         self.counts = counts
         io = [vr[n] for n in ("T_trim", "M_elev_trim", "T_thrust", "M_elev", "f_sep", "etad_min", "sink_max")]
-        self.ext = _ext.Runner(lib, md.guid, uri, io, [vr[n] for n in self.params[0]],
-                               [vr[n] for n in self.params[1]], [vr[n] for n in self.params[2]], spec)
+        self.ext = _ext.Runner(
+            lib,
+            md.guid,
+            uri,
+            io,
+            [vr[n] for n in self.params[0]],
+            [vr[n] for n in self.params[1]],
+            [vr[n] for n in self.params[2]],
+            spec,
+        )
 
     @property
     def instantiations(self) -> int:
@@ -133,12 +144,16 @@ class CompiledRunner:
             messages[i] = msg
         okb = ok.astype(bool)
         null = ~okb
-        cols: dict[str, Any] = {"case": cases.case, "status": np.where(okb, "ok", "error").tolist(),
-                                "message": messages.tolist(), "wall_time": wall,
-                                "T_trim": pa.array(trim[:, 0], mask=null),
-                                "M_elev_trim": pa.array(trim[:, 1], mask=null),
-                                "traj_etad_min": pa.array(traj[:, 0], mask=null),
-                                "traj_d_depth_max": pa.array(traj[:, 1], mask=null)}
+        cols: dict[str, Any] = {
+            "case": cases.case,
+            "status": np.where(okb, "ok", "error").tolist(),
+            "message": messages.tolist(),
+            "wall_time": wall,
+            "T_trim": pa.array(trim[:, 0], mask=null),
+            "M_elev_trim": pa.array(trim[:, 1], mask=null),
+            "traj_etad_min": pa.array(traj[:, 0], mask=null),
+            "traj_d_depth_max": pa.array(traj[:, 1], mask=null),
+        }
         outs = (m_real, m_int, m_bool)
         for (name, _), (kind, j) in zip(self.metric_vars, self.where):
             col = outs[kind][:, j]
@@ -151,8 +166,9 @@ class CompiledRunner:
         return cols
 
 
-def runner(src: FmuSource, blob: bytes | None, metric_vars: Sequence[tuple[str, str]],
-           fmu_names: Sequence[str]) -> CompiledRunner:
+def runner(
+    src: FmuSource, blob: bytes | None, metric_vars: Sequence[tuple[str, str]], fmu_names: Sequence[str]
+) -> CompiledRunner:
     """This thread's compiled runner for the FMU `src` and this parameter layout."""
     cache = getattr(_local, "runners", None)
     if cache is None:
@@ -164,8 +180,14 @@ def runner(src: FmuSource, blob: bytes | None, metric_vars: Sequence[tuple[str, 
     return r
 
 
-def run_batch_compiled(src: FmuSource, blob: bytes | None, step: float, end: float,
-                       metric_vars: Sequence[tuple[str, str]], cases: CaseArrays) -> dict[str, Any]:
+def run_batch_compiled(
+    src: FmuSource,
+    blob: bytes | None,
+    step: float,
+    end: float,
+    metric_vars: Sequence[tuple[str, str]],
+    cases: CaseArrays,
+) -> dict[str, Any]:
     """The compiled counterpart of `runner.run_batch`: the same columns for the same cases."""
     crash_hook(cases.case)
     metric_vars = [(str(a), str(b)) for a, b in metric_vars]

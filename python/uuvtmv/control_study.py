@@ -45,8 +45,9 @@ def format_table(results: list[Result], controller: Controller) -> str:
     lines = [f"{controller.name}", head]
     for r in rows:
         c = r.case
-        cells = [(flags(r.metrics[m]) if m == "validity" else f.format(r.metrics[m])).rjust(len(h))
-                 for m, h, f in TABLE]
+        cells = [
+            (flags(r.metrics[m]) if m == "validity" else f.format(r.metrics[m])).rjust(len(h)) for m, h, f in TABLE
+        ]
         lines.append(f"{c.k_m:>4} {c.depth:>5.0f} {'yes' if c.tank else 'no':>4}  " + " ".join(cells))
     return "\n".join(lines)
 
@@ -62,8 +63,9 @@ def write_outputs(results: list[Result], out: str) -> list[str]:
         w = csv.writer(f)
         w.writerow(["controller", "k_m", "depth_m", "tank", *keys])
         for r in results:
-            w.writerow([r.case.controller.name, r.case.k_m, r.case.depth, int(r.case.tank),
-                        *[r.metrics[k] for k in keys]])
+            w.writerow(
+                [r.case.controller.name, r.case.k_m, r.case.depth, int(r.case.tank), *[r.metrics[k] for k in keys]]
+            )
     paths.append(path)
     ref = [r for r in results if r.case.k_m == 5 and r.case.depth == 10.0 and r.case.tank]
     if not ref:
@@ -78,8 +80,10 @@ def write_outputs(results: list[Result], out: str) -> list[str]:
                 w.writerow([r.case.controller.name, *row])
     paths.append(path)
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
     fig, ax = plt.subplots(4, 1, figsize=(9, 10), sharex=True)
     for r in ref:
         s = r.series

@@ -37,6 +37,7 @@ class Grid(Protocol):
 @dataclass(frozen=True)
 class FloatGrid:
     """t_k = k h and the step size h (floating point)."""
+
     step: float
 
     def t(self, k: int) -> float:
@@ -60,6 +61,7 @@ def step_ns(step: float) -> int:
 class NsGrid:
     """libcosim's grid: t_k = k h_ns / 1e9 with h_ns the step in integer nanoseconds, and
     the step size t_k+1 - t_k."""
+
     step: float
 
     def t(self, k: int) -> float:
@@ -77,6 +79,7 @@ Transform = Callable[[float, Any], Any]
 @dataclass(frozen=True)
 class Connection:
     """`src`.`output` -> `dst`.`input`, through `transform(t, value)` when given."""
+
     src: str
     output: str
     dst: str
@@ -157,9 +160,15 @@ class Master:
     steps (Gauss-Seidel only): a controller computed in the master, as the control study's
     LQR is. `t` and `k` are the current communication point and its index."""
 
-    def __init__(self, components: Mapping[str, Any], connections: Sequence[Connection],
-                 grid: Grid, order: Sequence[str] | str = "jacobi",
-                 before_step: Mapping[str, Callable[[Master], None]] | None = None, k0: int = 0):
+    def __init__(
+        self,
+        components: Mapping[str, Any],
+        connections: Sequence[Connection],
+        grid: Grid,
+        order: Sequence[str] | str = "jacobi",
+        before_step: Mapping[str, Callable[[Master], None]] | None = None,
+        k0: int = 0,
+    ):
         self.components = dict(components)
         self.connections = list(connections)
         self.grid = grid

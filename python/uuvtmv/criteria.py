@@ -29,6 +29,7 @@ from .metrics import VALIDITY_FLAGS, settling_time
 @dataclass(frozen=True)
 class Outcome:
     """One criterion on one scenario."""
+
     scenario: str
     criterion: str
     kind: str
@@ -42,6 +43,7 @@ class Outcome:
 class RunFacts:
     """What the criteria need beyond the trace: the pulse start (s), the FMU error if the
     run stopped on one, and the plant's validity_ever at the end (-1: unknown)."""
+
     fire: float
     error: str | None
     validity_ever: int

@@ -23,8 +23,10 @@ MODEL_DESCRIPTION = os.path.join(ROOT, "modelDescription", "UuvTmvSeparation.xml
 
 # The paper's numbers (Tables 2, 3, 5 and the scenario), the same file the Rust code reads.
 PAPER = json.load(open(os.path.join(ROOT, "data", "paper.json")))
-MASS_CASES = {c["k_m"]: dict(m_u=c["m_u"], m_t=c["m_t"], J_u=c["J_u"], J_t=c["J_t"], f=c["pulse_force"])
-              for c in PAPER["mass_cases"]}
+MASS_CASES = {
+    c["k_m"]: dict(m_u=c["m_u"], m_t=c["m_t"], J_u=c["J_u"], J_t=c["J_t"], f=c["pulse_force"])
+    for c in PAPER["mass_cases"]
+}
 SCENARIO = PAPER["scenario"]
 FIRE_TIME = SCENARIO["fire_time_s"]  # s: the pulse starts (the launcher fires) after the trimmed cruise
 
@@ -35,10 +37,10 @@ def _variables(md_path: str = MODEL_DESCRIPTION):
 
 # Continuous Real outputs (states, loads) and discrete Real outputs (separation metrics),
 # read from the committed model description.
-OUTPUTS = [v.name for v in _variables() if v.causality == "output" and v.type == "Real"
-           and v.variability == "continuous"]
-METRICS = [v.name for v in _variables() if v.causality == "output" and v.type == "Real"
-           and v.variability == "discrete"]
+OUTPUTS = [
+    v.name for v in _variables() if v.causality == "output" and v.type == "Real" and v.variability == "continuous"
+]
+METRICS = [v.name for v in _variables() if v.causality == "output" and v.type == "Real" and v.variability == "discrete"]
 
 
 @dataclass
@@ -57,16 +59,25 @@ class Run:
 class Plant:
     """One FMU instance with name-based access."""
 
-    def __init__(self, fmu_path: str = DEFAULT_FMU, instance_name: str = "uuv", unzipdir: str | None = None,
-                 logger=None, logging_on: bool = False):
+    def __init__(
+        self,
+        fmu_path: str = DEFAULT_FMU,
+        instance_name: str = "uuv",
+        unzipdir: str | None = None,
+        logger=None,
+        logging_on: bool = False,
+    ):
         """`logger(status, category, message)` receives the FMU's log messages."""
         self.md = read_model_description(fmu_path)
         self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
         self.types = {v.name: v.type for v in self.md.modelVariables}
         self.unzipdir = unzipdir or extract(fmu_path)
-        self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzipdir,
-                             modelIdentifier=self.md.coSimulation.modelIdentifier,
-                             instanceName=instance_name)
+        self.fmu = FMU2Slave(
+            guid=self.md.guid,
+            unzipDirectory=self.unzipdir,
+            modelIdentifier=self.md.coSimulation.modelIdentifier,
+            instanceName=instance_name,
+        )
         self.callbacks = make_callbacks(logger) if logger is not None else None
         self.fmu.instantiate(loggingOn=logging_on, callbacks=self.callbacks)
 
@@ -135,17 +146,24 @@ def case_params(k_m: int = 5, depth: float = 10.0) -> dict:
     return dict(m_u=c["m_u"], m_t=c["m_t"], J_u=c["J_u"], J_t=c["J_t"], depth0=depth)
 
 
-def step_plan(step: float, fire_time: float = FIRE_TIME,
-              pulse: float = SCENARIO["pulse_duration_s"]) -> tuple[int, int]:
+def step_plan(
+    step: float, fire_time: float = FIRE_TIME, pulse: float = SCENARIO["pulse_duration_s"]
+) -> tuple[int, int]:
     """Indices of the communication steps that carry the pulse, on the grid k*step."""
     k0 = int(round(fire_time / step))
     k1 = int(round((fire_time + pulse) / step))
     return k0, k1
 
 
-def run_reference(fmu_path: str = DEFAULT_FMU, k_m: int = 5, depth: float = 10.0, step: float = 1e-3,
-                  after_exit: float = SCENARIO["after_exit_s"], plant: Plant | None = None,
-                  stop_at: float | None = None) -> Run:
+def run_reference(
+    fmu_path: str = DEFAULT_FMU,
+    k_m: int = 5,
+    depth: float = 10.0,
+    step: float = 1e-3,
+    after_exit: float = SCENARIO["after_exit_s"],
+    plant: Plant | None = None,
+    stop_at: float | None = None,
+) -> Run:
     """The paper's scenario: 0.3 s trimmed cruise, 0.06 s pulse, coast, `after_exit` s more
     (or up to `stop_at` s, if given)."""
     own = plant is None
@@ -186,8 +204,13 @@ def run_reference(fmu_path: str = DEFAULT_FMU, k_m: int = 5, depth: float = 10.0
             raise RuntimeError("the TMV did not leave the tube within 30 s")
     metrics = dict(zip(METRICS, plant.get(*METRICS)))
     arr = np.array(rows)
-    run = Run(time=np.array(times), series={n: arr[:, i] for i, n in enumerate(OUTPUTS)},
-              phase=np.array(phases), metrics=metrics, trim=dict(T=T, M_elev=M, residual=res))
+    run = Run(
+        time=np.array(times),
+        series={n: arr[:, i] for i, n in enumerate(OUTPUTS)},
+        phase=np.array(phases),
+        metrics=metrics,
+        trim=dict(T=T, M_elev=M, residual=res),
+    )
     run.final_state = {n: arr[-1, i] for i, n in enumerate(OUTPUTS)}
     if own:
         plant.close()

@@ -25,6 +25,7 @@ class LinearModel:
     """x_{k+1} − x*_{k+1} = Φ (x_k − x*_k) + Γ (u_k − u*): the one-step map of the FMU about
     the nominal run x*_k from a saved FMU state with the inputs u* held (states
     `LIN_STATES`, inputs `LIN_INPUTS`, step `step` s)."""
+
     phi: np.ndarray
     gamma: np.ndarray
     x0: np.ndarray
@@ -51,8 +52,16 @@ def run_inputs(plant: Plant, t0: float, inputs: np.ndarray, step: float) -> np.n
     return np.array(xs)
 
 
-def identify(plant: Plant, t0: float, u0: Sequence[float] | np.ndarray, step: float, n_steps: int = 300, runs: int = 4,
-             amplitude: Sequence[float] = (20.0, 2.0), seed: int = 1) -> LinearModel:
+def identify(
+    plant: Plant,
+    t0: float,
+    u0: Sequence[float] | np.ndarray,
+    step: float,
+    n_steps: int = 300,
+    runs: int = 4,
+    amplitude: Sequence[float] = (20.0, 2.0),
+    seed: int = 1,
+) -> LinearModel:
     """Least squares on small random excitations restarted from one saved FMU state.
 
     From the state at t0 (fmi2GetFMUstate) the nominal run holds u0; each excitation run
@@ -84,8 +93,7 @@ def identify(plant: Plant, t0: float, u0: Sequence[float] | np.ndarray, step: fl
     return LinearModel(phi=sol[:n].T, gamma=sol[n:].T, x0=nominal[0], u0=u, fit_residual=resid, step=step)
 
 
-def step_check(plant: Plant, model: LinearModel, t0: float, du: Sequence[float],
-               seconds: float = 2.0) -> np.ndarray:
+def step_check(plant: Plant, model: LinearModel, t0: float, du: Sequence[float], seconds: float = 2.0) -> np.ndarray:
     """Per state, the largest |FMU − linear| deviation over `seconds` of a step `du` in the
     inputs from the saved state at t0, relative to the largest |FMU deviation|."""
     step = model.step

@@ -45,6 +45,7 @@ class Lqr:
     Autopilot's authority (`k_delta`) and M_{k−1} = k_δ δ_{k−1}; the Autopilot's actuator
     limits apply to it as to the PID. `integral` is the controller's state (`reset`); it
     holds while the actuator is saturated. `step` is the sample period T, s."""
+
     k_pre: np.ndarray
     k_post: np.ndarray
     x_ref: np.ndarray
@@ -102,9 +103,10 @@ def dlqr_gain(model: LinearModel, k_delta: float, delta_max: float, rate_max: fl
     and the integral, 1/(k_δ δ_max)² on the moment and 1/(k_δ δ̇_max T)² on its increment
     per step."""
     import control
+
     phi, gamma = augmented(model)
     weights = [LQR_MAX_EXCURSION[nm] for nm in LQR_STATES] + [LQR_MAX_EXCURSION["integral"], k_delta * delta_max]
-    q = np.diag([1.0 / w ** 2 for w in weights])
+    q = np.diag([1.0 / w**2 for w in weights])
     r = np.array([[1.0 / (k_delta * rate_max * model.step) ** 2]])
     k, _, _ = control.dlqr(phi, gamma, q, r)
     return np.asarray(k).ravel()
@@ -116,10 +118,14 @@ def design(models: dict) -> Lqr:
     "delta_max", "rate_max", and the trim "eta0", "y0", "M_trim"."""
     m = models
     trim = dict(vx_u=0.0, vy_u=0.0, etad=0.0, eta=m["eta0"], y_u=m["y0"])
-    return Lqr(k_pre=dlqr_gain(m["pre"], m["k_delta_pre"], m["delta_max"], m["rate_max"]),
-               k_post=dlqr_gain(m["post"], m["k_delta_post"], m["delta_max"], m["rate_max"]),
-               x_ref=np.array([trim[n] for n in LQR_STATES]), models=m, step=m["pre"].step,
-               m_offset_post=float(m["post"].u0[0] - m["M_trim"]))
+    return Lqr(
+        k_pre=dlqr_gain(m["pre"], m["k_delta_pre"], m["delta_max"], m["rate_max"]),
+        k_post=dlqr_gain(m["post"], m["k_delta_post"], m["delta_max"], m["rate_max"]),
+        x_ref=np.array([trim[n] for n in LQR_STATES]),
+        models=m,
+        step=m["pre"].step,
+        m_offset_post=float(m["post"].u0[0] - m["M_trim"]),
+    )
 
 
 def closed_loop_eigenvalues(model: LinearModel, k: np.ndarray) -> np.ndarray:

@@ -8,8 +8,12 @@ import math
 import numpy as np
 
 # The plant's validity flags, bit by bit (docs/physics.md), with the letters the tables use.
-VALIDITY_FLAGS = [("surface_proximity", "p"), ("surface_breach", "S"), ("alpha_out_of_range", "a"),
-                  ("tmv_broached", "b")]
+VALIDITY_FLAGS = [
+    ("surface_proximity", "p"),
+    ("surface_breach", "S"),
+    ("alpha_out_of_range", "a"),
+    ("tmv_broached", "b"),
+]
 
 
 def settling_time(t: np.ndarray, err: np.ndarray, band: float, t0: float) -> float:

@@ -34,16 +34,21 @@ def _column_type(arr: np.ndarray) -> pa.DataType:
 @dataclass
 class Plan:
     """The study turned into cases: the design columns and what each case sets."""
+
     study: Study
-    design: dict[str, np.ndarray]       # factor name -> array
-    derived: dict[str, np.ndarray]      # target set via `sets` -> array
+    design: dict[str, np.ndarray]  # factor name -> array
+    derived: dict[str, np.ndarray]  # target set via `sets` -> array
     n: int
     metric_vars: list[tuple[str, str]]  # [(name, type)] from the modelDescription
     schema: pa.Schema = field(init=False)
 
     def __post_init__(self) -> None:
-        fields = [pa.field("case", pa.int64()), pa.field("status", pa.string()), pa.field("message", pa.string()),
-                  pa.field("wall_time", pa.float64())]
+        fields = [
+            pa.field("case", pa.int64()),
+            pa.field("status", pa.string()),
+            pa.field("message", pa.string()),
+            pa.field("wall_time", pa.float64()),
+        ]
         for name, arr in list(self.design.items()) + list(self.derived.items()):
             fields.append(pa.field(name, _column_type(arr)))
         for name in ("T_trim", "M_elev_trim"):
@@ -103,8 +108,12 @@ class Plan:
     def failed_table(self, cases: Sequence[int], message: str) -> pa.Table:
         """`cases` as failed cases with `message` (no metrics), in the plan's schema."""
         n = len(cases)
-        cols: dict[str, Any] = {"case": np.asarray(cases, dtype=np.int64), "status": ["error"] * n,
-                                "message": [message] * n, "wall_time": [None] * n}
+        cols: dict[str, Any] = {
+            "case": np.asarray(cases, dtype=np.int64),
+            "status": ["error"] * n,
+            "message": [message] * n,
+            "wall_time": [None] * n,
+        }
         for name in ["T_trim", "M_elev_trim"] + [m for m, _ in self.metric_vars] + list(TRAJECTORY_METRICS):
             cols[name] = [None] * n
         return self.table(cols)
@@ -149,6 +158,7 @@ class CaseArrays:
     """A batch as columns: the case indices, FMU parameter columns by name (in the order
     `Plan.case` sets them) and scenario columns (pulse_force, fire_time, pulse_duration).
     One object with no list or dict at its top, so Dask ships it without walking it."""
+
     __slots__ = ("case", "fmu", "scenario")
 
     def __init__(self, case: np.ndarray, fmu: dict[str, np.ndarray], scenario: dict[str, np.ndarray]):

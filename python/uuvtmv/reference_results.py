@@ -95,8 +95,14 @@ def simulate(fmu: str, model: str, inputs: tuple[list[str], np.ndarray] | None) 
     if inputs is not None:
         names, rows = inputs
         signals = np.array([tuple(r) for r in rows], dtype=[(n, float) for n in names])
-    res = simulate_fmu(fmu, start_time=float(ex.startTime), stop_time=float(ex.stopTime), output_interval=step,
-                       input=signals, output=outputs)
+    res = simulate_fmu(
+        fmu,
+        start_time=float(ex.startTime),
+        stop_time=float(ex.stopTime),
+        output_interval=step,
+        input=signals,
+        output=outputs,
+    )
     names = ["time"] + outputs
     return names, np.array([[float(r[n]) for n in names] for r in res])
 
@@ -142,8 +148,11 @@ def main(argv: list[str] | None = None) -> int:
             print(f"wrote {paths(model)[0]} ({len(rows)} rows, {len(names) - 1} outputs)")
             continue
         old_names, old_rows = read_table(paths(model)[0])
-        same = old_names == names and old_rows.shape == rows.shape and np.allclose(
-            old_rows, rows, rtol=1e-10, atol=1e-12, equal_nan=True)
+        same = (
+            old_names == names
+            and old_rows.shape == rows.shape
+            and np.allclose(old_rows, rows, rtol=1e-10, atol=1e-12, equal_nan=True)
+        )
         print(f"{model}: {'current' if same else 'STALE'}")
         if not same:
             stale.append(model)

@@ -53,6 +53,7 @@ def make_report(out: str, t: pa.Table, manifest: dict[str, Any]) -> dict[str, An
     """The plots of results `t` in DIR/plots and DIR/sensitivity.json; returns the plots
     written and the sensitivity ranking (for the summary)."""
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     from matplotlib.colors import Normalize
@@ -60,8 +61,11 @@ def make_report(out: str, t: pa.Table, manifest: dict[str, Any]) -> dict[str, An
     pdir = os.path.join(out, "plots")
     os.makedirs(pdir, exist_ok=True)
     ok = ok_rows(t)
-    metrics = [m for m in manifest["metrics"] + manifest["trajectory_metrics"]
-               if varies(numeric(ok, m))] if ok.num_rows else []
+    metrics = (
+        [m for m in manifest["metrics"] + manifest["trajectory_metrics"] if varies(numeric(ok, m))]
+        if ok.num_rows
+        else []
+    )
     written = []
 
     # histograms
@@ -76,7 +80,7 @@ def make_report(out: str, t: pa.Table, manifest: dict[str, Any]) -> dict[str, An
             a.set_xlabel(_label(manifest, m))
             a.set_ylabel("cases")
             a.grid(True, lw=0.3)
-        for a in list(axs.flat)[len(metrics):]:
+        for a in list(axs.flat)[len(metrics) :]:
             a.axis("off")
         fig.suptitle(f"{ok.num_rows} ok cases of {t.num_rows}")
         fig.tight_layout()
@@ -135,8 +139,15 @@ def make_report(out: str, t: pa.Table, manifest: dict[str, Any]) -> dict[str, An
             sens[m] = {"src": r[0], "r2": r[1]}
     ranking = {m: sorted(d["src"].items(), key=lambda kv: -abs(kv[1])) for m, d in sens.items()}
     with open(os.path.join(out, "sensitivity.json"), "w") as f:
-        json.dump({"method": "standardised regression coefficients (linear least squares on z-scores)",
-                   "factors": factors, "metrics": sens}, f, indent=1)
+        json.dump(
+            {
+                "method": "standardised regression coefficients (linear least squares on z-scores)",
+                "factors": factors,
+                "metrics": sens,
+            },
+            f,
+            indent=1,
+        )
     if sens and factors:
         ms = list(sens)
         M = np.array([[sens[m]["src"][f] for f in factors] for m in ms])
@@ -168,16 +179,30 @@ def make_report(out: str, t: pa.Table, manifest: dict[str, Any]) -> dict[str, An
             xs = np.arange(len(fs))
             for a, m in zip(axs.flat, shown):
                 d = sob[m]
-                a.bar(xs - 0.2, [d["S1"][f] for f in fs], 0.4, yerr=[d["S1_conf"][f] for f in fs],
-                      color="tab:blue", capsize=3, label="first order S1")
-                a.bar(xs + 0.2, [d["ST"][f] for f in fs], 0.4, yerr=[d["ST_conf"][f] for f in fs],
-                      color="tab:orange", capsize=3, label="total order ST")
+                a.bar(
+                    xs - 0.2,
+                    [d["S1"][f] for f in fs],
+                    0.4,
+                    yerr=[d["S1_conf"][f] for f in fs],
+                    color="tab:blue",
+                    capsize=3,
+                    label="first order S1",
+                )
+                a.bar(
+                    xs + 0.2,
+                    [d["ST"][f] for f in fs],
+                    0.4,
+                    yerr=[d["ST_conf"][f] for f in fs],
+                    color="tab:orange",
+                    capsize=3,
+                    label="total order ST",
+                )
                 a.set_xticks(xs, fs, rotation=20, fontsize=8)
                 a.set_title(m, fontsize=9)
                 a.set_ylim(min(0.0, a.get_ylim()[0]), max(1.05, a.get_ylim()[1]))
                 a.axhline(0, color="k", lw=0.5)
                 a.grid(True, axis="y", lw=0.3)
-            for a in list(axs.flat)[len(shown):]:
+            for a in list(axs.flat)[len(shown) :]:
                 a.axis("off")
             axs.flat[0].legend(fontsize=7)
             fig.suptitle(f"Sobol indices (Saltelli, {t.num_rows} cases; bars: 95% bootstrap intervals)", fontsize=9)
@@ -226,8 +251,18 @@ def make_report(out: str, t: pa.Table, manifest: dict[str, Any]) -> dict[str, An
             # every grid point in its colour: cells at the edge of a blank region show too
             norm = cs.norm
             assert isinstance(norm, Normalize)  # contourf's own (levels-based) Normalize
-            a.scatter(gx[~bad], gy[~bad], c=Z[~bad], cmap="viridis", norm=norm, s=28, edgecolors="k",
-                      linewidths=0.5, zorder=3, clip_on=False)
+            a.scatter(
+                gx[~bad],
+                gy[~bad],
+                c=Z[~bad],
+                cmap="viridis",
+                norm=norm,
+                s=28,
+                edgecolors="k",
+                linewidths=0.5,
+                zorder=3,
+                clip_on=False,
+            )
             if bad.any():
                 a.plot(gx[bad], gy[bad], "rx", ms=6, clip_on=False, label=f"no finite {sm}")
                 a.legend(fontsize=7, loc="best")
@@ -238,11 +273,13 @@ def make_report(out: str, t: pa.Table, manifest: dict[str, Any]) -> dict[str, An
             # squares, drawn over the pair with the other factors at their medians
             F = np.column_stack([numeric(ok, f)[m] for f in factors])
             mu, sd = F.mean(0), F.std(0)
+
             def basis(Z):
                 Z = (Z - mu) / sd
                 cols = [np.ones(len(Z))] + [Z[:, i] for i in range(Z.shape[1])]
                 cols += [Z[:, i] * Z[:, j] for i in range(Z.shape[1]) for j in range(i, Z.shape[1])]
                 return np.column_stack(cols)
+
             B = basis(F)
             coef, *_ = np.linalg.lstsq(B, z, rcond=None)
             r2 = 1 - np.sum((z - B @ coef) ** 2) / np.sum((z - z.mean()) ** 2)

@@ -41,6 +41,7 @@ _extracted: dict = {}  # sha -> (fmu path, unzipdir), per process
 @dataclass(frozen=True)
 class FmuSource:
     """Where a worker finds the FMU: a path, or the bytes when the path is not shared."""
+
     sha256: str
     path: str
 
@@ -59,6 +60,7 @@ def unpacked(src: FmuSource, blob: bytes | None) -> tuple[str, str]:
         if src.sha256 in _extracted:
             return _extracted[src.sha256]
         from fmpy import extract
+
         tmp = tempfile.mkdtemp(prefix="uuvtmv-fmu-")
         atexit.register(shutil.rmtree, tmp, True)
         path = src.path
@@ -68,8 +70,10 @@ def unpacked(src: FmuSource, blob: bytes | None) -> tuple[str, str]:
                 ok = hashlib.sha256(f.read()).hexdigest() == src.sha256
         if not ok:
             if blob is None:
-                raise RuntimeError(f"{path} is missing or not the FMU the sweep started with "
-                                   f"(sha256 {src.sha256[:12]}), and no copy was sent")
+                raise RuntimeError(
+                    f"{path} is missing or not the FMU the sweep started with "
+                    f"(sha256 {src.sha256[:12]}), and no copy was sent"
+                )
             if hashlib.sha256(blob).hexdigest() != src.sha256:
                 raise RuntimeError("the FMU bytes received do not match their sha256")
             path = os.path.join(tmp, "model.fmu")
@@ -145,9 +149,12 @@ class Instance:
                 groups.setdefault(typ, []).append((i, self.plant.vr[name]))
             bufs = []
             for typ, items in groups.items():
-                ctype, fn = {"Real": (fmi2Real, self._getReal), "Integer": (fmi2Integer, self._getInteger),
-                             "Enumeration": (fmi2Integer, self._getInteger),
-                             "Boolean": (fmi2Boolean, self._getBoolean)}[typ]
+                ctype, fn = {
+                    "Real": (fmi2Real, self._getReal),
+                    "Integer": (fmi2Integer, self._getInteger),
+                    "Enumeration": (fmi2Integer, self._getInteger),
+                    "Boolean": (fmi2Boolean, self._getBoolean),
+                }[typ]
                 vrs = (fmi2ValueReference * len(items))(*[v for _, v in items])
                 bufs.append((typ, fn, vrs, (ctype * len(items))(), [i for i, _ in items]))
             self._metric_bufs[key] = bufs
@@ -227,6 +234,7 @@ def crash_hook(cases) -> None:
     v = os.environ.get(CRASH_ENV)
     if v is not None and int(v) in {int(c) for c in cases}:
         import signal
+
         os.kill(os.getpid(), signal.SIGKILL)
 
 
@@ -237,8 +245,15 @@ def run_case(inst: Instance, step: float, end: float, fmu_params: dict, scenario
     """One case on `inst`; never raises for a case's own failure (status "error")."""
     t_wall = time.perf_counter()
     inst.reset_or_renew()
-    out: dict[str, Any] = {"status": "ok", "message": "", "T_trim": None, "M_elev_trim": None,
-           "traj_etad_min": None, "traj_d_depth_max": None, "metrics": [None] * len(metric_vars)}
+    out: dict[str, Any] = {
+        "status": "ok",
+        "message": "",
+        "T_trim": None,
+        "M_elev_trim": None,
+        "traj_etad_min": None,
+        "traj_d_depth_max": None,
+        "metrics": [None] * len(metric_vars),
+    }
     try:
         force = scenario["pulse_force"]
         start = scenario["fire_time"]
@@ -289,8 +304,15 @@ def run_case(inst: Instance, step: float, end: float, fmu_params: dict, scenario
         msg = f"{type(e).__name__}: {e}"
         if log:
             msg += " | " + " | ".join(log)
-        out.update(status="error", message=msg, T_trim=None, M_elev_trim=None,
-                   traj_etad_min=None, traj_d_depth_max=None, metrics=[None] * len(metric_vars))
+        out.update(
+            status="error",
+            message=msg,
+            T_trim=None,
+            M_elev_trim=None,
+            traj_etad_min=None,
+            traj_d_depth_max=None,
+            metrics=[None] * len(metric_vars),
+        )
     out["wall_time"] = time.perf_counter() - t_wall
     return out
 
@@ -299,6 +321,7 @@ class Cases:
     """A batch's cases, [(index, FMU parameters, scenario values)], as one object Dask
     ships without walking it (it looks for futures inside lists, tuples and dicts, which
     cost the client ~80 µs per case)."""
+
     __slots__ = ("items",)
 
     def __init__(self, items):

@@ -35,6 +35,7 @@ EPS_T = 1e-9  # s: times closer than this are the same communication point
 class SensorSpec:
     """One signal's sensor (see the module's doc); 0 / None: the stage is off. Units: the
     signal's SI unit for `noise`, `bias`, `quantum`; s for the times."""
+
     noise: float = 0.0
     seed: int = 0
     bias: float = 0.0

@@ -42,8 +42,14 @@ def exceedance(values: np.ndarray, lim: dict[str, float]) -> dict[str, Any]:
         bad |= v < lim["min"]
     k, n = int(bad.sum()), int(v.size)
     lo, hi = wilson(k, n)
-    return {"limit": lim, "exceed": k, "n": n, "p": k / n if n else float("nan"), "wilson95": [lo, hi],
-            "not_finite": int(values.size - v.size)}
+    return {
+        "limit": lim,
+        "exceed": k,
+        "n": n,
+        "p": k / n if n else float("nan"),
+        "wilson95": [lo, hi],
+        "not_finite": int(values.size - v.size),
+    }
 
 
 def describe(x: np.ndarray) -> dict[str, Any]:
@@ -51,8 +57,14 @@ def describe(x: np.ndarray) -> dict[str, Any]:
     f = x[np.isfinite(x)]
     if f.size == 0:
         return {"n": 0, "not_finite": int(x.size)}
-    d = {"n": int(f.size), "not_finite": int(x.size - f.size), "mean": float(f.mean()),
-         "sd": float(f.std(ddof=1)) if f.size > 1 else 0.0, "min": float(f.min()), "max": float(f.max())}
+    d = {
+        "n": int(f.size),
+        "not_finite": int(x.size - f.size),
+        "mean": float(f.mean()),
+        "sd": float(f.std(ddof=1)) if f.size > 1 else 0.0,
+        "min": float(f.min()),
+        "max": float(f.max()),
+    }
     for p, q in zip(PCTS, np.percentile(f, PCTS)):
         d[f"p{p:02d}"] = float(q)
     return d
@@ -104,7 +116,7 @@ def src(t: pa.Table, factors: Sequence[str], metric: str) -> tuple[dict[str, flo
     Xs = (X - X.mean(0)) / X.std(0)
     ys = (y - y.mean()) / y.std()
     beta, *_ = np.linalg.lstsq(Xs, ys, rcond=None)
-    r2 = 1.0 - np.sum((ys - Xs @ beta) ** 2) / np.sum(ys ** 2)
+    r2 = 1.0 - np.sum((ys - Xs @ beta) ** 2) / np.sum(ys**2)
     return {f: float(b) for f, b in zip(factors, beta)}, float(r2)
 
 
@@ -119,10 +131,16 @@ def summarize(out: str, t: pa.Table, manifest: dict[str, Any], extra: dict[str, 
         # one line per kind of message: the numbers in it replaced by "#"
         key = re.sub(r"(?<![\w.])-?\d+(\.\d+)?([eE][-+]?\d+)?(?!\w)", "#", m.split(" | ")[-1])[:160]
         errors[key] = errors.get(key, 0) + 1
-    s: dict[str, Any] = {"cases": t.num_rows, "ok": int(ok_mask.sum()), "failed": int((~ok_mask).sum()),
-                         "errors": dict(sorted(errors.items(), key=lambda kv: -kv[1])[:20]),
-                         "wall_time_per_case_s": describe(numeric(t, "wall_time")),
-                         "factors": {}, "metrics": {}, "exceedance": {}}
+    s: dict[str, Any] = {
+        "cases": t.num_rows,
+        "ok": int(ok_mask.sum()),
+        "failed": int((~ok_mask).sum()),
+        "errors": dict(sorted(errors.items(), key=lambda kv: -kv[1])[:20]),
+        "wall_time_per_case_s": describe(numeric(t, "wall_time")),
+        "factors": {},
+        "metrics": {},
+        "exceedance": {},
+    }
     for name in manifest["factors"] + manifest["derived"]:
         try:
             s["factors"][name] = describe(numeric(t, name))
@@ -166,16 +184,22 @@ def summary_text(s: dict[str, Any], manifest: dict[str, Any]) -> str:
         if d["n"] == 0:
             lines.append(f"{name:<16}{0:>7}   (no finite value)")
             continue
-        lines.append(f"{name:<16}{d['n']:>7}" + "".join(f"{d[k]:>13.5g}" if k != "sd" else f"{d[k]:>12.4g}"
-                                                         for k in ("mean", "sd", "min", "p05", "p50", "p95", "max")))
+        lines.append(
+            f"{name:<16}{d['n']:>7}"
+            + "".join(
+                f"{d[k]:>13.5g}" if k != "sd" else f"{d[k]:>12.4g}"
+                for k in ("mean", "sd", "min", "p05", "p50", "p95", "max")
+            )
+        )
     if s["exceedance"]:
         lines.append("")
         for name, e in s["exceedance"].items():
             lim = " and ".join(f"{'>' if k == 'max' else '<'} {v:g}" for k, v in e["limit"].items())
-            lines.append(f"P({name} {lim}) = {e['exceed']}/{e['n']} = {e['p']:.4g}, "
-                         f"95% Wilson [{e['wilson95'][0]:.4g}, {e['wilson95'][1]:.4g}]"
-                         + (f"; {e['not_finite']} ok cases without a finite {name} left out"
-                            if e["not_finite"] else ""))
+            lines.append(
+                f"P({name} {lim}) = {e['exceed']}/{e['n']} = {e['p']:.4g}, "
+                f"95% Wilson [{e['wilson95'][0]:.4g}, {e['wilson95'][1]:.4g}]"
+                + (f"; {e['not_finite']} ok cases without a finite {name} left out" if e["not_finite"] else "")
+            )
     if "sobol" in s:
         lines.append("")
         lines.append("Sobol indices (first order S1, total order ST, ± 95% bootstrap half-width):")
@@ -184,8 +208,13 @@ def summary_text(s: dict[str, Any], manifest: dict[str, Any]) -> str:
                 lines.append(f"  {metric}: none ({d['skipped']})")
                 continue
             order = sorted(d["ST"], key=lambda f: -d["ST"][f])
-            lines.append(f"  {metric}: " + ", ".join(f"{f} S1 {d['S1'][f]:.3f}±{d['S1_conf'][f]:.3f} "
-                                                     f"ST {d['ST'][f]:.3f}±{d['ST_conf'][f]:.3f}" for f in order))
+            lines.append(
+                f"  {metric}: "
+                + ", ".join(
+                    f"{f} S1 {d['S1'][f]:.3f}±{d['S1_conf'][f]:.3f} ST {d['ST'][f]:.3f}±{d['ST_conf'][f]:.3f}"
+                    for f in order
+                )
+            )
     for k in ("sensitivity_ranking",):
         if k in s:
             lines.append("")
@@ -194,13 +223,16 @@ def summary_text(s: dict[str, Any], manifest: dict[str, Any]) -> str:
                 lines.append(f"  {metric}: " + ", ".join(f"{f} {v:+.3f}" for f, v in ranks))
     if "timing" in s:
         lines.append("")
-        lines.append("timing: " + ", ".join(f"{k} {v:.4g}" if isinstance(v, float) else f"{k} {v}"
-                                            for k, v in s["timing"].items()))
+        lines.append(
+            "timing: "
+            + ", ".join(f"{k} {v:.4g}" if isinstance(v, float) else f"{k} {v}" for k, v in s["timing"].items())
+        )
     return "\n".join(lines) + "\n"
 
 
-def sobol_indices(t: pa.Table, factors: Sequence[str], metrics: Iterable[str], resamples: int = 1000,
-                  seed: int = 0) -> dict[str, Any]:
+def sobol_indices(
+    t: pa.Table, factors: Sequence[str], metrics: Iterable[str], resamples: int = 1000, seed: int = 0
+) -> dict[str, Any]:
     """First- and total-order Sobol indices of each metric over `factors`, from results `t`
     of a sobol design (rows in case order, Saltelli's layout: N (k + 2) rows), by SALib's
     estimators (Saltelli 2010 for S1, Jansen for ST), with 95% confidence half-widths from
@@ -226,7 +258,14 @@ def sobol_indices(t: pa.Table, factors: Sequence[str], metrics: Iterable[str], r
         if not varies(y):
             out[m] = {"skipped": "constant"}
             continue
-        si = sobol.analyze(problem, y, calc_second_order=False, num_resamples=resamples, conf_level=0.95,
-                           seed=seed, print_to_console=False)
+        si = sobol.analyze(
+            problem,
+            y,
+            calc_second_order=False,
+            num_resamples=resamples,
+            conf_level=0.95,
+            seed=seed,
+            print_to_console=False,
+        )
         out[m] = {key: {f: float(v) for f, v in zip(factors, si[key])} for key in ("S1", "S1_conf", "ST", "ST_conf")}
     return out

@@ -49,10 +49,22 @@ def _units(study: Study) -> dict[str, dict[str, str]]:
 def manifest_of(plan: Plan, fmu_sha256: str) -> dict[str, Any]:
     """What DIR/manifest.json records of a sweep of `plan` on the FMU with this SHA-256."""
     st = plan.study
-    return {"fingerprint": st.fingerprint(), "fmu_sha256": fmu_sha256, "fmu_guid": st.info.guid,
-            "n_cases": plan.n, "kind": st.kind, "factors": st.factor_names, "derived": list(plan.derived),
-            "metrics": [n for n, _ in plan.metric_vars], "trajectory_metrics": list(TRAJECTORY_METRICS),
-            "units": _units(st), "limits": st.limits, "surface": st.surface, "step": st.step, "end": st.end}
+    return {
+        "fingerprint": st.fingerprint(),
+        "fmu_sha256": fmu_sha256,
+        "fmu_guid": st.info.guid,
+        "n_cases": plan.n,
+        "kind": st.kind,
+        "factors": st.factor_names,
+        "derived": list(plan.derived),
+        "metrics": [n for n, _ in plan.metric_vars],
+        "trajectory_metrics": list(TRAJECTORY_METRICS),
+        "units": _units(st),
+        "limits": st.limits,
+        "surface": st.surface,
+        "step": st.step,
+        "end": st.end,
+    }
 
 
 def prepare_dir(out: str, plan: Plan, fmu_sha256: str, study_text: str | None) -> set[int]:
@@ -65,8 +77,10 @@ def prepare_dir(out: str, plan: Plan, fmu_sha256: str, study_text: str | None) -
             old = json.load(f)
         for k, what in (("fingerprint", "study"), ("fmu_sha256", "FMU")):
             if old.get(k) != manifest[k]:
-                raise SweepError(f"{out} holds results of another {what} ({k} differs): use another --out, "
-                                 "or delete it to start over")
+                raise SweepError(
+                    f"{out} holds results of another {what} ({k} differs): use another --out, "
+                    "or delete it to start over"
+                )
         if (old.get("limits"), old.get("surface")) != (manifest["limits"], manifest["surface"]):
             # the same cases with other limits or another surface metric: report with the new ones
             atomic_write_text(json.dumps(manifest, indent=1), mpath)
@@ -76,8 +90,12 @@ def prepare_dir(out: str, plan: Plan, fmu_sha256: str, study_text: str | None) -
         atomic_write_text(json.dumps(manifest, indent=1), mpath)
         if study_text is not None:
             atomic_write_text(study_text, os.path.join(out, "study.toml"))
-        dt = pa.table({"case": np.arange(plan.n, dtype=np.int64),
-                       **{k: (v.tolist() if v.dtype == object else v) for k, v in plan.design.items()}})
+        dt = pa.table(
+            {
+                "case": np.arange(plan.n, dtype=np.int64),
+                **{k: (v.tolist() if v.dtype == object else v) for k, v in plan.design.items()},
+            }
+        )
         atomic_write_table(dt, os.path.join(out, "design.parquet"))
     for tmp in glob.glob(os.path.join(out, "parts", "*.tmp")):
         os.remove(tmp)
@@ -133,7 +151,9 @@ def combine(out: str, n: int) -> pa.Table:
         cases = cases[keep]
     missing = np.setdiff1d(np.arange(n), cases)
     if missing.size:
-        raise SweepError(f"{missing.size} of {n} cases have no result (first: {missing[:10].tolist()}); "
-                         "run the same command again to finish them")
+        raise SweepError(
+            f"{missing.size} of {n} cases have no result (first: {missing[:10].tolist()}); "
+            "run the same command again to finish them"
+        )
     atomic_write_table(t, os.path.join(out, "results.parquet"))
     return t

@@ -60,19 +60,21 @@ class StudyError(ValueError):
 
 # ---------------------------------------------------------------- targets
 
+
 @dataclass(frozen=True)
 class Target:
     """One settable quantity a study can name: an FMU parameter or a scenario factor."""
 
-    name: str        # the name in study files and result columns
-    component: str   # which component owns it ("fmu", "scenario"; later "autopilot", ...)
-    key: str         # its name inside the component
-    type: str        # "Real" | "Integer" | "Boolean"
+    name: str  # the name in study files and result columns
+    component: str  # which component owns it ("fmu", "scenario"; later "autopilot", ...)
+    key: str  # its name inside the component
+    type: str  # "Real" | "Integer" | "Boolean"
 
 
 @dataclass
 class Component:
     """A set of settable quantities under one name."""
+
     name: str
     targets: dict  # key -> type
     defaults: dict = field(default_factory=dict)
@@ -80,10 +82,16 @@ class Component:
 
 # The master's scenario factors: the ejection pulse on f_sep (the study's targets besides the
 # FMU's parameters; not the paper's timeline, which is `driver.SCENARIO`).
-SCENARIO_FACTORS = Component("scenario", {"pulse_force": "Real", "pulse_duration": "Real", "fire_time": "Real"},
-                             # The paper's k_m = 5 pulse and timeline (data/paper.json).
-                             defaults={"pulse_force": MASS_CASES[5]["f"],
-                                       "pulse_duration": SCENARIO["pulse_duration_s"], "fire_time": FIRE_TIME})
+SCENARIO_FACTORS = Component(
+    "scenario",
+    {"pulse_force": "Real", "pulse_duration": "Real", "fire_time": "Real"},
+    # The paper's k_m = 5 pulse and timeline (data/paper.json).
+    defaults={
+        "pulse_force": MASS_CASES[5]["f"],
+        "pulse_duration": SCENARIO["pulse_duration_s"],
+        "fire_time": FIRE_TIME,
+    },
+)
 
 # The study key and scenario factor `fire_time` was called `pulse_start` before; say so.
 RENAMED_PULSE_START = "`pulse_start` was renamed `fire_time` (the Launcher FMU's name): write fire_time"
@@ -97,7 +105,7 @@ class Variable:
     """A discrete output of the FMU (a metric): its name, type, unit and display unit."""
 
     name: str
-    type: str      # Real | Integer | Boolean | String | Enumeration
+    type: str  # Real | Integer | Boolean | String | Enumeration
     unit: str | None
     display_unit: str | None
 
@@ -105,9 +113,10 @@ class Variable:
 @dataclass
 class FmuInfo:
     """What the study needs from a modelDescription."""
-    parameters: dict          # name -> type
-    metrics: list             # [Variable], every output with variability "discrete"
-    calculated: list          # names of calculatedParameters
+
+    parameters: dict  # name -> type
+    metrics: list  # [Variable], every output with variability "discrete"
+    calculated: list  # names of calculatedParameters
     guid: str
 
     @classmethod
@@ -121,8 +130,11 @@ class FmuInfo:
             return getattr(v, "displayUnit", None)
 
         params = {v.name: v.type for v in md.modelVariables if v.causality == "parameter"}
-        metrics = [Variable(v.name, v.type, unit_of(v), display_of(v)) for v in md.modelVariables
-                   if v.causality == "output" and v.variability == "discrete"]
+        metrics = [
+            Variable(v.name, v.type, unit_of(v), display_of(v))
+            for v in md.modelVariables
+            if v.causality == "output" and v.variability == "discrete"
+        ]
         calc = [v.name for v in md.modelVariables if v.causality == "calculatedParameter"]
         return cls(params, metrics, calc, md.guid)
 
@@ -130,6 +142,7 @@ class FmuInfo:
     def from_fmu(cls, path: str) -> FmuInfo:
         """`from_model_description` of the FMU file at `path`."""
         from fmpy import read_model_description
+
         return cls.from_model_description(read_model_description(path))
 
 
@@ -159,8 +172,11 @@ class Targets:
         if t is None and name in ("pulse_start", "scenario.pulse_start"):
             raise StudyError(key, RENAMED_PULSE_START)
         if t is None:
-            raise StudyError(key, f"unknown factor `{name}`: not a parameter of the FMU (causality "
-                                  f"\"parameter\") nor one of {', '.join(sorted(SCENARIO_FACTORS.targets))}")
+            raise StudyError(
+                key,
+                f"unknown factor `{name}`: not a parameter of the FMU (causality "
+                f'"parameter") nor one of {", ".join(sorted(SCENARIO_FACTORS.targets))}',
+            )
         return t
 
     def defaults(self) -> dict:
@@ -177,6 +193,7 @@ def fmu_component(info: FmuInfo) -> Component:
 
 
 # ---------------------------------------------------------------- checked reading
+
 
 def _is_num(v):
     return isinstance(v, (int, float)) and not isinstance(v, bool)
@@ -262,10 +279,10 @@ class Factor:
     """One [factors.NAME] table: what it sets, its distribution or levels, its parallel `sets`."""
 
     name: str
-    target: Target | None      # None: a label whose `sets` do the setting
-    kind: str                  # uniform | normal | truncnormal | choice | levels
+    target: Target | None  # None: a label whose `sets` do the setting
+    kind: str  # uniform | normal | truncnormal | choice | levels
     args: dict
-    sets: dict = field(default_factory=dict)   # target name -> list parallel to values
+    sets: dict = field(default_factory=dict)  # target name -> list parallel to values
 
     # -- sampling
     def ppf(self, u: np.ndarray) -> np.ndarray:
@@ -329,8 +346,7 @@ class Factor:
 
     def _index_of(self, value):
         for i, v in enumerate(self.args["values"]):
-            if v == value and type(v) is type(value) or (
-                    _is_num(v) and _is_num(value) and float(v) == float(value)):
+            if v == value and type(v) is type(value) or (_is_num(v) and _is_num(value) and float(v) == float(value)):
                 return i
         raise KeyError(f"{self.name} = {value!r} is not one of its values")
 
@@ -385,8 +401,9 @@ def parse_factor(name, spec, kind: str, targets: Targets) -> Factor:
         target = targets.resolve(name, key)
     if kind == "grid":
         if "dist" in spec and spec["dist"] != "choice":
-            raise StudyError(f"{key}.dist", "a grid factor has levels (`values`, or `low`, `high`, `n`), "
-                                            "not a distribution")
+            raise StudyError(
+                f"{key}.dist", "a grid factor has levels (`values`, or `low`, `high`, `n`), not a distribution"
+            )
         if "values" in spec:
             _only(spec, ("dist", "values", "sets"), key)
             vals = _parse_values(spec, key, target)
@@ -416,7 +433,7 @@ def parse_factor(name, spec, kind: str, targets: Targets) -> Factor:
     if has_sets and dist != "choice":
         raise StudyError(f"{key}.sets", "only a choice factor can set other targets")
     if target is not None and dist != "choice" and target.type != "Real":
-        raise StudyError(f"{key}.dist", f"`{name}` is {target.type}: use dist = \"choice\"")
+        raise StudyError(f"{key}.dist", f'`{name}` is {target.type}: use dist = "choice"')
     args = {}
     if dist == "uniform":
         args["low"], args["high"] = _num(spec, "low", key), _num(spec, "high", key)
@@ -433,8 +450,11 @@ def parse_factor(name, spec, kind: str, targets: Targets) -> Factor:
             f = Factor(name, target, dist, args)
             lo, hi = f._trunc_cdf()
             if hi - lo < 1e-12:
-                raise StudyError(key, f"the interval [{args['low']}, {args['high']}] has probability "
-                                      f"{hi - lo:.1e} under N({args['mean']}, {args['sd']})")
+                raise StudyError(
+                    key,
+                    f"the interval [{args['low']}, {args['high']}] has probability "
+                    f"{hi - lo:.1e} under N({args['mean']}, {args['sd']})",
+                )
     else:
         if "values" not in spec:
             raise StudyError(f"{key}.values", "missing")
@@ -456,19 +476,20 @@ def parse_factor(name, spec, kind: str, targets: Targets) -> Factor:
 
 # ---------------------------------------------------------------- the study
 
+
 @dataclass
 class Study:
     """A checked study: its design, run settings, factors, constants, limits and report choice."""
 
     kind: str
-    cases: int | None         # None for a grid (its size is the product of the levels)
+    cases: int | None  # None for a grid (its size is the product of the levels)
     seed: int | None
     step: float
     end: float
     factors: list
-    parameters: dict          # target name -> value (constants)
-    defaults: dict            # scenario defaults (pulse_*), after [run]
-    limits: dict              # metric -> {"min": x, "max": y}
+    parameters: dict  # target name -> value (constants)
+    defaults: dict  # scenario defaults (pulse_*), after [run]
+    limits: dict  # metric -> {"min": x, "max": y}
     surface: str | None
     info: FmuInfo
     targets: Targets
@@ -544,8 +565,10 @@ class Study:
         base points and k factors, scrambled Sobol' sequence seeded by `seed`) in the unit
         hypercube; case i is row i."""
         from SALib.sample import sobol as saltelli
-        return saltelli.sample(self.sobol_problem(), self.sampled_cases(), calc_second_order=False, scramble=True,
-                               seed=self.seed)
+
+        return saltelli.sample(
+            self.sobol_problem(), self.sampled_cases(), calc_second_order=False, scramble=True, seed=self.seed
+        )
 
 
 def _column(vals):
@@ -564,6 +587,7 @@ def with_settings(text: str, **settings) -> str:
     another size, for tests and benchmarks. Each key must appear once, at the start of a
     line (comments after it are kept out)."""
     import re
+
     for key, value in settings.items():
         pattern = re.compile(rf"^{re.escape(key)}\s*=.*$", re.MULTILINE)
         if len(pattern.findall(text)) != 1:
@@ -614,8 +638,11 @@ def parse_study(raw: dict, info: FmuInfo, extra_components=()) -> Study:
         cases = _int(d, "cases", "design", minimum=1)
         seed = _int(d, "seed", "design", minimum=0)
         if kind == "sobol" and cases & (cases - 1):
-            raise StudyError("design.cases", f"a sobol design needs a power of 2 base points (got {cases}): "
-                                             f"its Sobol' sequence converges only for N = 2^m")
+            raise StudyError(
+                "design.cases",
+                f"a sobol design needs a power of 2 base points (got {cases}): "
+                f"its Sobol' sequence converges only for N = 2^m",
+            )
 
     r = _table(raw, "run", "")
     if "pulse_start" in r:

@@ -42,8 +42,9 @@ def serial_results(plan: Plan, src: FmuSource, order: Sequence[int] | None = Non
 
 
 def default_runner() -> str:
-    """"compiled" when its extension is installed, else "fmpy"."""
+    """ "compiled" when its extension is installed, else "fmpy"."""
     from .compiled import available
+
     return "compiled" if available() else "fmpy"
 
 
@@ -52,6 +53,7 @@ def run_serial_batch(plan: Plan, src: FmuSource, cases: Sequence[int], runner: s
     st = plan.study
     if runner == "compiled":
         from .compiled import run_batch_compiled
+
         cols = run_batch_compiled(src, None, st.step, st.end, plan.metric_vars, plan.case_arrays(cases))
     else:
         cols = run_batch(src, None, st.step, st.end, plan.metric_vars, [plan.case(i) for i in cases])
@@ -70,10 +72,11 @@ def default_batch(n: int, workers: int, runner: str = "fmpy") -> int:
 @dataclass
 class SweepResult:
     """What a call of `sweep` did, and the combined table and summary when it completed."""
+
     out: str
     n_cases: int
-    ran: int                 # cases run in this call
-    skipped: int             # already in DIR
+    ran: int  # cases run in this call
+    skipped: int  # already in DIR
     batches: int
     complete: bool
     table: pa.Table | None
@@ -81,32 +84,46 @@ class SweepResult:
     timing: dict[str, Any]
 
 
-def sweep(study_path: str | None, out: str, workers: int = 2, scheduler: str | None = None,
-          fmu: str | None = None, batch: int | None = None, dashboard: bool = False, progress: bool = True,
-          stop_after: int | None = None, order: Sequence[int] | None = None, report: bool = True,
-          study: Study | None = None, study_text: str | None = None,
-          runner: str | None = None) -> SweepResult:
+def sweep(
+    study_path: str | None,
+    out: str,
+    workers: int = 2,
+    scheduler: str | None = None,
+    fmu: str | None = None,
+    batch: int | None = None,
+    dashboard: bool = False,
+    progress: bool = True,
+    stop_after: int | None = None,
+    order: Sequence[int] | None = None,
+    report: bool = True,
+    study: Study | None = None,
+    study_text: str | None = None,
+    runner: str | None = None,
+) -> SweepResult:
     """Run (or resume) a sweep into `out`. `workers` = 0 runs in this process without Dask.
     `stop_after` batches: stop early (an interruption, for tests). `order`: the order
     cases are handed out (a permutation of 0..n-1). `runner`: "compiled" or "fmpy"
     (default: compiled when installed); both give the same results."""
     from .driver import DEFAULT_FMU
+
     fmu = os.path.abspath(fmu or DEFAULT_FMU)
     if not os.path.exists(fmu):
         raise SweepError(f"{fmu} is missing: build it with `cargo run --release -p fmu-build`")
     if dashboard:
         import importlib.util
+
         if importlib.util.find_spec("bokeh") is None:
-            raise SweepError("--dashboard needs bokeh (pip install 'bokeh>=3.1'), which requirements.txt "
-                             "does not pin")
+            raise SweepError("--dashboard needs bokeh (pip install 'bokeh>=3.1'), which requirements.txt does not pin")
     runner = runner or default_runner()
     if runner not in RUNNERS:
         raise SweepError(f"unknown runner {runner!r} (one of {', '.join(RUNNERS)})")
     if runner == "compiled":
         from .compiled import available
+
         if not available():
-            raise SweepError("the compiled runner (uuvtmv_sweep_runner) is not installed: run scripts/setup.sh, "
-                             "or use --runner fmpy")
+            raise SweepError(
+                "the compiled runner (uuvtmv_sweep_runner) is not installed: run scripts/setup.sh, or use --runner fmpy"
+            )
     if study is None:
         if study_path is None:
             raise SweepError("give a study file or a Study")
@@ -125,18 +142,25 @@ def sweep(study_path: str | None, out: str, workers: int = 2, scheduler: str | N
     todo = [i for i in order if i not in done]
     nw = workers if scheduler is None else max(1, workers)
     b = batch or default_batch(plan.n, nw, runner)
-    batches = [todo[k:k + b] for k in range(0, len(todo), b)]
+    batches = [todo[k : k + b] for k in range(0, len(todo), b)]
     if stop_after is not None:
         batches = batches[:stop_after]
-    timing: dict[str, Any] = {"workers": workers if scheduler is None else "external", "batch": b,
-                              "runner": runner}
+    timing: dict[str, Any] = {"workers": workers if scheduler is None else "external", "batch": b, "runner": runner}
     t0 = time.perf_counter()
     ran = 0
     bar = None
     if progress and batches:
         from tqdm import tqdm
-        bar = tqdm(total=plan.n, initial=len(done), unit="case", desc="sweep", smoothing=0.05,
-                   file=sys.stderr, dynamic_ncols=True)
+
+        bar = tqdm(
+            total=plan.n,
+            initial=len(done),
+            unit="case",
+            desc="sweep",
+            smoothing=0.05,
+            file=sys.stderr,
+            dynamic_ncols=True,
+        )
     failures: list[str] = []
     try:
         if not batches:
@@ -151,8 +175,19 @@ def sweep(study_path: str | None, out: str, workers: int = 2, scheduler: str | N
                     bar.update(len(cases))
             timing["run_s"] = time.perf_counter() - t_run
         else:
-            ran = run_dask(plan, src, out, batches, workers, scheduler, dashboard,
-                           bar.update if bar else None, timing, failures, runner)
+            ran = run_dask(
+                plan,
+                src,
+                out,
+                batches,
+                workers,
+                scheduler,
+                dashboard,
+                bar.update if bar else None,
+                timing,
+                failures,
+                runner,
+            )
     finally:
         if bar:
             bar.close()
@@ -161,8 +196,10 @@ def sweep(study_path: str | None, out: str, workers: int = 2, scheduler: str | N
         timing["cases_per_min"] = 60.0 * ran / timing["run_s"]
     left = plan.n - len(done) - ran
     if failures:
-        print(f"sweep: {len(failures)} batches failed twice, their cases recorded as failed ({failures[0]})",
-              file=sys.stderr)
+        print(
+            f"sweep: {len(failures)} batches failed twice, their cases recorded as failed ({failures[0]})",
+            file=sys.stderr,
+        )
     result = SweepResult(out, plan.n, ran, len(done), len(batches), left == 0, None, None, timing)
     if left == 0:
         result.table = combine(out, plan.n)

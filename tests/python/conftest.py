@@ -16,18 +16,54 @@ FMU = os.environ.get("UUVTMV_FMU", os.path.join(FMU_DIR, "UuvTmvSeparation.fmu")
 # Every FMU of the workspace with the variables that play each role in the generic
 # conformance suites (bad-call table, random call sequence); None: the FMU has none.
 PROFILES = {
-    "UuvTmvSeparation": dict(path=FMU, output="eta", input="f_sep", param="m_u", param_value=6000.0,
-                             bad_param=("tube_length", 1.0, 1.6131), integer="phase", calculated="T_trim",
-                             enum="water_pressure_model", resources=True),
-    "FirstOrderLag": dict(path=os.path.join(FMU_DIR, "FirstOrderLag.fmu"), output="y", input="u", param="k",
-                          param_value=3.0, bad_param=None, integer=None, calculated=None, enum=None,
-                          resources=False),
-    "Launcher": dict(path=os.path.join(FMU_DIR, "Launcher.fmu"), output="f_sep", input="f_ext",
-                     param="pulse_force", param_value=100000.0, bad_param=None, integer="shape", calculated=None,
-                     enum="shape", resources=False),
-    "Autopilot": dict(path=os.path.join(FMU_DIR, "Autopilot.fmu"), output="M_elev", input="M_trim",
-                      param="kp_pitch_pre", param_value=3.0, bad_param=None, integer="phase", calculated=None,
-                      enum="phase", resources=False),
+    "UuvTmvSeparation": dict(
+        path=FMU,
+        output="eta",
+        input="f_sep",
+        param="m_u",
+        param_value=6000.0,
+        bad_param=("tube_length", 1.0, 1.6131),
+        integer="phase",
+        calculated="T_trim",
+        enum="water_pressure_model",
+        resources=True,
+    ),
+    "FirstOrderLag": dict(
+        path=os.path.join(FMU_DIR, "FirstOrderLag.fmu"),
+        output="y",
+        input="u",
+        param="k",
+        param_value=3.0,
+        bad_param=None,
+        integer=None,
+        calculated=None,
+        enum=None,
+        resources=False,
+    ),
+    "Launcher": dict(
+        path=os.path.join(FMU_DIR, "Launcher.fmu"),
+        output="f_sep",
+        input="f_ext",
+        param="pulse_force",
+        param_value=100000.0,
+        bad_param=None,
+        integer="shape",
+        calculated=None,
+        enum="shape",
+        resources=False,
+    ),
+    "Autopilot": dict(
+        path=os.path.join(FMU_DIR, "Autopilot.fmu"),
+        output="M_elev",
+        input="M_trim",
+        param="kp_pitch_pre",
+        param_value=3.0,
+        bad_param=None,
+        integer="phase",
+        calculated=None,
+        enum="phase",
+        resources=False,
+    ),
 }
 
 
@@ -41,6 +77,7 @@ def fmu_path():
 @pytest.fixture(scope="session")
 def unzipdir(fmu_path, tmp_path_factory):
     from fmpy import extract
+
     return extract(fmu_path, unzipdir=str(tmp_path_factory.mktemp("fmu")))
 
 

@@ -45,61 +45,201 @@ def role(x, key):
 
 CASES = [
     # (description, needed role, state to reach, action, expected status, log fragment)
-    ("DoStep before initialization", None, "instantiated",
-     lambda x: x.p.fmu.doStep(0.0, 1e-3), fmi2Error, "illegal call sequence"),
-    ("GetReal before initialization", "output", "instantiated",
-     lambda x: x.p.fmu.getReal([role(x, "output")]), fmi2Error, "illegal call sequence"),
-    ("ExitInitializationMode twice", None, "initialized",
-     lambda x: x.p.fmu.exitInitializationMode(), fmi2Error, "illegal call sequence"),
-    ("SetupExperiment after initialization", None, "initialized",
-     lambda x: x.p.fmu.setupExperiment(startTime=0.0), fmi2Error, "illegal call sequence"),
-    ("NaN input", "input", "initialized",
-     lambda x: x.p.fmu.setReal([role(x, "input")], [float("nan")]), fmi2Error, "not a finite number"),
-    ("input outside its physical range", "input", "initialized",
-     lambda x: x.p.fmu.setReal([role(x, "input")], [1e300]), fmi2Error, "above the maximum"),
-    ("infinite input", "input", "initialized",
-     lambda x: x.p.fmu.setReal([role(x, "input")], [float("inf")]), fmi2Error, "not a finite number"),
-    ("unknown value reference (get)", None, "initialized",
-     lambda x: x.p.fmu.getReal([99999]), fmi2Error, "unknown value reference"),
-    ("unknown value reference (set)", None, "initialized",
-     lambda x: x.p.fmu.setReal([99999], [1.0]), fmi2Error, "unknown value reference"),
-    ("huge value reference", None, "initialized",
-     lambda x: x.p.fmu.getReal([4294967295]), fmi2Error, "unknown value reference"),
-    ("wrong type for a value reference", "integer", "initialized",
-     lambda x: x.p.fmu.getReal([role(x, "integer")]), fmi2Error, "is of type Integer"),
-    ("fixed parameter after initialization", "param", "initialized",
-     lambda x: x.p.fmu.setReal([role(x, "param")], [x.profile["param_value"]]), fmi2Error, "fixed parameter"),
-    ("setting an output", "output", "initialized",
-     lambda x: x.p.fmu.setReal([role(x, "output")], [0.1]), fmi2Error, "cannot be set"),
-    ("setting a calculated parameter", "calculated", "instantiated",
-     lambda x: x.p.fmu.setReal([role(x, "calculated")], [1.0]), fmi2Error, "cannot be set"),
-    ("invalid enumeration value", "enum", "instantiated",
-     lambda x: x.p.fmu.setInteger([role(x, "enum")], [7]), fmi2Error, "above the maximum"),
-    ("wrong communication point", None, "initialized",
-     lambda x: x.p.fmu.doStep(0.5, 1e-3), fmi2Error, "does not match the FMU time"),
-    ("zero step", None, "initialized",
-     lambda x: x.p.fmu.doStep(0.0, 0.0), fmi2Error, "must be a finite number > 0"),
-    ("negative step", None, "initialized",
-     lambda x: x.p.fmu.doStep(0.0, -1e-3), fmi2Error, "must be a finite number > 0"),
-    ("NaN step", None, "initialized",
-     lambda x: x.p.fmu.doStep(0.0, float("nan")), fmi2Error, "must be a finite number > 0"),
-    ("unknown log category", None, "initialized",
-     lambda x: x.p.fmu.setDebugLogging(True, ["logBogus%s%n"]), fmi2Error, "unknown log category `logBogus%s%n`"),
-    ("input derivatives", "input", "initialized",
-     lambda x: x.p.fmu.setRealInputDerivatives([role(x, "input")], [1], [1.0]), fmi2Error, "cannot interpolate"),
-    ("output derivatives", "output", "initialized",
-     lambda x: x.p.fmu.getRealOutputDerivatives([role(x, "output")], [1]), fmi2Error, "no output derivatives"),
-    ("directional derivative", "output", "initialized",
-     lambda x: x.p.fmu.getDirectionalDerivative([role(x, "output")], [role(x, "input")], [1.0]), fmi2Error,
-     "not provided"),
-    ("CancelStep without a pending step", None, "initialized",
-     lambda x: x.p.fmu.cancelStep(), fmi2Error, "nothing to cancel"),
-    ("GetStatus(DoStepStatus)", None, "initialized",
-     lambda x: x.p.fmu.getStatus(0), fmi2Discard, "only defined after"),
-    ("Terminate twice", None, "terminated",
-     lambda x: x.p.fmu.terminate(), fmi2Error, "illegal call sequence"),
-    ("DoStep after Terminate", None, "terminated",
-     lambda x: x.p.fmu.doStep(0.0, 1e-3), fmi2Error, "illegal call sequence"),
+    (
+        "DoStep before initialization",
+        None,
+        "instantiated",
+        lambda x: x.p.fmu.doStep(0.0, 1e-3),
+        fmi2Error,
+        "illegal call sequence",
+    ),
+    (
+        "GetReal before initialization",
+        "output",
+        "instantiated",
+        lambda x: x.p.fmu.getReal([role(x, "output")]),
+        fmi2Error,
+        "illegal call sequence",
+    ),
+    (
+        "ExitInitializationMode twice",
+        None,
+        "initialized",
+        lambda x: x.p.fmu.exitInitializationMode(),
+        fmi2Error,
+        "illegal call sequence",
+    ),
+    (
+        "SetupExperiment after initialization",
+        None,
+        "initialized",
+        lambda x: x.p.fmu.setupExperiment(startTime=0.0),
+        fmi2Error,
+        "illegal call sequence",
+    ),
+    (
+        "NaN input",
+        "input",
+        "initialized",
+        lambda x: x.p.fmu.setReal([role(x, "input")], [float("nan")]),
+        fmi2Error,
+        "not a finite number",
+    ),
+    (
+        "input outside its physical range",
+        "input",
+        "initialized",
+        lambda x: x.p.fmu.setReal([role(x, "input")], [1e300]),
+        fmi2Error,
+        "above the maximum",
+    ),
+    (
+        "infinite input",
+        "input",
+        "initialized",
+        lambda x: x.p.fmu.setReal([role(x, "input")], [float("inf")]),
+        fmi2Error,
+        "not a finite number",
+    ),
+    (
+        "unknown value reference (get)",
+        None,
+        "initialized",
+        lambda x: x.p.fmu.getReal([99999]),
+        fmi2Error,
+        "unknown value reference",
+    ),
+    (
+        "unknown value reference (set)",
+        None,
+        "initialized",
+        lambda x: x.p.fmu.setReal([99999], [1.0]),
+        fmi2Error,
+        "unknown value reference",
+    ),
+    (
+        "huge value reference",
+        None,
+        "initialized",
+        lambda x: x.p.fmu.getReal([4294967295]),
+        fmi2Error,
+        "unknown value reference",
+    ),
+    (
+        "wrong type for a value reference",
+        "integer",
+        "initialized",
+        lambda x: x.p.fmu.getReal([role(x, "integer")]),
+        fmi2Error,
+        "is of type Integer",
+    ),
+    (
+        "fixed parameter after initialization",
+        "param",
+        "initialized",
+        lambda x: x.p.fmu.setReal([role(x, "param")], [x.profile["param_value"]]),
+        fmi2Error,
+        "fixed parameter",
+    ),
+    (
+        "setting an output",
+        "output",
+        "initialized",
+        lambda x: x.p.fmu.setReal([role(x, "output")], [0.1]),
+        fmi2Error,
+        "cannot be set",
+    ),
+    (
+        "setting a calculated parameter",
+        "calculated",
+        "instantiated",
+        lambda x: x.p.fmu.setReal([role(x, "calculated")], [1.0]),
+        fmi2Error,
+        "cannot be set",
+    ),
+    (
+        "invalid enumeration value",
+        "enum",
+        "instantiated",
+        lambda x: x.p.fmu.setInteger([role(x, "enum")], [7]),
+        fmi2Error,
+        "above the maximum",
+    ),
+    (
+        "wrong communication point",
+        None,
+        "initialized",
+        lambda x: x.p.fmu.doStep(0.5, 1e-3),
+        fmi2Error,
+        "does not match the FMU time",
+    ),
+    ("zero step", None, "initialized", lambda x: x.p.fmu.doStep(0.0, 0.0), fmi2Error, "must be a finite number > 0"),
+    (
+        "negative step",
+        None,
+        "initialized",
+        lambda x: x.p.fmu.doStep(0.0, -1e-3),
+        fmi2Error,
+        "must be a finite number > 0",
+    ),
+    (
+        "NaN step",
+        None,
+        "initialized",
+        lambda x: x.p.fmu.doStep(0.0, float("nan")),
+        fmi2Error,
+        "must be a finite number > 0",
+    ),
+    (
+        "unknown log category",
+        None,
+        "initialized",
+        lambda x: x.p.fmu.setDebugLogging(True, ["logBogus%s%n"]),
+        fmi2Error,
+        "unknown log category `logBogus%s%n`",
+    ),
+    (
+        "input derivatives",
+        "input",
+        "initialized",
+        lambda x: x.p.fmu.setRealInputDerivatives([role(x, "input")], [1], [1.0]),
+        fmi2Error,
+        "cannot interpolate",
+    ),
+    (
+        "output derivatives",
+        "output",
+        "initialized",
+        lambda x: x.p.fmu.getRealOutputDerivatives([role(x, "output")], [1]),
+        fmi2Error,
+        "no output derivatives",
+    ),
+    (
+        "directional derivative",
+        "output",
+        "initialized",
+        lambda x: x.p.fmu.getDirectionalDerivative([role(x, "output")], [role(x, "input")], [1.0]),
+        fmi2Error,
+        "not provided",
+    ),
+    (
+        "CancelStep without a pending step",
+        None,
+        "initialized",
+        lambda x: x.p.fmu.cancelStep(),
+        fmi2Error,
+        "nothing to cancel",
+    ),
+    ("GetStatus(DoStepStatus)", None, "initialized", lambda x: x.p.fmu.getStatus(0), fmi2Discard, "only defined after"),
+    ("Terminate twice", None, "terminated", lambda x: x.p.fmu.terminate(), fmi2Error, "illegal call sequence"),
+    (
+        "DoStep after Terminate",
+        None,
+        "terminated",
+        lambda x: x.p.fmu.doStep(0.0, 1e-3),
+        fmi2Error,
+        "illegal call sequence",
+    ),
 ]
 
 
@@ -130,8 +270,13 @@ def test_bad_call(profile, desc, needs, state, action, status, fragment):
 def test_nothing_is_set_when_one_value_of_a_call_is_bad(profile):
     x = initialized(profile["path"])
     before = x.p.get(profile["input"])
-    x.expect(fmi2Error, "not a finite number", x.p.fmu.setReal, [vr(x, profile["input"]), vr(x, profile["input"])],
-             [5.0, float("nan")])
+    x.expect(
+        fmi2Error,
+        "not a finite number",
+        x.p.fmu.setReal,
+        [vr(x, profile["input"]), vr(x, profile["input"])],
+        [5.0, float("nan")],
+    )
     assert x.p.get(profile["input"]) == before
 
 
@@ -166,8 +311,9 @@ def test_wrong_guid_is_refused_with_a_message(profile):
     fmu = x.p.fmu
     res = pathlib.Path(x.p.unzipdir, "resources").as_uri().encode()
     x.log.clear()
-    c = fmu.fmi2Instantiate(b"bad", fmi2CoSimulation, b"{00000000-0000-0000-0000-000000000000}", res,
-                            ctypes.byref(x.p.callbacks), 0, 0)
+    c = fmu.fmi2Instantiate(
+        b"bad", fmi2CoSimulation, b"{00000000-0000-0000-0000-000000000000}", res, ctypes.byref(x.p.callbacks), 0, 0
+    )
     assert not c
     assert any("does not match" in m for _, _, m in x.log), x.log
 
@@ -179,6 +325,7 @@ def test_null_callbacks_and_null_logger_are_refused(profile):
     res = pathlib.Path(x.p.unzipdir, "resources").as_uri().encode()
     assert not fmu.fmi2Instantiate(b"n", fmi2CoSimulation, guid, res, None, 0, 0)
     from fmpy.fmi2 import fmi2CallbackFunctions
+
     empty = fmi2CallbackFunctions()
     assert not fmu.fmi2Instantiate(b"n", fmi2CoSimulation, guid, res, ctypes.byref(empty), 0, 0)
 
@@ -206,13 +353,16 @@ def test_resource_location_forms_and_percent_encoding(fmu_path, tmp_path, form):
     x.p.fmu.fmi2FreeInstance(c)
 
 
-@pytest.mark.parametrize("content, fragment", [
-    (None, "cannot read the parameter file"),
-    ("{ not json", "parameter file"),
-    ('{"m_u": -5}', "m_u"),
-    ('{"no_such_field": 1}', "no_such_field"),
-    ("[1, 2, 3]", "expected a JSON object"),  # issue #11 case 2: a JSON array is refused
-])
+@pytest.mark.parametrize(
+    "content, fragment",
+    [
+        (None, "cannot read the parameter file"),
+        ("{ not json", "parameter file"),
+        ('{"m_u": -5}', "m_u"),
+        ('{"no_such_field": 1}', "no_such_field"),
+        ("[1, 2, 3]", "expected a JSON object"),  # issue #11 case 2: a JSON array is refused
+    ],
+)
 def test_missing_or_malformed_parameter_file_fails_instantiate_clearly(fmu_path, tmp_path, content, fragment):
     x = Logged(fmu_path)
     res = tmp_path / "resources"
@@ -220,8 +370,9 @@ def test_missing_or_malformed_parameter_file_fails_instantiate_clearly(fmu_path,
     if content is not None:
         (res / "parameters.json").write_text(content)
     x.log.clear()
-    c = x.p.fmu.fmi2Instantiate(b"r", fmi2CoSimulation, x.p.md.guid.encode(), res.as_uri().encode(),
-                                ctypes.byref(x.p.callbacks), 0, 0)
+    c = x.p.fmu.fmi2Instantiate(
+        b"r", fmi2CoSimulation, x.p.md.guid.encode(), res.as_uri().encode(), ctypes.byref(x.p.callbacks), 0, 0
+    )
     assert not c
     assert any(fragment in m for _, _, m in x.log), x.log
 
@@ -232,8 +383,9 @@ def test_parameter_file_sets_start_values_and_master_overrides(fmu_path, tmp_pat
     res.mkdir()
     (res / "parameters.json").write_text('{"depth0": 20.0, "m_u": 6000.0}')
     fmu = x.p.fmu
-    c = fmu.fmi2Instantiate(b"r", fmi2CoSimulation, x.p.md.guid.encode(), res.as_uri().encode(),
-                            ctypes.byref(x.p.callbacks), 0, 0)
+    c = fmu.fmi2Instantiate(
+        b"r", fmi2CoSimulation, x.p.md.guid.encode(), res.as_uri().encode(), ctypes.byref(x.p.callbacks), 0, 0
+    )
     assert c
     fmu.component = c
     x.p.set(m_u=6100.0)
@@ -249,6 +401,7 @@ def test_parameter_file_sets_start_values_and_master_overrides(fmu_path, tmp_pat
 
 def test_fmpy_validate_is_clean(profile):
     from fmpy.validation import validate_fmu
+
     assert validate_fmu(profile["path"]) == []
 
 
@@ -257,6 +410,7 @@ def test_a_step_over_its_work_bound_is_discarded_in_bounded_time(fmu_path):
     max_rhs_per_advance returns fmi2Discard with the plant where it was, and the master
     can rewind and take shorter steps (issue #11: a DoStep must never run for ever)."""
     from fmpy.fmi2 import fmi2LastSuccessfulTime
+
     x = Logged(fmu_path)
     x.p.initialize(max_rhs_per_advance=200)
     x.p.fmu.doStep(0.0, 1e-3)

@@ -62,6 +62,7 @@ def test_bench_trim_is_the_plants(fmus):
 
 def test_bench_ssp_passes_fmpys_schema(ssp):
     from fmpy.ssp.ssd import read_ssd
+
     ssd = read_ssd(ssp, validate=True)
     elements = {e.name: e for e in ssd.system.elements}
     assert list(elements) == list(make_bench.COMPONENTS)
@@ -82,6 +83,7 @@ def test_bench_ssp_passes_fmpys_schema(ssp):
 def _check_values_applied(ex):
     """One step, then every bound value read back through a last-value observer."""
     from libcosimpy.CosimObserver import CosimObserver
+
     obs = CosimObserver.create_last_value()
     ex.add_observer(obs)
     assert ex.num_slaves() == len(make_bench.COMPONENTS)
@@ -103,12 +105,14 @@ def _check_values_applied(ex):
 
 def test_bench_osp_file_is_accepted_by_libcosim(fmus, tmp_path):
     from libcosimpy.CosimExecution import CosimExecution
+
     osp = run_bench.osp_file_for(make_bench.STEP, str(tmp_path), fmu_dir=fmus)
     _check_values_applied(CosimExecution.from_osp_config_file(osp))
 
 
 def test_bench_ssp_is_accepted_by_libcosim(ssp):
     from libcosimpy.CosimExecution import CosimExecution
+
     _check_values_applied(CosimExecution.from_ssp_file(ssp, step_size=run_bench.step_ns(make_bench.STEP)))
 
 
@@ -152,9 +156,11 @@ def test_bench_osp_sidecars_are_read(fmus, tmp_path):
     separation_force to the plant's runs like the scalar connection, and one from the
     launcher's external_force (an input) is refused."""
     from libcosimpy.CosimExecution import CosimExecution
+
     for side in ("Autopilot", "Launcher", "UuvTmvSeparation"):
         assert os.path.exists(os.path.join(fmus, f"{side}_OspModelDescription.xml")), side
     import xml.etree.ElementTree as ET
+
     ns = make_bench.OSP_NS
     base = run_bench.osp_file_for(0.01, str(tmp_path), fmu_dir=fmus)
 
@@ -163,8 +169,11 @@ def test_bench_osp_sidecars_are_read(fmus, tmp_path):
         ET.register_namespace("", ns)
         tree = ET.parse(base)
         conns = tree.getroot().find(f"{{{ns}}}Connections")
-        scalar = [c for c in conns if [(v.get("simulator"), v.get("name")) for v in c]
-                  == [("launcher", "f_sep"), ("plant", "f_sep")]]
+        scalar = [
+            c
+            for c in conns
+            if [(v.get("simulator"), v.get("name")) for v in c] == [("launcher", "f_sep"), ("plant", "f_sep")]
+        ]
         assert len(scalar) == 1
         conns.remove(scalar[0])
         g = ET.SubElement(conns, f"{{{ns}}}VariableGroupConnection")
@@ -176,6 +185,7 @@ def test_bench_osp_sidecars_are_read(fmus, tmp_path):
 
     ex = CosimExecution.from_osp_config_file(variant("separation_force"))
     from libcosimpy.CosimObserver import CosimObserver
+
     obs = CosimObserver.create_last_value()
     ex.add_observer(obs)
     index = {i.name.decode(): i.index for i in ex.slave_infos()}

@@ -52,9 +52,20 @@ def fmus():
 def pid_fmu(fmus, tmp_path_factory):
     """The pythonfmu pitch PID, built here from bench/controllers/pitch_pid.py."""
     out = tmp_path_factory.mktemp("pid")
-    subprocess.run([sys.executable, "-m", "pythonfmu", "build", "-f",
-                    os.path.join(BENCH_DIR, "controllers", "pitch_pid.py"), "--dest", str(out)],
-                   check=True, capture_output=True)
+    subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "pythonfmu",
+            "build",
+            "-f",
+            os.path.join(BENCH_DIR, "controllers", "pitch_pid.py"),
+            "--dest",
+            str(out),
+        ],
+        check=True,
+        capture_output=True,
+    )
     return str(out / "PitchPid.fmu")
 
 
@@ -66,8 +77,9 @@ def bench_text(name, duration=None, replace=()):
     text = text.replace('"../target/fmu/', f'"{FMU_DIR}/')
     if duration is not None:
         assert "duration = 30.0" in text or "duration = 40.0" in text
-        text = text.replace("duration = 30.0", f"duration = {duration}").replace("duration = 40.0",
-                                                                               f"duration = {duration}")
+        text = text.replace("duration = 30.0", f"duration = {duration}").replace(
+            "duration = 40.0", f"duration = {duration}"
+        )
     for old, new in replace:
         assert old in text, old
         text = text.replace(old, new)
@@ -90,9 +102,15 @@ def test_autopilot_bench_file_reproduces_run_bench_bits(fmus, tmp_path):
     t_ref, ref, _ = bench_runner.run_all(stop, step, runs=["fmpy"], fmu_dir=fmus, work=str(tmp_path))["fmpy"]
     # row 0 of the bench's trace is the initialized state; rows 1.. are t_1 .. t_N
     assert np.array_equal(r.trace["time"][1:], t_ref)
-    same = {"plant.y_u": "y_u", "plant.eta": "eta", "plant.phase": "phase", "plant.m_ballast": "m_ballast",
-            "autopilot.delta": "controller.delta", "autopilot.M_elev": "controller.M_elev",
-            "autopilot.q_ballast": "controller.q_ballast"}
+    same = {
+        "plant.y_u": "y_u",
+        "plant.eta": "eta",
+        "plant.phase": "phase",
+        "plant.m_ballast": "m_ballast",
+        "autopilot.delta": "controller.delta",
+        "autopilot.M_elev": "controller.M_elev",
+        "autopilot.q_ballast": "controller.q_ballast",
+    }
     for col, mine in same.items():
         assert np.array_equal(r.trace[mine][1:], ref[col]), col
     # the Autopilot reads the launcher's force of the step before (Jacobi): f_sep(t_k) at t_k+1
@@ -114,7 +132,8 @@ def test_pythonfmu_pid_controller_passes_its_bench(pid_fmu, tmp_path, capsys):
     cases = root.findall("./testsuite/testcase")
     assert len(cases) == n
     assert {(c.get("classname"), c.get("name")) for c in cases} == {
-        (f"pitch-pid.{s.name}", c.name) for s in b.scenarios for c in b.criteria}
+        (f"pitch-pid.{s.name}", c.name) for s in b.scenarios for c in b.criteria
+    }
     assert not root.findall(".//failure")
     traces = {}
     for s in b.scenarios:
@@ -145,14 +164,21 @@ def test_pythonfmu_pid_controller_passes_its_bench(pid_fmu, tmp_path, capsys):
 
 def test_bad_controller_fails_with_measured_value_and_bound(pid_fmu, tmp_path, capsys):
     # the pitch gains with the wrong sign: the elevator pushes the pitch away
-    path = write(tmp_path, bench_text("pitch_pid.toml", duration=4.0, replace=[
-        ("kp = 700.0", "kp = -700.0"), ("kd = 1050.0", "kd = -1050.0")]))
+    path = write(
+        tmp_path,
+        bench_text(
+            "pitch_pid.toml", duration=4.0, replace=[("kp = 700.0", "kp = -700.0"), ("kd = 1050.0", "kd = -1050.0")]
+        ),
+    )
     rc = main(["bench", path, "--out", str(tmp_path / "out"), "--controller", pid_fmu, "--no-plots"])
     stdout = capsys.readouterr().out
     assert rc == 1
     root = ET.parse(tmp_path / "out" / "junit.xml").getroot()
-    fails = {(c.get("classname"), c.get("name")): c.find("failure") for c in root.iter("testcase")
-             if c.find("failure") is not None}
+    fails = {
+        (c.get("classname"), c.get("name")): c.find("failure")
+        for c in root.iter("testcase")
+        if c.find("failure") is not None
+    }
     f = fails[("pitch-pid.km5-10m", "pitch change")]
     assert f.get("type") == "peak"
     msg = f.get("message")
@@ -183,25 +209,41 @@ def test_large_sensor_delay_destabilises_the_loop(pid_fmu, tmp_path):
     assert peaks[0.5] > 10 * peaks[0.0], peaks
 
 
-@pytest.mark.parametrize("replace, message", [
-    (('controller = "pitch_deg"', 'controller = "pitch_dgr"'), "no variable 'pitch_dgr' in PitchPid.fmu"),
-    (('kp = 700.0', 'kpp = 700.0'), "no variable 'kpp' in PitchPid.fmu"),
-    (('plant = "q_ballast"\ncontroller = "flow_kg_s"', 'plant = "x_u"\ncontroller = "flow_kg_s"'),
-     "controller.flow_kg_s must be an input, but it is output"),
-    (('plant = "q_ballast"', 'plant = "T_thrust"'), "already driven by the controller"),
-    (('[[ports]]\nplant = "q_ballast"\ncontroller = "flow_kg_s"\n', ''), "plant input q_ballast is not connected"),
-    (('plant = "eta"\ncontroller = "pitch_deg"\nunit = "deg"', 'plant = "phase"\ncontroller = "pitch_deg"'),
-     "type mismatch: plant.phase is Integer, controller.pitch_deg is Real"),
-    (('plant = "eta"\ncontroller = "pitch_deg"\nunit = "deg"', 'plant = "y_u"\ncontroller = "pitch_deg"\nunit = "deg"'),
-     "unit 'deg' converts from rad, but the plant's y_u is in m"),
-    (('signal = "depth"', 'signal = "depht"'), "[[criteria]] 2: unknown signal 'depht'"),
-    (('kind = "band"', 'kind = "bound"'), "[[criteria]] 2: kind = 'bound'"),
-    (('[scenarios.sensors.etad]', '[scenarios.sensors.alpha]'), "plant.alpha feeds no controller input"),
-    (('delay = 0.02', 'dealy = 0.02'), "unknown key 'dealy'"),
-    (('k_m = 5\ndepth = 10.0\nduration = 30.0\nstep = 0.01\n\n[[scenarios]]\nname = "km5-10m-current"',
-      'k_m = 7\ndepth = 10.0\nduration = 30.0\nstep = 0.01\n\n[[scenarios]]\nname = "km5-10m-current"'),
-     "k_m = 7 is not a mass case"),
-])
+@pytest.mark.parametrize(
+    "replace, message",
+    [
+        (('controller = "pitch_deg"', 'controller = "pitch_dgr"'), "no variable 'pitch_dgr' in PitchPid.fmu"),
+        (("kp = 700.0", "kpp = 700.0"), "no variable 'kpp' in PitchPid.fmu"),
+        (
+            ('plant = "q_ballast"\ncontroller = "flow_kg_s"', 'plant = "x_u"\ncontroller = "flow_kg_s"'),
+            "controller.flow_kg_s must be an input, but it is output",
+        ),
+        (('plant = "q_ballast"', 'plant = "T_thrust"'), "already driven by the controller"),
+        (('[[ports]]\nplant = "q_ballast"\ncontroller = "flow_kg_s"\n', ""), "plant input q_ballast is not connected"),
+        (
+            ('plant = "eta"\ncontroller = "pitch_deg"\nunit = "deg"', 'plant = "phase"\ncontroller = "pitch_deg"'),
+            "type mismatch: plant.phase is Integer, controller.pitch_deg is Real",
+        ),
+        (
+            (
+                'plant = "eta"\ncontroller = "pitch_deg"\nunit = "deg"',
+                'plant = "y_u"\ncontroller = "pitch_deg"\nunit = "deg"',
+            ),
+            "unit 'deg' converts from rad, but the plant's y_u is in m",
+        ),
+        (('signal = "depth"', 'signal = "depht"'), "[[criteria]] 2: unknown signal 'depht'"),
+        (('kind = "band"', 'kind = "bound"'), "[[criteria]] 2: kind = 'bound'"),
+        (("[scenarios.sensors.etad]", "[scenarios.sensors.alpha]"), "plant.alpha feeds no controller input"),
+        (("delay = 0.02", "dealy = 0.02"), "unknown key 'dealy'"),
+        (
+            (
+                'k_m = 5\ndepth = 10.0\nduration = 30.0\nstep = 0.01\n\n[[scenarios]]\nname = "km5-10m-current"',
+                'k_m = 7\ndepth = 10.0\nduration = 30.0\nstep = 0.01\n\n[[scenarios]]\nname = "km5-10m-current"',
+            ),
+            "k_m = 7 is not a mass case",
+        ),
+    ],
+)
 def test_a_wrong_bench_file_names_the_entry(pid_fmu, tmp_path, capsys, replace, message):
     path = write(tmp_path, bench_text("pitch_pid.toml", replace=[replace]))
     rc = main(["bench", path, "--out", str(tmp_path / "out"), "--controller", pid_fmu])
@@ -272,14 +314,22 @@ def test_a_controller_that_fails_in_do_step_is_reported(fmus, tmp_path, capsys):
     # where the good pitch_pid is already imported
     assert "class PitchPid(" in src
     broken = tmp_path / "broken_pid.py"
-    broken.write_text(src.replace("class PitchPid(", "class BrokenPid(").replace(
-        line, "        if current_time >= 0.5:\n            raise RuntimeError('lost the pitch sensor bus')\n" + line))
+    broken.write_text(
+        src.replace("class PitchPid(", "class BrokenPid(").replace(
+            line,
+            "        if current_time >= 0.5:\n            raise RuntimeError('lost the pitch sensor bus')\n" + line,
+        )
+    )
     dest = tmp_path / "fmu"
-    subprocess.run([sys.executable, "-m", "pythonfmu", "build", "-f", str(broken), "--dest", str(dest)],
-                   check=True, capture_output=True)
+    subprocess.run(
+        [sys.executable, "-m", "pythonfmu", "build", "-f", str(broken), "--dest", str(dest)],
+        check=True,
+        capture_output=True,
+    )
     path = write(tmp_path, bench_text("pitch_pid.toml", duration=1.0))
-    rc = main(["bench", path, "--out", str(tmp_path / "out"), "--controller", str(dest / "BrokenPid.fmu"),
-               "--no-plots"])
+    rc = main(
+        ["bench", path, "--out", str(tmp_path / "out"), "--controller", str(dest / "BrokenPid.fmu"), "--no-plots"]
+    )
     cap = capsys.readouterr()
     assert rc == 1
     root = ET.parse(tmp_path / "out" / "junit.xml").getroot()
@@ -300,12 +350,13 @@ def test_a_controller_that_fails_in_do_step_is_reported(fmus, tmp_path, capsys):
 def test_a_grid_crosses_its_lists_and_each_case_gets_its_mass_cases_pulse(pid_fmu, tmp_path):
     from uuvtmv.bench import plant_parameters
     from uuvtmv.driver import MASS_CASES
+
     text = bench_text("pitch_pid.toml") + (
-        "\n[grid]\nk_m = [5, 50]\ndepth = [10.0, 20.0]\nspeed = 1.2\nduration = 1.0\nstep = 0.01\n")
+        "\n[grid]\nk_m = [5, 50]\ndepth = [10.0, 20.0]\nspeed = 1.2\nduration = 1.0\nstep = 0.01\n"
+    )
     b = load_bench(write(tmp_path, text), controller_fmu=pid_fmu)
     grid = [s for s in b.scenarios if s.name.startswith("k_m=")]
-    assert [s.name for s in grid] == ["k_m=5,depth=10.0", "k_m=5,depth=20.0", "k_m=50,depth=10.0",
-                                      "k_m=50,depth=20.0"]
+    assert [s.name for s in grid] == ["k_m=5,depth=10.0", "k_m=5,depth=20.0", "k_m=50,depth=10.0", "k_m=50,depth=20.0"]
     for s in grid:
         assert s.pulse.force == MASS_CASES[s.k_m]["f"] and s.duration == 1.0
         p = plant_parameters(b, s)
@@ -315,8 +366,12 @@ def test_a_grid_crosses_its_lists_and_each_case_gets_its_mass_cases_pulse(pid_fm
 
 
 def test_a_current_profile_is_linear_between_its_points(pid_fmu, tmp_path):
-    text = bench_text("pitch_pid.toml", replace=[(
-        "current = [[0.0, 0.0, 0.0], [2.0, 0.0, 0.2]]", "current_profile = [[0.0, 0.0, 0.0], [1.0, 0.5, -0.2]]")])
+    text = bench_text(
+        "pitch_pid.toml",
+        replace=[
+            ("current = [[0.0, 0.0, 0.0], [2.0, 0.0, 0.2]]", "current_profile = [[0.0, 0.0, 0.0], [1.0, 0.5, -0.2]]")
+        ],
+    )
     b = load_bench(write(tmp_path, text), controller_fmu=pid_fmu)
     sc = dataclasses.replace(b.scenarios[1], duration=1.5)
     r = run_scenario(b, sc)
@@ -332,11 +387,18 @@ def test_gauss_seidel_master_reproduces_the_control_studys_cascade_bits(fmus, tm
     """bench/autopilot.toml with master = "gauss-seidel" is the control study's cascade with
     the tank (uuvtmv.closed_loop), on the same master: the same bits."""
     from uuvtmv import closed_loop
+
     text = bench_text("autopilot.toml", replace=[('master = "jacobi"', 'master = "gauss-seidel"')])
     b = load_bench(write(tmp_path, text))
     r = run_scenario(b, dataclasses.replace(b.scenarios[0], duration=3.0))
     study = closed_loop.simulate(closed_loop.Case(recovery=3.0 - closed_loop.FIRE_TIME))
     assert len(study.series["t"]) == len(r.trace["time"]) == 301
-    for mine, theirs in [("eta", "eta"), ("y_u", "y_u"), ("m_ballast", "m_ballast"), ("alpha", "alpha"),
-                         ("controller.delta", "delta"), ("controller.q_ballast", "q_ballast")]:
+    for mine, theirs in [
+        ("eta", "eta"),
+        ("y_u", "y_u"),
+        ("m_ballast", "m_ballast"),
+        ("alpha", "alpha"),
+        ("controller.delta", "delta"),
+        ("controller.q_ballast", "q_ballast"),
+    ]:
         assert np.array_equal(r.trace[mine], study.series[theirs]), mine

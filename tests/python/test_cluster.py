@@ -34,6 +34,7 @@ def clean_env():
 
 def wait_for_workers(address, n, timeout=60):
     from distributed import Client
+
     with Client(address, timeout=timeout) as c:
         c.wait_for_workers(n, timeout=timeout)
         return list(c.scheduler_info()["workers"])
@@ -52,15 +53,37 @@ def cluster(tmp_path):
         d.mkdir()
         log = open(tmp_path / f"{name}.log", "w")
         logs.append(log)
-        p = subprocess.Popen([os.path.join(BIN, "dask"), *args], cwd=d, env=clean_env(), stdout=log,
-                             stderr=subprocess.STDOUT, start_new_session=True)
+        p = subprocess.Popen(
+            [os.path.join(BIN, "dask"), *args],
+            cwd=d,
+            env=clean_env(),
+            stdout=log,
+            stderr=subprocess.STDOUT,
+            start_new_session=True,
+        )
         procs.append(p)
         return p
 
     try:
         start("scheduler", ["scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"])
-        workers = [start(f"worker{i}", ["worker", address, "--host", "127.0.0.1", "--nthreads", "1",
-                                        "--no-nanny", "--no-dashboard", "--memory-limit", "0"]) for i in (1, 2)]
+        workers = [
+            start(
+                f"worker{i}",
+                [
+                    "worker",
+                    address,
+                    "--host",
+                    "127.0.0.1",
+                    "--nthreads",
+                    "1",
+                    "--no-nanny",
+                    "--no-dashboard",
+                    "--memory-limit",
+                    "0",
+                ],
+            )
+            for i in (1, 2)
+        ]
         wait_for_workers(address, 2)
         yield address, workers
     finally:
@@ -78,9 +101,15 @@ def cluster(tmp_path):
 
 
 def uuvtmv(*args, **kw):
-    return subprocess.Popen([os.path.join(BIN, "uuvtmv"), "sweep", EXAMPLE, "--quiet", "--no-report", *args],
-                            cwd=ROOT, env=clean_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True, **kw)
+    return subprocess.Popen(
+        [os.path.join(BIN, "uuvtmv"), "sweep", EXAMPLE, "--quiet", "--no-report", *args],
+        cwd=ROOT,
+        env=clean_env(),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        **kw,
+    )
 
 
 def finish(p, timeout=180):

@@ -68,8 +68,10 @@ def assert_actuator_limits_held(r):
 def test_with_the_tank_depth_and_pitch_return_inside_the_bands(kind, lqr):
     r = run(kind, lqr=lqr if kind == "lqr" else None)
     m = r.metrics
-    print(f"{kind}: peak |Δη| {m['peak_deta_deg']:.3f}°, peak |Δdepth| {m['peak_ddepth_m']:.3f} m, "
-          f"inside ±0.1° after {m['settle_eta_s']:.2f} s, ±0.1 m after {m['settle_depth_s']:.2f} s")
+    print(
+        f"{kind}: peak |Δη| {m['peak_deta_deg']:.3f}°, peak |Δdepth| {m['peak_ddepth_m']:.3f} m, "
+        f"inside ±0.1° after {m['settle_eta_s']:.2f} s, ±0.1 m after {m['settle_depth_s']:.2f} s"
+    )
     assert m["t_exit"] > cs.FIRE_TIME  # the TMV left
     # back inside the bands for good, with time to spare before the end of the run
     assert m["settle_eta_s"] < RECOVERY - 5.0 and m["settle_depth_s"] < RECOVERY - 5.0

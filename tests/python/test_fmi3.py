@@ -42,9 +42,17 @@ def driver(name):
     """(stop_time, output_interval, input table) for one FMU."""
     if name == "UuvTmvSeparation":
         T, M = plant_trim()
-        sig = np.array([(t, f, T, M, 0.0, 0.0) for t, f in PULSE],
-                       dtype=[("time", float), ("f_sep", float), ("T_thrust", float), ("M_elev", float),
-                              ("current_x", float), ("current_y", float)])
+        sig = np.array(
+            [(t, f, T, M, 0.0, 0.0) for t, f in PULSE],
+            dtype=[
+                ("time", float),
+                ("f_sep", float),
+                ("T_thrust", float),
+                ("M_elev", float),
+                ("current_x", float),
+                ("current_y", float),
+            ],
+        )
         return 0.8, 1e-2, sig
     if name == "FirstOrderLag":
         rows = [(0.0, 0.0), (0.5, 0.0), (0.5, 1.0), (1.5, 1.0), (1.5, -1.0), (2.0, -1.0)]
@@ -53,10 +61,20 @@ def driver(name):
         rows = [(0.0, False, 0.0), (0.2, False, 0.0), (0.2, True, 0.0), (1.0, True, 1000.0)]
         return 1.0, 1e-3, np.array(rows, dtype=[("time", float), ("fire", bool), ("f_ext", float)])
     if name == "Autopilot":
-        rows = [(0.0, 0.0, 0.0, 0.0, 0), (1.0, 0.1, 0.05, -0.5, 0), (2.0, -0.05, -0.02, -1.0, 1),
-                (3.0, 0.02, 0.0, -1.5, 2), (5.0, 0.0, 0.01, -2.0, 2)]
-        return 5.0, 1e-2, np.array(rows, dtype=[("time", float), ("eta", float), ("etad", float),
-                                                ("y_u", float), ("phase", np.int32)])
+        rows = [
+            (0.0, 0.0, 0.0, 0.0, 0),
+            (1.0, 0.1, 0.05, -0.5, 0),
+            (2.0, -0.05, -0.02, -1.0, 1),
+            (3.0, 0.02, 0.0, -1.5, 2),
+            (5.0, 0.0, 0.01, -2.0, 2),
+        ]
+        return (
+            5.0,
+            1e-2,
+            np.array(
+                rows, dtype=[("time", float), ("eta", float), ("etad", float), ("y_u", float), ("phase", np.int32)]
+            ),
+        )
     raise KeyError(name)
 
 
@@ -71,6 +89,7 @@ def name(request):
 
 def test_fmi3_archives_validate_and_carry_the_platform_tuples(name):
     from fmpy.validation import validate_fmu
+
     path = fmi3_path(name)
     assert validate_fmu(path) == []
     md = read_model_description(path)
@@ -82,8 +101,11 @@ def test_fmi3_archives_validate_and_carry_the_platform_tuples(name):
     # The FMI 2.0 variables, the same references, names, types, starts.
     md2 = read_model_description(PROFILES[name]["path"])
     as3 = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean"}
-    v3 = {v.valueReference: (v.name, v.type, v.causality, v.start) for v in md.modelVariables
-          if v.causality != "independent"}
+    v3 = {
+        v.valueReference: (v.name, v.type, v.causality, v.start)
+        for v in md.modelVariables
+        if v.causality != "independent"
+    }
     v2 = {v.valueReference: (v.name, as3[v.type], v.causality, v.start) for v in md2.modelVariables}
     assert v3 == v2
     assert md.guid != md2.guid
@@ -92,8 +114,7 @@ def test_fmi3_archives_validate_and_carry_the_platform_tuples(name):
     binaries = sorted(n.split("/")[1] for n in names if n.startswith("binaries/"))
     with zipfile.ZipFile(PROFILES[name]["path"]) as z:
         fmi2 = {n.split("/")[1] for n in z.namelist() if n.startswith("binaries/")}
-    want = {"linux64": ["x86_64-linux"], "win64": ["x86_64-windows"],
-            "darwin64": ["aarch64-darwin", "x86_64-darwin"]}
+    want = {"linux64": ["x86_64-linux"], "win64": ["x86_64-windows"], "darwin64": ["aarch64-darwin", "x86_64-darwin"]}
     assert binaries == sorted(t for f in fmi2 for t in want[f])
 
 
@@ -118,8 +139,15 @@ def test_fmi3_trajectories_equal_fmi2_bit_for_bit(name, event_mode):
     outs = outputs(p2)
     assert outs == outputs(p3)
     r2 = simulate_fmu(p2, stop_time=stop, output_interval=dt, input=sig, output=outs)
-    r3 = simulate_fmu(p3, stop_time=stop, output_interval=dt, input=sig, output=outs,
-                      use_event_mode=event_mode, early_return_allowed=event_mode)
+    r3 = simulate_fmu(
+        p3,
+        stop_time=stop,
+        output_interval=dt,
+        input=sig,
+        output=outs,
+        use_event_mode=event_mode,
+        early_return_allowed=event_mode,
+    )
     on = _on_grid(r3, r2["time"])
     moved = 0
     for n in outs:
@@ -147,10 +175,13 @@ class Fmu3:
         self.ty = {v.name: v.type for v in self.md.modelVariables}
         self.log = []
         self.statuses = []
-        self.fmu = FMU3Slave(guid=self.md.guid, unzipDirectory=self.dir,
-                             modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName="x")
-        self.fmu.instantiate(eventModeUsed=event_mode, earlyReturnAllowed=early_return,
-                             logMessage=self._log)
+        self.fmu = FMU3Slave(
+            guid=self.md.guid,
+            unzipDirectory=self.dir,
+            modelIdentifier=self.md.coSimulation.modelIdentifier,
+            instanceName="x",
+        )
+        self.fmu.instantiate(eventModeUsed=event_mode, earlyReturnAllowed=early_return, logMessage=self._log)
         self.event_mode = event_mode
 
     def _log(self, env, status, category, message):
@@ -168,15 +199,13 @@ class Fmu3:
     def get(self, *names):
         out = []
         for n in names:
-            f = {"Float64": self.fmu.getFloat64, "Int32": self.fmu.getInt32,
-                 "Boolean": self.fmu.getBoolean}[self.ty[n]]
+            f = {"Float64": self.fmu.getFloat64, "Int32": self.fmu.getInt32, "Boolean": self.fmu.getBoolean}[self.ty[n]]
             out.append(f([self.vr[n]])[0])
         return out
 
     def set(self, **values):
         for n, v in values.items():
-            f = {"Float64": self.fmu.setFloat64, "Int32": self.fmu.setInt32,
-                 "Boolean": self.fmu.setBoolean}[self.ty[n]]
+            f = {"Float64": self.fmu.setFloat64, "Int32": self.fmu.setInt32, "Boolean": self.fmu.setBoolean}[self.ty[n]]
             f([self.vr[n]], [v])
 
     def expect_error(self, fragment, call, *args):
@@ -195,6 +224,7 @@ def _fmi2_reference(h):
     """t_exit and the separation metrics of the FMI 2.0 plant stepped at h with the
     pulse on over [0.3, 0.4)."""
     from uuvtmv.driver import Plant
+
     p = Plant(PROFILES["UuvTmvSeparation"]["path"])
     p.initialize()
     T, M = p.get("T_trim", "M_elev_trim")
@@ -229,8 +259,7 @@ def test_a_step_that_contains_the_exit_returns_early_at_t_exit():
         while t < 0.8 - 1e-12:
             x.set(f_sep=145600.0 if 0.3 - 1e-12 <= t < 0.4 - 1e-12 else 0.0)
             target = k * h
-            need, terminate, early, last = x.fmu.doStep(currentCommunicationPoint=t,
-                                                        communicationStepSize=target - t)
+            need, terminate, early, last = x.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=target - t)
             assert not terminate
             if early:
                 assert flags == (True, True)
@@ -277,8 +306,12 @@ def test_fmi3_state_machine_refuses_illegal_calls_and_changes_nothing(name):
     x.expect_error("`time` is the independent variable", x.fmu.setFloat64, [1 << 20], [1.0])
     x.expect_error("unknown value reference", x.fmu.getFloat64, [(1 << 20) - 1])
     x.expect_error("no variable of this type", x.fmu.getFloat32, [x.vr[out]])
-    x.expect_error("is a fixed parameter", getattr(x.fmu, "set" + x.ty[prof["param"]]),
-                   [x.vr[prof["param"]]], [prof["param_value"]])
+    x.expect_error(
+        "is a fixed parameter",
+        getattr(x.fmu, "set" + x.ty[prof["param"]]),
+        [x.vr[prof["param"]]],
+        [prof["param_value"]],
+    )
     x.fmu.updateDiscreteStates()
     s = x.fmu.getFMUState()
     blob_event_mode = x.fmu.serializeFMUState(s)
@@ -305,8 +338,7 @@ def test_fmi3_state_machine_refuses_illegal_calls_and_changes_nothing(name):
     y = Fmu3(path)
     y.init()
     y.expect_error("eventModeUsed = false", y.fmu.enterEventMode)
-    y.expect_error("Event Mode, which this instance does not use", y.fmu.deserializeFMUState,
-                   blob_event_mode)
+    y.expect_error("Event Mode, which this instance does not use", y.fmu.deserializeFMUState, blob_event_mode)
     s = y.fmu.deserializeFMUState(blob)
     y.fmu.setFMUState(s)
     assert y.get(out) == before
@@ -317,6 +349,7 @@ def test_fmi3_state_machine_refuses_illegal_calls_and_changes_nothing(name):
 
 def test_fmi2_state_is_refused_by_fmi3_and_the_token_is_checked(name):
     from uuvtmv.driver import Plant
+
     p = Plant(PROFILES[name]["path"])
     p.initialize()
     s = p.fmu.getFMUstate()
@@ -330,8 +363,12 @@ def test_fmi2_state_is_refused_by_fmi3_and_the_token_is_checked(name):
     md = read_model_description(fmi3_path(name))
     d = extract(fmi3_path(name))
     log = []
-    f = FMU3Slave(guid="{00000000-0000-0000-0000-000000000000}", unzipDirectory=d,
-                  modelIdentifier=md.coSimulation.modelIdentifier, instanceName="x")
+    f = FMU3Slave(
+        guid="{00000000-0000-0000-0000-000000000000}",
+        unzipDirectory=d,
+        modelIdentifier=md.coSimulation.modelIdentifier,
+        instanceName="x",
+    )
     with pytest.raises(Exception, match="Failed to instantiate"):  # noqa: B017 - FMPy raises a bare Exception
         f.instantiate(logMessage=lambda env, status, cat, msg: log.append(msg.decode()))
     assert any("instantiationToken" in m for m in log), log
@@ -345,9 +382,19 @@ def test_fmi3_version_and_every_cs_function_is_exported(name):
         lib = ctypes.CDLL(so)
         lib.fmi3GetVersion.restype = ctypes.c_char_p
         assert lib.fmi3GetVersion() == b"3.0"
-        for f in ["fmi3InstantiateCoSimulation", "fmi3DoStep", "fmi3EnterStepMode", "fmi3EnterEventMode",
-                  "fmi3UpdateDiscreteStates", "fmi3GetFloat64", "fmi3SetInt32", "fmi3GetBoolean",
-                  "fmi3SerializeFMUState", "fmi3GetClock", "fmi3GetOutputDerivatives"]:
+        for f in [
+            "fmi3InstantiateCoSimulation",
+            "fmi3DoStep",
+            "fmi3EnterStepMode",
+            "fmi3EnterEventMode",
+            "fmi3UpdateDiscreteStates",
+            "fmi3GetFloat64",
+            "fmi3SetInt32",
+            "fmi3GetBoolean",
+            "fmi3SerializeFMUState",
+            "fmi3GetClock",
+            "fmi3GetOutputDerivatives",
+        ]:
             assert hasattr(lib, f), f
     finally:
         shutil.rmtree(d, ignore_errors=True)
@@ -397,9 +444,29 @@ def test_fmi3_random_call_sequences_leave_the_instance_usable(name):
     t = 0.0
     counts = {"ok": 0, "error": 0, "discard": 0}
     for i in range(3000):
-        op = rng.choice(["enter", "exit", "event", "stepmode", "update", "step", "step", "step", "setf",
-                         "setf", "getf", "geti", "reset", "terminate", "getstate", "setstate", "serialize",
-                         "deserialize", "time"])
+        op = rng.choice(
+            [
+                "enter",
+                "exit",
+                "event",
+                "stepmode",
+                "update",
+                "step",
+                "step",
+                "step",
+                "setf",
+                "setf",
+                "getf",
+                "geti",
+                "reset",
+                "terminate",
+                "getstate",
+                "setstate",
+                "serialize",
+                "deserialize",
+                "time",
+            ]
+        )
         try:
             if op == "enter":
                 x.fmu.enterInitializationMode(startTime=rng.choice([0.0, 0.0, 1.0, -3.0]))
@@ -479,35 +546,64 @@ def test_fmi3_win64_under_wine_matches_linux64_and_fmi2(tmp_path):
     h.mkdir()
     src3 = os.path.join(HERE, "fmu_host3.c")
     check(["cc", "-O2", "-Wall", "-Wextra", "-Werror", "-std=c11", "-o", str(h / "host3"), src3, "-ldl"])
-    check(["cc", "-O2", "-Wall", "-Wextra", "-Werror", "-o", str(h / "host2"),
-           os.path.join(HERE, "fmu_host.c"), "-ldl"])
+    check(
+        ["cc", "-O2", "-Wall", "-Wextra", "-Werror", "-o", str(h / "host2"), os.path.join(HERE, "fmu_host.c"), "-ldl"]
+    )
     assert shutil.which(MINGW), f"{MINGW} is missing: scripts/setup.sh installs gcc-mingw-w64-x86-64"
     check([MINGW, "-O2", "-Wall", "-Wextra", "-Werror", "-static", "-o", str(h / "host3.exe"), src3])
-    check([MINGW, "-O2", "-Wall", "-Werror", "-shared", "-o", str(h / "bcryptprimitives.dll"),
-           os.path.join(HERE, "bcryptprimitives.c"), "-ladvapi32"])
+    check(
+        [
+            MINGW,
+            "-O2",
+            "-Wall",
+            "-Werror",
+            "-shared",
+            "-o",
+            str(h / "bcryptprimitives.dll"),
+            os.path.join(HERE, "bcryptprimitives.c"),
+            "-ladvapi32",
+        ]
+    )
     root = ET.parse(d / "modelDescription.xml").getroot()
     vr = {v.get("name"): v.get("valueReference") for v in root.find("ModelVariables")}
     vrs = [vr[n] for n in HOST_VARS + ["t_exit"]]
     token = root.get("instantiationToken")
     res = str(d / "resources")
-    native = parse_host(check([str(h / "host3"), str(d / "binaries" / "x86_64-linux" / "UuvTmvSeparation.so"),
-                               res + os.sep, token, *vrs]).stdout)
+    native = parse_host(
+        check(
+            [str(h / "host3"), str(d / "binaries" / "x86_64-linux" / "UuvTmvSeparation.so"), res + os.sep, token, *vrs]
+        ).stdout
+    )
     dll = d / "binaries" / "x86_64-windows" / "UuvTmvSeparation.dll"
     assert dll.exists(), "the FMI 3.0 archive has no x86_64-windows binary (fmu-build --platform win64)"
     wine = shutil.which("wine") or shutil.which("wine64")
     assert wine, "wine is missing: scripts/setup.sh installs wine64"
-    win = parse_host(check([wine, str(h / "host3.exe"), windows_path(str(dll)), windows_path(res) + "\\", token,
-                            *vrs], env=wine_env(), cwd=str(h)).stdout)
-    assert set(win) == set(native) == {"T_trim", "M_elev_trim", "d_eta", "v_s", "t_L", "t_exit",
-                                       "early_returns", "steps"}
+    win = parse_host(
+        check(
+            [wine, str(h / "host3.exe"), windows_path(str(dll)), windows_path(res) + "\\", token, *vrs],
+            env=wine_env(),
+            cwd=str(h),
+        ).stdout
+    )
+    assert (
+        set(win) == set(native) == {"T_trim", "M_elev_trim", "d_eta", "v_s", "t_L", "t_exit", "early_returns", "steps"}
+    )
     assert native["early_returns"] >= 1
     for k in native:
         assert abs(win[k] - native[k]) <= 1e-9, (k, win[k], native[k])
     root2 = ET.parse(d2 / "modelDescription.xml").getroot()
     vr2 = {v.get("name"): v.get("valueReference") for v in root2.iter("ScalarVariable")}
-    fmi2 = parse_host(check([str(h / "host2"), str(d2 / "binaries" / "linux64" / "UuvTmvSeparation.so"),
-                             "file://" + str(d2 / "resources"), root2.get("guid"),
-                             *[vr2[n] for n in HOST_VARS]]).stdout)
+    fmi2 = parse_host(
+        check(
+            [
+                str(h / "host2"),
+                str(d2 / "binaries" / "linux64" / "UuvTmvSeparation.so"),
+                "file://" + str(d2 / "resources"),
+                root2.get("guid"),
+                *[vr2[n] for n in HOST_VARS],
+            ]
+        ).stdout
+    )
     for k in ["T_trim", "M_elev_trim", "d_eta", "v_s", "t_L", "steps"]:
         assert native[k] == fmi2[k], (k, native[k], fmi2[k])
     assert abs(native["d_eta"] * 180 / 3.141592653589793 - -0.2593) < 1e-4
@@ -522,13 +618,13 @@ def test_fmu_check_passes_every_fmi3_binary_under_its_platform_tuple(name, tmp_p
     import subprocess
 
     from test_platforms import CHECK
+
     assert os.path.exists(CHECK), f"{CHECK} is missing: cargo build --release -p fmu-check"
     d = tmp_path / "fmu"
     extract(fmi3_path(name), str(d))
     with zipfile.ZipFile(PROFILES[name]["path"]) as z:
         fmi2 = {n.split("/")[1] for n in z.namelist() if n.startswith("binaries/")}
-    want = {"linux64": ["x86_64-linux"], "win64": ["x86_64-windows"],
-            "darwin64": ["x86_64-darwin", "aarch64-darwin"]}
+    want = {"linux64": ["x86_64-linux"], "win64": ["x86_64-windows"], "darwin64": ["x86_64-darwin", "aarch64-darwin"]}
     expect = sorted(t for f in fmi2 for t in want[f])
     r = subprocess.run([CHECK, str(d), "--expect", ",".join(expect)], capture_output=True, text=True, timeout=120)
     rep = json.loads(r.stdout)

@@ -32,11 +32,13 @@ def rel_close(a, b, tol):
 
 def test_fmpy_validate_finds_no_problems(fmu_path):
     from fmpy.validation import validate_fmu
+
     assert validate_fmu(fmu_path) == []
 
 
 def test_every_symbol_is_exported_and_version_is_2_0(unzipdir):
     import ctypes
+
     assert len(FMI2_CS_FUNCTIONS) == 34
     lib = ctypes.CDLL(os.path.join(unzipdir, "binaries", "linux64", "UuvTmvSeparation.so"))
     for name in FMI2_CS_FUNCTIONS:
@@ -49,21 +51,48 @@ def test_every_symbol_is_exported_and_version_is_2_0(unzipdir):
 
 # Where the native report (paper-study --json, the physics' own names) holds each FMU output.
 NATIVE = {
-    "x_u": ("uuv", "position", 0), "y_u": ("uuv", "position", 1), "eta": ("uuv", "pitch"),
-    "vx_u": ("uuv", "velocity", 0), "vy_u": ("uuv", "velocity", 1), "etad": ("uuv", "pitch_rate"),
-    "alpha": ("alpha",), "theta": ("theta",), "s": ("slide", 0), "sd": ("slide", 1),
-    "x_t": ("tmv", "position", 0), "y_t": ("tmv", "position", 1), "vx_t": ("tmv", "velocity", 0),
-    "vy_t": ("tmv", "velocity", 1), "eta_t": ("tmv", "pitch"), "etad_t": ("tmv", "pitch_rate"),
-    "Fu_xB": ("uuv_force_b", 0), "Fu_yB": ("uuv_force_b", 1), "Mu": ("uuv_moment",),
-    "Ft_xB": ("tmv_force_b", 0), "Ft_yB": ("tmv_force_b", 1), "Ft_xC": ("tmv_force_c", 0),
-    "Ft_yC": ("tmv_force_c", 1), "Mt": ("tmv_moment",),
-    "m_ballast": ("ballast_mass",), "q_ballast_eff": ("ballast_flow",),
-    "etad_min": ("metrics", "etad_min"), "sink_max": ("metrics", "sink_max"),
-    "P_x": ("linear_impulse", 0), "P_y": ("linear_impulse", 1), "L_z": ("angular_impulse",),
+    "x_u": ("uuv", "position", 0),
+    "y_u": ("uuv", "position", 1),
+    "eta": ("uuv", "pitch"),
+    "vx_u": ("uuv", "velocity", 0),
+    "vy_u": ("uuv", "velocity", 1),
+    "etad": ("uuv", "pitch_rate"),
+    "alpha": ("alpha",),
+    "theta": ("theta",),
+    "s": ("slide", 0),
+    "sd": ("slide", 1),
+    "x_t": ("tmv", "position", 0),
+    "y_t": ("tmv", "position", 1),
+    "vx_t": ("tmv", "velocity", 0),
+    "vy_t": ("tmv", "velocity", 1),
+    "eta_t": ("tmv", "pitch"),
+    "etad_t": ("tmv", "pitch_rate"),
+    "Fu_xB": ("uuv_force_b", 0),
+    "Fu_yB": ("uuv_force_b", 1),
+    "Mu": ("uuv_moment",),
+    "Ft_xB": ("tmv_force_b", 0),
+    "Ft_yB": ("tmv_force_b", 1),
+    "Ft_xC": ("tmv_force_c", 0),
+    "Ft_yC": ("tmv_force_c", 1),
+    "Mt": ("tmv_moment",),
+    "m_ballast": ("ballast_mass",),
+    "q_ballast_eff": ("ballast_flow",),
+    "etad_min": ("metrics", "etad_min"),
+    "sink_max": ("metrics", "sink_max"),
+    "P_x": ("linear_impulse", 0),
+    "P_y": ("linear_impulse", 1),
+    "L_z": ("angular_impulse",),
     "E_kin": ("kinetic_energy",),
 }
-NATIVE_METRICS = {"t_release": "t_release", "t_exit": "t_exit", "t_L": "t_L", "d_eta": "d_eta", "v_s": "v_s",
-                  "v_t_exit": "tmv_speed_exit", "impulse_sep": "impulse"}
+NATIVE_METRICS = {
+    "t_release": "t_release",
+    "t_exit": "t_exit",
+    "t_L": "t_L",
+    "d_eta": "d_eta",
+    "v_s": "v_s",
+    "v_t_exit": "tmv_speed_exit",
+    "impulse_sep": "impulse",
+}
 
 
 def native_value(report, path):
@@ -76,8 +105,11 @@ def test_reference_scenario_equals_the_native_core(fmu_path, native):
     r = run_reference(fmu_path, k_m=5, depth=10.0, step=1e-3)
     n = native[(5, 10.0)]
     for key, native_key in NATIVE_METRICS.items():
-        assert rel_close(r.metrics[key], n["metrics"][native_key], 1e-9), \
-            (key, r.metrics[key], n["metrics"][native_key])
+        assert rel_close(r.metrics[key], n["metrics"][native_key], 1e-9), (
+            key,
+            r.metrics[key],
+            n["metrics"][native_key],
+        )
     assert rel_close(r.time[-1], n["final"]["time"], 1e-12)
     assert set(NATIVE) == set(OUTPUTS), "every continuous output is compared"
     for key in OUTPUTS:
@@ -97,8 +129,12 @@ def test_communication_step_does_not_change_the_result(fmu_path):
             assert rel_close(r.metrics[key], ref.metrics[key], 1e-7), (h, key)
         assert rel_close(r.time[-1], ref.time[-1], 1e-9)
         for key in OUTPUTS:
-            assert rel_close(r.final_state[key], ref.final_state[key], 1e-7), \
-                (h, key, r.final_state[key], ref.final_state[key])
+            assert rel_close(r.final_state[key], ref.final_state[key], 1e-7), (
+                h,
+                key,
+                r.final_state[key],
+                ref.final_state[key],
+            )
 
 
 def test_reset_reproduces_a_fresh_run_bit_for_bit(fmu_path):
@@ -184,20 +220,26 @@ def test_serialized_state_continues_identically_in_another_process(fmu_path, tmp
     (tmp_path / "state.bin").write_bytes(blob)
     here = _advance(p, 0.40, 0.60, 1e-3, lambda t: 0.0)
     p.close()
-    script = CONTINUE_SCRIPT.format(python_dir=os.path.join(os.path.dirname(__file__), "..", "..", "python"),
-                                    fmu=fmu_path, blob=str(tmp_path / "state.bin"))
+    script = CONTINUE_SCRIPT.format(
+        python_dir=os.path.join(os.path.dirname(__file__), "..", "..", "python"),
+        fmu=fmu_path,
+        blob=str(tmp_path / "state.bin"),
+    )
     out = subprocess.run([sys.executable, "-c", script], check=True, capture_output=True, text=True)
     there = json.loads(out.stdout)
     assert here == there
 
 
-@pytest.mark.parametrize("mangle, message", [
-    (lambda b: b"not a state at all, just garbage bytes!!", "magic"),
-    (lambda b: b[: len(b) // 2], "truncated"),
-    (lambda b: b[:8] + (99).to_bytes(4, "little") + b[12:], "version"),
-    (lambda b: b[:-1] + bytes([b[-1] ^ 0xFF]), "checksum"),
-    (lambda b: b[:10], "truncated"),
-])
+@pytest.mark.parametrize(
+    "mangle, message",
+    [
+        (lambda b: b"not a state at all, just garbage bytes!!", "magic"),
+        (lambda b: b[: len(b) // 2], "truncated"),
+        (lambda b: b[:8] + (99).to_bytes(4, "little") + b[12:], "version"),
+        (lambda b: b[:-1] + bytes([b[-1] ^ 0xFF]), "checksum"),
+        (lambda b: b[:10], "truncated"),
+    ],
+)
 def test_bad_serialized_states_are_rejected(fmu_path, mangle, message):
     log = []
     p = Plant(fmu_path, logger=lambda s, c, m: log.append((s, c, m)))
@@ -260,11 +302,24 @@ def test_fmpy_simulate_fmu_with_an_input_table_reproduces_the_reference(fmu_path
     T, M = p.get("T_trim", "M_elev_trim")
     p.close()
     rows = [(0.0, 0.0), (0.3, 0.0), (0.3, 145600.0), (0.36, 145600.0), (0.36, 0.0), (1.0, 0.0)]
-    sig = np.array([(t, f, T, M, 0.0, 0.0) for t, f in rows],
-                   dtype=[("time", float), ("f_sep", float), ("T_thrust", float), ("M_elev", float),
-                          ("current_x", float), ("current_y", float)])
-    r = simulate_fmu(fmu_path, stop_time=0.8, output_interval=1e-3, input=sig,
-                     output=["eta", "phase", "t_exit", "d_eta", "v_s", "impulse_sep"])
+    sig = np.array(
+        [(t, f, T, M, 0.0, 0.0) for t, f in rows],
+        dtype=[
+            ("time", float),
+            ("f_sep", float),
+            ("T_thrust", float),
+            ("M_elev", float),
+            ("current_x", float),
+            ("current_y", float),
+        ],
+    )
+    r = simulate_fmu(
+        fmu_path,
+        stop_time=0.8,
+        output_interval=1e-3,
+        input=sig,
+        output=["eta", "phase", "t_exit", "d_eta", "v_s", "impulse_sep"],
+    )
     ref = run_reference(fmu_path, stop_at=0.8)
     last = r[-1]
     assert last["phase"] == 2
@@ -275,6 +330,7 @@ def test_fmpy_simulate_fmu_with_an_input_table_reproduces_the_reference(fmu_path
 
 def test_rtol_reports_the_tolerance_in_effect_after_setup_experiment(fmu_path):
     from uuvtmv.driver import Plant
+
     p = Plant(fmu_path)
     p.fmu.setupExperiment(tolerance=1e-6, startTime=0.0)
     p.fmu.enterInitializationMode()

@@ -41,15 +41,30 @@ def test_packed_alpha_database_equals_setting_the_parameters(fmu_path, tmp_path)
     csv = tmp_path / "sweep.csv"
     sweep_csv(csv, coeffs)
     db = tmp_path / "db.json"
-    subprocess.run([exe("hydro-fit"), "alpha", "--speed", "1", "--area", "1.7671", "--length", "5",
-                    "-o", str(db), str(csv)], check=True, stdout=subprocess.DEVNULL)
+    subprocess.run(
+        [exe("hydro-fit"), "alpha", "--speed", "1", "--area", "1.7671", "--length", "5", "-o", str(db), str(csv)],
+        check=True,
+        stdout=subprocess.DEVNULL,
+    )
     fitted = json.loads(db.read_text())["fmu_parameters"]
     for k, v in coeffs.items():
         assert abs(fitted[k] - v) <= 1e-9 * max(abs(v), 1e-3), (k, fitted[k], v)
     packed = tmp_path / "hydro.fmu"
-    subprocess.run([exe("fmu-build"), "--skip-cargo", "--fmu", "UuvTmvSeparation", "--resource", f"hydro.json={db}",
-                    "--out", str(packed)], check=True,
-                   stdout=subprocess.DEVNULL, cwd=ROOT)
+    subprocess.run(
+        [
+            exe("fmu-build"),
+            "--skip-cargo",
+            "--fmu",
+            "UuvTmvSeparation",
+            "--resource",
+            f"hydro.json={db}",
+            "--out",
+            str(packed),
+        ],
+        check=True,
+        stdout=subprocess.DEVNULL,
+        cwd=ROOT,
+    )
 
     p1 = Plant(str(packed))
     p1.initialize(**case_params(5, 10.0))
@@ -71,12 +86,25 @@ def test_packed_alpha_database_equals_setting_the_parameters(fmu_path, tmp_path)
 
 def test_master_values_override_the_packed_database(fmu_path, tmp_path):
     db = tmp_path / "db.json"
-    db.write_text(json.dumps({"schema": "uuv-tmv/hydro-db", "version": 1, "fits": [],
-                              "fmu_parameters": {"C_Ma": 0.06}}))
+    db.write_text(
+        json.dumps({"schema": "uuv-tmv/hydro-db", "version": 1, "fits": [], "fmu_parameters": {"C_Ma": 0.06}})
+    )
     packed = tmp_path / "hydro.fmu"
-    subprocess.run([exe("fmu-build"), "--skip-cargo", "--fmu", "UuvTmvSeparation", "--resource", f"hydro.json={db}",
-                    "--out", str(packed)], check=True,
-                   stdout=subprocess.DEVNULL, cwd=ROOT)
+    subprocess.run(
+        [
+            exe("fmu-build"),
+            "--skip-cargo",
+            "--fmu",
+            "UuvTmvSeparation",
+            "--resource",
+            f"hydro.json={db}",
+            "--out",
+            str(packed),
+        ],
+        check=True,
+        stdout=subprocess.DEVNULL,
+        cwd=ROOT,
+    )
     p = Plant(str(packed))
     assert p.md.guid  # same description as the default FMU
     p.initialize(C_Ma=0.07)
@@ -86,12 +114,15 @@ def test_master_values_override_the_packed_database(fmu_path, tmp_path):
     assert p.get("C_Ma") == [0.06]
 
 
-@pytest.mark.parametrize("content, fragment", [
-    ('{"schema": "uuv-tmv/hydro-db", "version": 1, "fits": [], "fmu_parameters": {"bogus": 1}}', "bogus"),
-    ('{"schema": "uuv-tmv/hydro-db", "version": 7, "fits": [], "fmu_parameters": {}}', "version 7"),
-    ('{"schema": "uuv-tmv/hydro-db", "version": 1, "fits": [], "fmu_parameters": {"m_u": -1}}', "m_u"),
-    ("not json", "not a hydro database"),
-])
+@pytest.mark.parametrize(
+    "content, fragment",
+    [
+        ('{"schema": "uuv-tmv/hydro-db", "version": 1, "fits": [], "fmu_parameters": {"bogus": 1}}', "bogus"),
+        ('{"schema": "uuv-tmv/hydro-db", "version": 7, "fits": [], "fmu_parameters": {}}', "version 7"),
+        ('{"schema": "uuv-tmv/hydro-db", "version": 1, "fits": [], "fmu_parameters": {"m_u": -1}}', "m_u"),
+        ("not json", "not a hydro database"),
+    ],
+)
 def test_bad_database_fails_instantiate_clearly(fmu_path, tmp_path, content, fragment):
     log = []
     p = Plant(fmu_path, logger=lambda s, c, m: log.append(m))
@@ -100,14 +131,27 @@ def test_bad_database_fails_instantiate_clearly(fmu_path, tmp_path, content, fra
     (res / "parameters.json").write_text("{}")
     (res / "hydro.json").write_text(content)
     log.clear()
-    c = p.fmu.fmi2Instantiate(b"h", fmi2CoSimulation, p.md.guid.encode(), res.as_uri().encode(),
-                              ctypes.byref(p.callbacks), 0, 0)
+    c = p.fmu.fmi2Instantiate(
+        b"h", fmi2CoSimulation, p.md.guid.encode(), res.as_uri().encode(), ctypes.byref(p.callbacks), 0, 0
+    )
     assert not c
     assert any(fragment in m and "hydro.json" in m for m in log), log
     # fmu-build refuses the same database before it is ever packed.
     db = tmp_path / "db.json"
     db.write_text(content)
-    r = subprocess.run([exe("fmu-build"), "--skip-cargo", "--fmu", "UuvTmvSeparation", "--resource", f"hydro.json={db}",
-                        "--out", str(tmp_path / "x.fmu")],
-                       cwd=ROOT, capture_output=True, text=True)
+    r = subprocess.run(
+        [
+            exe("fmu-build"),
+            "--skip-cargo",
+            "--fmu",
+            "UuvTmvSeparation",
+            "--resource",
+            f"hydro.json={db}",
+            "--out",
+            str(tmp_path / "x.fmu"),
+        ],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+    )
     assert r.returncode != 0 and not (tmp_path / "x.fmu").exists()

@@ -49,10 +49,14 @@ def configured(fmu_path, **kw):
 
 # Case 1: hostile magnitudes return in bounded work, with a status and a message. ---------
 
-@pytest.mark.parametrize("name, value, fragment", [
-    ("m_t", 1e12, "above the maximum"),
-    ("Z_wdot", -1e12, "below the minimum"),
-])
+
+@pytest.mark.parametrize(
+    "name, value, fragment",
+    [
+        ("m_t", 1e12, "above the maximum"),
+        ("Z_wdot", -1e12, "below the minimum"),
+    ],
+)
 def test_case1_huge_parameters_are_refused_at_set(fmu_path, name, value, fragment):
     x = configured(fmu_path)
     x.expect(fmi2Error, [name, fragment], x.p.set, **{name: value})
@@ -81,6 +85,7 @@ def test_case1_a_1e300_s_step_is_discarded_by_the_work_bound(fmu_path):
 
 # Case 3: an edited blob with a recomputed checksum; a blob with other parameters. --------
 
+
 def test_case3_edited_blob_with_recomputed_checksum_holding_nan_is_rejected(fmu_path):
     x = Logged(fmu_path)
     x.p.initialize()
@@ -88,7 +93,7 @@ def test_case3_edited_blob_with_recomputed_checksum_holding_nan_is_rejected(fmu_
     # The UUV's y = -depth0 = -10 m is in the payload (offset 66 on); write NaN over it
     # and recompute the CRC-32 (offset 62) as a hostile host would.
     at = blob.index(struct.pack("<d", -10.0), 66)
-    blob[at:at + 8] = struct.pack("<d", math.nan)
+    blob[at : at + 8] = struct.pack("<d", math.nan)
     blob[62:66] = struct.pack("<I", zlib.crc32(bytes(blob[66:])) & 0xFFFFFFFF)
     x.expect(fmi2Error, ["not plausible", "NaN"], x.p.fmu.deSerializeFMUstate, bytes(blob))
     x.p.fmu.doStep(0.0, 1e-3)  # untouched, steps on
@@ -118,6 +123,7 @@ def test_case3_a_blob_carries_its_parameters_into_the_instance_that_restores_it(
 
 def test_case3_a_blob_of_another_fmu_is_refused(fmu_path, tmp_path):
     import os
+
     lag = os.path.join(os.path.dirname(fmu_path), "FirstOrderLag.fmu")
     if not os.path.exists(lag):
         pytest.skip("FirstOrderLag.fmu not built")
@@ -133,20 +139,27 @@ def test_case3_a_blob_of_another_fmu_is_refused(fmu_path, tmp_path):
 
 # Case 5: unphysical configurations and states. ---------------------------------------------
 
-@pytest.mark.parametrize("name, value, fragment", [
-    ("C_Q0", -10.0, "below the minimum"),
-    ("x_sp", 1e6, "above the maximum"),
-    ("m_u", 1e300, "above the maximum"),
-])
+
+@pytest.mark.parametrize(
+    "name, value, fragment",
+    [
+        ("C_Q0", -10.0, "below the minimum"),
+        ("x_sp", 1e6, "above the maximum"),
+        ("m_u", 1e300, "above the maximum"),
+    ],
+)
 def test_case5_out_of_range_parameters_are_refused(fmu_path, name, value, fragment):
     x = configured(fmu_path)
     x.expect(fmi2Error, [name, fragment], x.p.set, **{name: value})
 
 
-@pytest.mark.parametrize("name, value, fragment", [
-    ("depth0", 0.05, "above the free surface"),
-    ("V_u", 0.0, "neutral buoyancy"),
-])
+@pytest.mark.parametrize(
+    "name, value, fragment",
+    [
+        ("depth0", 0.05, "above the free surface"),
+        ("V_u", 0.0, "neutral buoyancy"),
+    ],
+)
 def test_case5_inconsistent_parameters_are_an_error_at_initialization(fmu_path, name, value, fragment):
     x = configured(fmu_path)
     x.p.set(**{name: value})
@@ -159,8 +172,9 @@ def test_case5_m_u_1e300_in_the_parameter_file_fails_instantiation(fmu_path, tmp
     res.mkdir()
     (res / "parameters.json").write_text('{"m_u": 1e300}')
     x.log.clear()
-    c = x.p.fmu.fmi2Instantiate(b"r", fmi2CoSimulation, x.p.md.guid.encode(), res.as_uri().encode(),
-                                ctypes.byref(x.p.callbacks), 0, 0)
+    c = x.p.fmu.fmi2Instantiate(
+        b"r", fmi2CoSimulation, x.p.md.guid.encode(), res.as_uri().encode(), ctypes.byref(x.p.callbacks), 0, 0
+    )
     assert not c
     assert any("m_u" in m for _, _, m in x.log), x.log
 
@@ -209,8 +223,9 @@ def test_case5_with_validity_action_stop_the_rise_ends_in_an_error_naming_flag_a
     # at about 0.164 s (the pitch drifts down a little, which lowers the top): the step to
     # 0.165 s is the first to end inside the margin.
     assert k == 164, k
-    assert any("surface_proximity" in m and "t = 0.165 s" in m and "validity_action = 1" in m
-               for _, _, m in x.log), x.log
+    assert any("surface_proximity" in m and "t = 0.165 s" in m and "validity_action = 1" in m for _, _, m in x.log), (
+        x.log
+    )
 
 
 def test_a_flag_of_the_initial_state_is_warned_at_initialization_and_stops_the_first_step(fmu_path):
@@ -252,6 +267,7 @@ def test_the_reference_run_warns_once_of_alpha_and_is_unchanged(fmu_path):
 
 # Case 6: a start time where the plant cannot advance. -----------------------------------------
 
+
 def test_case6_at_start_time_1e15_a_1_s_step_is_discarded_as_a_step_size_collapse(fmu_path):
     """At t = 1e15 a 1e-3 s step cannot even be represented (an error: test_bad_calls.py);
     a 1 s step can, but no integration step (at most 0.1 s) exceeds 1e-14 |t|: the step
@@ -259,12 +275,18 @@ def test_case6_at_start_time_1e15_a_1_s_step_is_discarded_as_a_step_size_collaps
     message distinct from the work bound's."""
     x = Logged(fmu_path)
     x.p.initialize(start_time=1e15)
-    msg = x.expect(fmi2Discard, ["step size collapse (stiff or singular)", "discarded at 1000000000000000 s"],
-                   x.p.fmu.doStep, 1e15, 1.0)
+    msg = x.expect(
+        fmi2Discard,
+        ["step size collapse (stiff or singular)", "discarded at 1000000000000000 s"],
+        x.p.fmu.doStep,
+        1e15,
+        1.0,
+    )
     assert "max_rhs_per_advance" not in msg, msg
 
 
 # Case 7: water_pressure_model as an index, a byte-order mark, an input out of range. ------
+
 
 @pytest.mark.parametrize("content", ['{"water_pressure_model": 1}', '\ufeff{"water_pressure_model": "exact"}'])
 def test_case7_parameter_file_with_index_or_bom_is_accepted(fmu_path, tmp_path, content):
@@ -273,8 +295,9 @@ def test_case7_parameter_file_with_index_or_bom_is_accepted(fmu_path, tmp_path, 
     res.mkdir()
     (res / "parameters.json").write_text(content, encoding="utf-8")
     fmu = x.p.fmu
-    c = fmu.fmi2Instantiate(b"r", fmi2CoSimulation, x.p.md.guid.encode(), res.as_uri().encode(),
-                            ctypes.byref(x.p.callbacks), 0, 0)
+    c = fmu.fmi2Instantiate(
+        b"r", fmi2CoSimulation, x.p.md.guid.encode(), res.as_uri().encode(), ctypes.byref(x.p.callbacks), 0, 0
+    )
     assert c, x.log
     fmu.component = c
     fmu.setupExperiment(startTime=0.0)

@@ -25,8 +25,7 @@ def launcher_run(shape, force=145600.0, duration=0.06, fire_time=0.3, rise_time=
     """Steps of `step` that also land on the pulse edges; returns (impulse, f_sep samples)."""
     need(LAUNCHER)
     p = Plant(LAUNCHER, instance_name="launcher")
-    p.initialize(shape=shape, pulse_force=force, pulse_duration=duration, fire_time=fire_time,
-                 rise_time=rise_time)
+    p.initialize(shape=shape, pulse_force=force, pulse_duration=duration, fire_time=fire_time, rise_time=rise_time)
     start, end = p.get("pulse_start_time", "pulse_end_time")
     grid = sorted(set([k * step for k in range(int(round(stop / step)) + 1)] + [start, end]))
     forces = []
@@ -63,8 +62,9 @@ def test_launcher_drives_the_plant_to_its_reference_metrics():
     ref = run_reference(plant_fmu)
     step = 1e-3
     launcher = Plant(LAUNCHER, instance_name="launcher")
-    launcher.initialize(shape=0, pulse_force=MASS_CASES[5]["f"], pulse_duration=SCENARIO["pulse_duration_s"],
-                        fire_time=FIRE_TIME)
+    launcher.initialize(
+        shape=0, pulse_force=MASS_CASES[5]["f"], pulse_duration=SCENARIO["pulse_duration_s"], fire_time=FIRE_TIME
+    )
     plant = Plant(plant_fmu)
     plant.initialize(**case_params(5, 10.0))
     T, M = plant.get("T_trim", "M_elev_trim")
@@ -91,8 +91,11 @@ def test_launcher_drives_the_plant_to_its_reference_metrics():
         assert t < 30.0
     metrics = dict(zip(METRICS, plant.get(*METRICS)))
     for key in ("d_eta", "v_s", "t_L"):
-        assert abs(metrics[key] - ref.metrics[key]) <= 1e-9 * abs(ref.metrics[key]), (key, metrics[key],
-                                                                                      ref.metrics[key])
+        assert abs(metrics[key] - ref.metrics[key]) <= 1e-9 * abs(ref.metrics[key]), (
+            key,
+            metrics[key],
+            ref.metrics[key],
+        )
     plant.close()
     launcher.close()
 
@@ -136,6 +139,7 @@ def test_launcher_table_shape_from_the_shipped_resources():
 
 def _launcher_with_table(tmp_path, text, log=None):
     from fmpy import extract
+
     need(LAUNCHER)
     unzipdir = extract(LAUNCHER, unzipdir=str(tmp_path / "fmu"))
     table = os.path.join(unzipdir, "resources", "pulse_table.csv")
@@ -167,10 +171,13 @@ def test_launcher_table_with_a_jump_lands_its_exact_impulse(tmp_path):
     p.close()
 
 
-@pytest.mark.parametrize("text, fragment", [
-    ("time,force\n0,0\n0.1,abc\n", "line 3"),
-    ("0,0\n", "at least 2 points"),
-])
+@pytest.mark.parametrize(
+    "text, fragment",
+    [
+        ("time,force\n0,0\n0.1,abc\n", "line 3"),
+        ("0,0\n", "at least 2 points"),
+    ],
+)
 def test_launcher_bad_table_fails_instantiate_naming_the_file(tmp_path, text, fragment):
     log = []
     with pytest.raises(Exception, match="Failed to instantiate"):  # FMPy raises a bare Exception here

@@ -56,8 +56,11 @@ def model(fmu_dir):
         assert a.read() == b.read(), "the FMU's modelDescription.xml is not the committed one"
     root = ET.parse(committed).getroot()
     vr = {v.get("name"): v.get("valueReference") for v in root.iter("ScalarVariable")}
-    return dict(guid=root.get("guid"), model_identifier=root.find("CoSimulation").get("modelIdentifier"),
-                vrs=[vr[n] for n in HOST_VARS])
+    return dict(
+        guid=root.get("guid"),
+        model_identifier=root.find("CoSimulation").get("modelIdentifier"),
+        vrs=[vr[n] for n in HOST_VARS],
+    )
 
 
 @pytest.fixture(scope="session")
@@ -69,8 +72,19 @@ def hosts(tmp_path_factory):
     check(["cc", "-O2", "-Wall", "-Wextra", "-Werror", "-o", native, src, "-ldl"])
     assert shutil.which(MINGW), f"{MINGW} is missing: scripts/setup.sh installs gcc-mingw-w64-x86-64"
     check([MINGW, "-O2", "-Wall", "-Wextra", "-Werror", "-static", "-o", exe, src])
-    check([MINGW, "-O2", "-Wall", "-Werror", "-shared", "-o", str(d / "bcryptprimitives.dll"),
-           os.path.join(HERE, "bcryptprimitives.c"), "-ladvapi32"])
+    check(
+        [
+            MINGW,
+            "-O2",
+            "-Wall",
+            "-Werror",
+            "-shared",
+            "-o",
+            str(d / "bcryptprimitives.dll"),
+            os.path.join(HERE, "bcryptprimitives.c"),
+            "-ladvapi32",
+        ]
+    )
     return dict(native=native, exe=exe, dir=str(d))
 
 
@@ -85,8 +99,12 @@ def windows_path(posix):
 
 
 def wine_env():
-    env = dict(os.environ, WINEPREFIX=os.path.join(ROOT, "target", "wine"), WINEDEBUG="-all",
-               WINEDLLOVERRIDES="mscoree,mshtml=")
+    env = dict(
+        os.environ,
+        WINEPREFIX=os.path.join(ROOT, "target", "wine"),
+        WINEDEBUG="-all",
+        WINEDLLOVERRIDES="mscoree,mshtml=",
+    )
     env.pop("DISPLAY", None)
     return env
 
@@ -126,18 +144,31 @@ def test_the_checker_fails_on_bad_binaries(tmp_path, hosts, fmu_dir):
     for f in PLATFORMS:
         (b / f).mkdir(parents=True)
     src = tmp_path / "one.c"
-    src.write_text('const char *fmi2GetVersion(void) { return "2.0"; }\n'
-                   'extern const char *foo(void);\n'
-                   'const char *fmi2GetTypesPlatform(void) { return foo(); }\n')
+    src.write_text(
+        'const char *fmi2GetVersion(void) { return "2.0"; }\n'
+        "extern const char *foo(void);\n"
+        "const char *fmi2GetTypesPlatform(void) { return foo(); }\n"
+    )
     (tmp_path / "foo.c").write_text('const char *foo(void) { return "default"; }\n')
     check([MINGW, "-shared", "-o", str(tmp_path / "foo.dll"), str(tmp_path / "foo.c")])
     check([MINGW, "-shared", "-o", str(b / "win64" / "M.dll"), str(src), str(tmp_path / "foo.dll")])
-    check(["cc", "-shared", "-fPIC", "-o", str(b / "linux64" / "M.so"), str(src), "-L", str(tmp_path),
-           "-Wl,--unresolved-symbols=ignore-all"])
+    check(
+        [
+            "cc",
+            "-shared",
+            "-fPIC",
+            "-o",
+            str(b / "linux64" / "M.so"),
+            str(src),
+            "-L",
+            str(tmp_path),
+            "-Wl,--unresolved-symbols=ignore-all",
+        ]
+    )
     # One slice of the universal library, written out alone.
     fat = open(os.path.join(fmu_dir, "binaries", "darwin64", "UuvTmvSeparation.dylib"), "rb").read()
-    off, size = (int.from_bytes(fat[16 + 4 * i:20 + 4 * i], "big") for i in range(2))
-    (b / "darwin64" / "M.dylib").write_bytes(fat[off:off + size])
+    off, size = (int.from_bytes(fat[16 + 4 * i : 20 + 4 * i], "big") for i in range(2))
+    (b / "darwin64" / "M.dylib").write_bytes(fat[off : off + size])
     rc, rep, _ = fmu_check(str(tmp_path), "--expect", "linux64,win64,darwin64,win32")
     assert rc == 1
     text = "\n".join(rep["problems"])
@@ -145,21 +176,22 @@ def test_the_checker_fails_on_bad_binaries(tmp_path, hosts, fmu_dir):
     assert "needs the non-system library foo.dll" in text, text
     assert "linux64 x86_64: 32 of the 34 fmi2 functions not exported" in text, text
     assert "darwin64: Mach-O where universal Mach-O is required" in text, text
-    assert "architectures [\"x86_64\"], want [\"x86_64\", \"arm64\"]" in text, text
+    assert 'architectures ["x86_64"], want ["x86_64", "arm64"]' in text, text
     assert "binaries/win32 is missing" in text, text
 
 
 def test_the_checker_wants_a_signed_arm64_slice(tmp_path, fmu_dir):
     """The FMU's universal library with the arm64 slice's LC_CODE_SIGNATURE command renamed."""
     fat = bytearray(open(os.path.join(fmu_dir, "binaries", "darwin64", "UuvTmvSeparation.dylib"), "rb").read())
-    u32 = lambda b, at, order: int.from_bytes(b[at:at + 4], order)  # noqa: E731
-    arm = next(u32(fat, 16 + 20 * i, "big") for i in range(u32(fat, 4, "big"))
-               if u32(fat, 8 + 20 * i, "big") == 0x0100000C)
+    u32 = lambda b, at, order: int.from_bytes(b[at : at + 4], order)  # noqa: E731
+    arm = next(
+        u32(fat, 16 + 20 * i, "big") for i in range(u32(fat, 4, "big")) if u32(fat, 8 + 20 * i, "big") == 0x0100000C
+    )
     assert u32(fat, arm, "little") == 0xFEEDFACF and u32(fat, arm + 4, "little") == 0x0100000C
     at, renamed = arm + 32, 0
     for _ in range(u32(fat, arm + 16, "little")):
         if u32(fat, at, "little") == 0x1D:  # LC_CODE_SIGNATURE
-            fat[at:at + 4] = (0x7F00).to_bytes(4, "little")
+            fat[at : at + 4] = (0x7F00).to_bytes(4, "little")
             renamed += 1
         at += u32(fat, at + 4, "little")
     assert renamed == 1
@@ -175,8 +207,9 @@ def test_win64_under_wine_matches_linux64(fmu_dir, model, hosts):
     mi = model["model_identifier"]
     so = os.path.join(fmu_dir, "binaries", "linux64", mi + ".so")
     res = os.path.join(fmu_dir, "resources")
-    native = parse_host(check([hosts["native"], so, "file://" + urllib.parse.quote(res), model["guid"],
-                               *model["vrs"]]).stdout)
+    native = parse_host(
+        check([hosts["native"], so, "file://" + urllib.parse.quote(res), model["guid"], *model["vrs"]]).stdout
+    )
     wine = shutil.which("wine") or shutil.which("wine64")
     assert wine, "wine is missing: scripts/setup.sh installs wine64"
     dll = windows_path(os.path.join(fmu_dir, "binaries", "win64", mi + ".dll"))
@@ -196,6 +229,7 @@ def test_win64_under_wine_matches_linux64(fmu_dir, model, hosts):
 def test_fmpy_validate_is_clean_and_lists_three_platforms(fmu_path):
     from fmpy import supported_platforms
     from fmpy.validation import validate_fmu
+
     assert validate_fmu(fmu_path) == []
     assert sorted(p for p in supported_platforms(fmu_path) if p != "c-code") == PLATFORMS
     fmpy = os.path.join(os.path.dirname(sys.executable), "fmpy")
@@ -210,6 +244,7 @@ def test_every_fmu_of_the_workspace_carries_the_three_platforms(profile, tmp_pat
     """Not only the plant: every FMU crate (the export layer's lag too) is packed for
     linux64, win64 and darwin64, each binary with the 34 fmi2 exports."""
     from fmpy import extract
+
     d = extract(profile["path"], unzipdir=str(tmp_path / "fmu"))
     rc, rep, err = fmu_check(d, "--expect", ",".join(PLATFORMS))
     assert rc == 0 and rep["problems"] == [], err

@@ -49,9 +49,21 @@ def test_the_package_has_no_import_cycle():
 
 def test_the_cycle_check_finds_a_cycle(monkeypatch):
     import test_python_modules as me
-    monkeypatch.setattr(me, "module_level_edges", lambda: {"cosim": {"a"}, "closed_loop": set(),
-                                                          "identification": set(), "lqr": set(), "bench": set(),
-                                                          "bench_spec": set(), "a": {"b"}, "b": {"cosim"}})
+
+    monkeypatch.setattr(
+        me,
+        "module_level_edges",
+        lambda: {
+            "cosim": {"a"},
+            "closed_loop": set(),
+            "identification": set(),
+            "lqr": set(),
+            "bench": set(),
+            "bench_spec": set(),
+            "a": {"b"},
+            "b": {"cosim"},
+        },
+    )
     try:
         me.test_the_package_has_no_import_cycle()
     except AssertionError as e:

@@ -35,8 +35,27 @@ def test_random_call_sequences_leave_the_instance_usable(profile):
     t = 0.0
     statuses = {"ok": 0, "error": 0, "discard": 0}
     for i in range(3000):
-        op = rng.choice(["setup", "enter", "exit", "step", "step", "step", "setr", "setr", "getr", "geti",
-                         "reset", "terminate", "getstate", "setstate", "serialize", "deserialize", "status"])
+        op = rng.choice(
+            [
+                "setup",
+                "enter",
+                "exit",
+                "step",
+                "step",
+                "step",
+                "setr",
+                "setr",
+                "getr",
+                "geti",
+                "reset",
+                "terminate",
+                "getstate",
+                "setstate",
+                "serialize",
+                "deserialize",
+                "status",
+            ]
+        )
         try:
             if op == "setup":
                 p.fmu.setupExperiment(startTime=rng.choice([0.0, 0.0, 1.0, -3.0]))

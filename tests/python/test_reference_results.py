@@ -21,9 +21,11 @@ def test_reference_results_are_current(model):
     close = np.isclose(old_rows, rows, rtol=1e-10, atol=1e-12, equal_nan=True)
     if not close.all():
         r, c = np.argwhere(~close)[0]
-        pytest.fail(f"{model}: {names[c]} at t = {rows[r, 0]} s is {rows[r, c]!r}, reference {old_rows[r, c]!r} "
-                    f"({(~close).sum()} values differ); if the change is intended, run "
-                    "`python -m uuvtmv.reference_results --update` and commit the diff")
+        pytest.fail(
+            f"{model}: {names[c]} at t = {rows[r, 0]} s is {rows[r, c]!r}, reference {old_rows[r, c]!r} "
+            f"({(~close).sum()} values differ); if the change is intended, run "
+            "`python -m uuvtmv.reference_results --update` and commit the diff"
+        )
 
 
 def test_the_plant_reference_is_the_papers_separation():

@@ -39,6 +39,10 @@ def test_the_pattern_finds_what_it_must():
     notes, team, seed, up = "design" + ".md", "shared" + "/", "seeds" + "/0", "../" * 3
     for bad in [f"see {notes} §3", f"../{team}{seed}00_x.txt", f"{seed}01 Table 4", "/" + "work/main/x", up + "x"]:
         assert OUTSIDE.search(bad), bad
-    for good in ["../../resources/parameters.json", "Chen et al., Drones 2024, 8, 533", "fmus/separation",
-                 "fuzz/work/<target>"]:
+    for good in [
+        "../../resources/parameters.json",
+        "Chen et al., Drones 2024, 8, 533",
+        "fmus/separation",
+        "fuzz/work/<target>",
+    ]:
         assert not OUTSIDE.search(good), good

@@ -47,20 +47,28 @@ def ishigami_info():
 def ishigami_analytic(a=7.0, b=0.1):
     """Ishigami & Homma's y = sin x1 + a sin² x2 + b x3⁴ sin x1 on [-π, π]³: its indices."""
     pi = math.pi
-    v1 = 0.5 * (1 + b * pi ** 4 / 5) ** 2
+    v1 = 0.5 * (1 + b * pi**4 / 5) ** 2
     v2 = a * a / 8
-    v13 = b * b * pi ** 8 * (1 / 18 - 1 / 50)
+    v13 = b * b * pi**8 * (1 / 18 - 1 / 50)
     v = v1 + v2 + v13
-    return {"S1": {"x1": v1 / v, "x2": v2 / v, "x3": 0.0},
-            "ST": {"x1": (v1 + v13) / v, "x2": v2 / v, "x3": v13 / v}}
+    return {"S1": {"x1": v1 / v, "x2": v2 / v, "x3": 0.0}, "ST": {"x1": (v1 + v13) / v, "x2": v2 / v, "x3": v13 / v}}
 
 
 def table_of(plan, y):
     """A results table in the plan's schema, every case ok with metric y."""
     n = plan.n
     nan = np.full(n, np.nan)
-    cols = {"case": np.arange(n), "status": ["ok"] * n, "message": [""] * n, "wall_time": nan,
-            "T_trim": nan, "M_elev_trim": nan, "traj_etad_min": nan, "traj_d_depth_max": nan, "y": y}
+    cols = {
+        "case": np.arange(n),
+        "status": ["ok"] * n,
+        "message": [""] * n,
+        "wall_time": nan,
+        "T_trim": nan,
+        "M_elev_trim": nan,
+        "traj_etad_min": nan,
+        "traj_d_depth_max": nan,
+        "y": y,
+    }
     return plan.table(cols)
 
 
@@ -69,7 +77,7 @@ def test_ishigami_indices_match_the_analytic_ones(tmp_path):
     assert plan.n == 2048 * 5
     x1, x2, x3 = (plan.design[k] for k in ("x1", "x2", "x3"))
     assert x1.min() >= -math.pi and x1.max() <= math.pi
-    y = np.sin(x1) + 7.0 * np.sin(x2) ** 2 + 0.1 * x3 ** 4 * np.sin(x1)
+    y = np.sin(x1) + 7.0 * np.sin(x2) ** 2 + 0.1 * x3**4 * np.sin(x1)
     t = table_of(plan, y)
     s = summarize(str(tmp_path), t, manifest_of(plan, "0" * 64))
     got = s["sobol"]["y"]
@@ -116,9 +124,17 @@ def test_plant_indices_match_a_brute_force_estimate(fmu_path, tmp_path):
     (outer 48 values of X_i x inner 48 of the other factor, the inner variance's share of
     the outer variance taken out); with two factors ST_1 = 1 - S1_2."""
     from uuvtmv.sweep import sweep
+
     info = FmuInfo.from_fmu(fmu_path)
-    r = sweep(None, str(tmp_path / "sobol"), workers=0, fmu=fmu_path, progress=False,
-              study=load_study(PLANT, info, text=True), study_text=PLANT)
+    r = sweep(
+        None,
+        str(tmp_path / "sobol"),
+        workers=0,
+        fmu=fmu_path,
+        progress=False,
+        study=load_study(PLANT, info, text=True),
+        study_text=PLANT,
+    )
     assert r.complete and r.summary["ok"] == 256 * 4
     got = r.summary["sobol"]["d_eta"]
     assert (tmp_path / "sobol" / "plots" / "sobol.png").exists()
@@ -132,11 +148,21 @@ def test_plant_indices_match_a_brute_force_estimate(fmu_path, tmp_path):
     for f, other in (("depth0", "pulse_duration"), ("pulse_duration", "depth0")):
         xo = lo[f] + (hi[f] - lo[f]) * rng.random(n_out)
         xi = lo[other] + (hi[other] - lo[other]) * rng.random(n_in)
-        text = (f'[design]\nkind = "grid"\n[run]\nstep = 1.0\nend = 0.9\n'
-                f'[factors.{f}]\nvalues = {[float(v) for v in xo]}\n'
-                f'[factors.{other}]\nvalues = {[float(v) for v in xi]}\n')
-        rb = sweep(None, str(tmp_path / f"brute_{f}"), workers=0, fmu=fmu_path, progress=False, report=False,
-                   study=load_study(text, info, text=True), study_text=text)
+        text = (
+            f'[design]\nkind = "grid"\n[run]\nstep = 1.0\nend = 0.9\n'
+            f"[factors.{f}]\nvalues = {[float(v) for v in xo]}\n"
+            f"[factors.{other}]\nvalues = {[float(v) for v in xi]}\n"
+        )
+        rb = sweep(
+            None,
+            str(tmp_path / f"brute_{f}"),
+            workers=0,
+            fmu=fmu_path,
+            progress=False,
+            report=False,
+            study=load_study(text, info, text=True),
+            study_text=text,
+        )
         y = np.array(rb.table.column("d_eta").to_pylist()).reshape(n_out, n_in)  # first factor slowest
         cond_mean = y.mean(axis=1)
         within = y.var(axis=1, ddof=1).mean()

@@ -46,10 +46,12 @@ def cluster():
     import logging
 
     from distributed import LocalCluster
+
     pp = os.environ.get("PYTHONPATH", "")
     os.environ["PYTHONPATH"] = os.path.join(ROOT, "python") + (os.pathsep + pp if pp else "")
-    c = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
-                     silence_logs=logging.ERROR)
+    c = LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=logging.ERROR
+    )
     yield c.scheduler_address
     c.close()
 
@@ -81,6 +83,7 @@ def assert_same(a: pa.Table, b: pa.Table, skip=("wall_time",)):
 
 
 # ---------------------------------------------------------------- designs
+
 
 def test_seeded_design_is_reproducible(info):
     a, b = study(mc(seed=7), info).design(), study(mc(seed=7), info).design()
@@ -147,8 +150,11 @@ def test_grid_is_the_full_factorial_and_sets_the_mass_cases(info):
     assert plan.n == 36
     pairs = list(zip(plan.design["k_m"].tolist(), plan.design["depth0"].tolist()))
     assert len(set(pairs)) == 36 and pairs[0] == (300, 5.0) and pairs[-1] == (5, 60.0)
-    masses = {300: (7146.2, 23.8, 11359.0, 35.07, 5683.0), 50: (7029.0, 140.0, 10174.0, 294.73, 21855.0),
-              5: (5975.0, 1195.0, 9497.4, 2050.0, 145600.0)}
+    masses = {
+        300: (7146.2, 23.8, 11359.0, 35.07, 5683.0),
+        50: (7029.0, 140.0, 10174.0, 294.73, 21855.0),
+        5: (5975.0, 1195.0, 9497.4, 2050.0, 145600.0),
+    }
     for i in range(plan.n):
         _, fmu, scen = plan.case(i)
         k = plan.design["k_m"][i]
@@ -168,16 +174,28 @@ BAD = [
     ('[factors.depth0]\ndist = "uniform"\nlow = "8"\nhigh = 10.0\n', "factors.depth0.low", "number"),
     ('[factors.depth0]\ndist = "gamma"\n', "factors.depth0.dist", "unknown distribution"),
     ('[factors.depth0]\ndist = "uniform"\nlow = 8.0\nhihg = 10.0\n', "factors.depth0.hihg", "unknown key"),
-    ('[factors.depth0]\nlow = 8.0\nhigh = 10.0\n', "factors.depth0.dist", "missing"),
-    ('[factors.water_pressure_model]\ndist = "uniform"\nlow = 0.0\nhigh = 1.0\n',
-     "factors.water_pressure_model.dist", "choice"),
+    ("[factors.depth0]\nlow = 8.0\nhigh = 10.0\n", "factors.depth0.dist", "missing"),
+    (
+        '[factors.water_pressure_model]\ndist = "uniform"\nlow = 0.0\nhigh = 1.0\n',
+        "factors.water_pressure_model.dist",
+        "choice",
+    ),
     ('[factors.k_m]\ndist = "choice"\nvalues = [300, 5]\nsets.m_u = [1.0]\n', "factors.k_m.sets.m_u", "entries"),
-    ('[factors.k_m]\ndist = "choice"\nvalues = [300, 5]\nsets.m_uu = [1.0, 2.0]\n', "factors.k_m.sets.m_uu",
-     "unknown factor"),
-    ('[factors.depth0]\ndist = "uniform"\nlow = 8.0\nhigh = 10.0\n[parameters]\ndepth0 = 5.0\n',
-     "parameters.depth0", "also set"),
-    ('[factors.depth0]\ndist = "uniform"\nlow = 8.0\nhigh = 10.0\n[limits.d_etaa]\nmax = 1.0\n',
-     "limits.d_etaa", "unknown metric"),
+    (
+        '[factors.k_m]\ndist = "choice"\nvalues = [300, 5]\nsets.m_uu = [1.0, 2.0]\n',
+        "factors.k_m.sets.m_uu",
+        "unknown factor",
+    ),
+    (
+        '[factors.depth0]\ndist = "uniform"\nlow = 8.0\nhigh = 10.0\n[parameters]\ndepth0 = 5.0\n',
+        "parameters.depth0",
+        "also set",
+    ),
+    (
+        '[factors.depth0]\ndist = "uniform"\nlow = 8.0\nhigh = 10.0\n[limits.d_etaa]\nmax = 1.0\n',
+        "limits.d_etaa",
+        "unknown metric",
+    ),
     ("", "factors", "no factors"),
 ]
 
@@ -190,11 +208,14 @@ def test_bad_factor_tables_are_rejected_naming_the_key(info, factors, key, probl
     assert e.value.key == key and problem in e.value.problem, str(e.value)
 
 
-@pytest.mark.parametrize("run,factors,key", [
-    ("pulse_start = 0.3\n", '[factors.depth0]\nvalues = [8.0]\n', "run.pulse_start"),
-    ("", '[factors.pulse_start]\nvalues = [0.2, 0.3]\n', "factors.pulse_start"),
-    ("", '[factors.depth0]\nvalues = [8.0]\n[parameters]\npulse_start = 0.2\n', "parameters.pulse_start"),
-])
+@pytest.mark.parametrize(
+    "run,factors,key",
+    [
+        ("pulse_start = 0.3\n", "[factors.depth0]\nvalues = [8.0]\n", "run.pulse_start"),
+        ("", "[factors.pulse_start]\nvalues = [0.2, 0.3]\n", "factors.pulse_start"),
+        ("", "[factors.depth0]\nvalues = [8.0]\n[parameters]\npulse_start = 0.2\n", "parameters.pulse_start"),
+    ],
+)
 def test_the_old_name_pulse_start_is_refused_naming_its_new_name(info, run, factors, key):
     text = '[design]\nkind = "grid"\n[run]\nstep = 0.01\nend = 0.9\n' + run + factors
     with pytest.raises(StudyError) as e:
@@ -222,20 +243,23 @@ BAD_TOP = [
 
 @pytest.mark.parametrize("design,key,problem", BAD_TOP, ids=[b[0].split("\n")[1] for b in BAD_TOP])
 def test_bad_designs_are_rejected_naming_the_key(info, design, key, problem):
-    text = design + '[run]\nstep = 0.01\nend = 0.9\n[factors.depth0]\nvalues = [8.0]\n'
+    text = design + "[run]\nstep = 0.01\nend = 0.9\n[factors.depth0]\nvalues = [8.0]\n"
     with pytest.raises(StudyError) as e:
         study(text, info)
     assert e.value.key == key and problem in e.value.problem, str(e.value)
 
 
-@pytest.mark.parametrize("run,factor,key", [
-    ("step = 0.01\n", "values = [8.0]", "run.end"),
-    ("step = -0.01\nend = 0.9\n", "values = [8.0]", "run.step"),
-    ("step = 0.01\nend = 0.9\nfire_time = 1.0\n", "values = [8.0]", "run.fire_time"),
-    ("step = 0.01\nend = 0.9\n", "values = []", "factors.depth0.values"),
-    ("step = 0.01\nend = 0.9\n", "low = 8.0\nhigh = 9.0\nn = 0", "factors.depth0.n"),
-    ("step = 0.01\nend = 0.9\n", 'dist = "uniform"\nlow = 8.0\nhigh = 9.0', "factors.depth0.dist"),
-])
+@pytest.mark.parametrize(
+    "run,factor,key",
+    [
+        ("step = 0.01\n", "values = [8.0]", "run.end"),
+        ("step = -0.01\nend = 0.9\n", "values = [8.0]", "run.step"),
+        ("step = 0.01\nend = 0.9\nfire_time = 1.0\n", "values = [8.0]", "run.fire_time"),
+        ("step = 0.01\nend = 0.9\n", "values = []", "factors.depth0.values"),
+        ("step = 0.01\nend = 0.9\n", "low = 8.0\nhigh = 9.0\nn = 0", "factors.depth0.n"),
+        ("step = 0.01\nend = 0.9\n", 'dist = "uniform"\nlow = 8.0\nhigh = 9.0', "factors.depth0.dist"),
+    ],
+)
 def test_bad_grids_and_runs_are_rejected_before_any_case(info, fmu_path, tmp_path, run, factor, key):
     text = f'[design]\nkind = "grid"\n[run]\n{run}[factors.depth0]\n{factor}\n'
     p = tmp_path / "bad.toml"
@@ -249,15 +273,19 @@ def test_bad_grids_and_runs_are_rejected_before_any_case(info, fmu_path, tmp_pat
 
 # ---------------------------------------------------------------- cases
 
+
 def test_metric_columns_are_the_fmus_discrete_outputs(info, fmu_path):
     with __import__("zipfile").ZipFile(fmu_path) as z:
         root = ET.fromstring(z.read("modelDescription.xml"))
-    discrete = [v.get("name") for v in root.iter("ScalarVariable")
-                if v.get("causality") == "output" and v.get("variability") == "discrete"]
+    discrete = [
+        v.get("name")
+        for v in root.iter("ScalarVariable")
+        if v.get("causality") == "output" and v.get("variability") == "discrete"
+    ]
     assert discrete and [m.name for m in info.metrics] == discrete
     plan = make_plan(study(mc(cases=2), info))
     names = plan.schema.names
-    assert names[names.index("M_elev_trim") + 1:][:len(discrete)] == discrete
+    assert names[names.index("M_elev_trim") + 1 :][: len(discrete)] == discrete
 
 
 def test_communication_points_land_on_the_pulse_edges():
@@ -348,8 +376,16 @@ def test_external_scheduler_any_order_and_fmu_sent_as_bytes(info, src, fmu_path,
     text = mc(cases=30, seed=2)
     plan = make_plan(study(text, info))
     serial = serial_results(plan, src, order=list(reversed(range(plan.n))))
-    r = run(text, info, tmp_path, scheduler=cluster, fmu=fmu_path, batch=7,
-            order=np.random.default_rng(4).permutation(plan.n), report=False)
+    r = run(
+        text,
+        info,
+        tmp_path,
+        scheduler=cluster,
+        fmu=fmu_path,
+        batch=7,
+        order=np.random.default_rng(4).permutation(plan.n),
+        report=False,
+    )
     assert_same(serial, r.table)
 
 
@@ -360,7 +396,7 @@ def test_interrupted_sweep_resumes_with_every_case_once(info, src, fmu_path, tmp
     parts = sorted((tmp_path / "parts").glob("part-*.parquet"))
     assert not r1.complete and r1.ran == 30 and len(parts) == 3
     assert not (tmp_path / "results.parquet").exists()
-    parts[1].unlink()                                  # a part lost
+    parts[1].unlink()  # a part lost
     (tmp_path / "parts" / "part-x.parquet.123.tmp").write_bytes(b"half a file")  # a write cut short
     r2 = run(text, info, tmp_path, scheduler=cluster, fmu=fmu_path, batch=10)
     assert r2.complete and r2.skipped == 20 and r2.ran == 20
@@ -435,7 +471,7 @@ def test_cases_the_fmu_rejects_are_recorded_and_the_rest_complete(info, src, fmu
 
 
 def test_an_invalid_pulse_is_a_failed_case_not_a_crash(info, src):
-    text = mc(cases=30, seed=5).replace('low = 0.05\nhigh = 0.07', 'low = -0.02\nhigh = 0.07')
+    text = mc(cases=30, seed=5).replace("low = 0.05\nhigh = 0.07", "low = -0.02\nhigh = 0.07")
     t = serial_results(make_plan(study(text, info)), src).to_pylist()
     bad = [r for r in t if r["pulse_duration"] < 1e-6]
     assert bad and len(bad) < len(t)
@@ -450,6 +486,7 @@ def test_a_worker_reinstantiates_when_reset_fails(info, src, monkeypatch):
     from fmpy.fmi2 import FMU2Slave
 
     from uuvtmv import runner
+
     plan = make_plan(study(mc(cases=6, seed=1), info))
     ref = serial_results(plan, src)
     runner._local.instances = {}
@@ -470,6 +507,7 @@ def test_a_worker_reinstantiates_when_reset_fails(info, src, monkeypatch):
 
 
 # ---------------------------------------------------------------- the command line
+
 
 def test_cli_sweep_report_and_a_bad_study(fmu_path, tmp_path):
     text = """
@@ -496,12 +534,26 @@ min = -0.005
     cmd = [exe] if os.path.exists(exe) else [sys.executable, "-m", "uuvtmv.cli"]
     env = dict(os.environ, PYTHONPATH=os.path.join(ROOT, "python"))
     out = tmp_path / "out"
-    r = subprocess.run(cmd + ["sweep", str(p), "--workers", "2", "--out", str(out), "--fmu", fmu_path, "--quiet"],
-                       capture_output=True, text=True, env=env, timeout=120)
+    r = subprocess.run(
+        cmd + ["sweep", str(p), "--workers", "2", "--out", str(out), "--fmu", fmu_path, "--quiet"],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=120,
+    )
     assert r.returncode == 0, r.stderr
     assert "12 ok, 0 failed" in r.stdout
-    for f in ("results.parquet", "summary.json", "summary.txt", "design.parquet", "manifest.json",
-              "plots/histograms.png", "plots/surface.png", "plots/exceedance.png", "plots/sensitivity.png"):
+    for f in (
+        "results.parquet",
+        "summary.json",
+        "summary.txt",
+        "design.parquet",
+        "manifest.json",
+        "plots/histograms.png",
+        "plots/surface.png",
+        "plots/exceedance.png",
+        "plots/sensitivity.png",
+    ):
         assert (out / f).exists(), f
     summary = (out / "summary.txt").read_text()
     js = json.loads((out / "summary.json").read_text(), parse_constant=lambda c: pytest.fail(f"{c} in JSON"))
@@ -518,14 +570,20 @@ min = -0.005
     r = subprocess.run(cmd + ["report", str(out)], capture_output=True, text=True, env=env, timeout=120)
     assert r.returncode == 0 and "12 cases: 12 ok, 0 failed" in r.stdout, r.stderr
     p.write_text(text.replace("[factors.depth0]", "[factors.depht0]"))
-    r = subprocess.run(cmd + ["sweep", str(p), "--workers", "2", "--out", str(tmp_path / "o2"), "--fmu", fmu_path],
-                       capture_output=True, text=True, env=env, timeout=120)
+    r = subprocess.run(
+        cmd + ["sweep", str(p), "--workers", "2", "--out", str(tmp_path / "o2"), "--fmu", fmu_path],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=120,
+    )
     assert r.returncode == 2 and "factors.depht0: unknown factor" in r.stderr
     assert not (tmp_path / "o2").exists()
 
 
 def test_wilson_interval():
     from uuvtmv.stats import wilson
+
     lo, hi = wilson(0, 100)
     assert lo == 0.0 and abs(hi - 0.03699) < 1e-4
     lo, hi = wilson(50, 100)

@@ -36,9 +36,11 @@ def src(fmu_path):
 def both(plan, src, batch=500):
     """(FMPy, compiled) results of every case of `plan`, in batches."""
     import pyarrow as pa
+
     ref = serial_results(plan, src)
-    parts = [run_serial_batch(plan, src, list(range(k, min(plan.n, k + batch))), "compiled")
-             for k in range(0, plan.n, batch)]
+    parts = [
+        run_serial_batch(plan, src, list(range(k, min(plan.n, k + batch))), "compiled") for k in range(0, plan.n, batch)
+    ]
     return ref, pa.concat_tables(parts).sort_by("case")
 
 
@@ -72,7 +74,7 @@ def test_rejected_cases_carry_the_fmus_message_as_with_fmpy(info, src):
 
 
 def test_an_invalid_pulse_fails_its_case_with_the_same_message(info, src):
-    text = mc(cases=30, seed=5).replace('low = 0.05\nhigh = 0.07', 'low = -0.02\nhigh = 0.07')
+    text = mc(cases=30, seed=5).replace("low = 0.05\nhigh = 0.07", "low = -0.02\nhigh = 0.07")
     plan = make_plan(study(text, info))
     ref, got = both(plan, src, batch=9)
     msgs = got.column("message").to_pylist()
@@ -81,24 +83,33 @@ def test_an_invalid_pulse_fails_its_case_with_the_same_message(info, src):
     assert_same(ref, got)
 
 
-def test_a_batch_whose_worker_dies_is_retried_once_then_recorded_as_failed(info, src, fmu_path, tmp_path,
-                                                                          monkeypatch):
+def test_a_batch_whose_worker_dies_is_retried_once_then_recorded_as_failed(info, src, fmu_path, tmp_path, monkeypatch):
     text = mc(cases=24, seed=6)
     plan = make_plan(study(text, info))
     ref = serial_results(plan, src)
     monkeypatch.setenv(CRASH_ENV, "9")  # the workers inherit it: whoever runs case 9 is killed
     pp = os.environ.get("PYTHONPATH", "")
     monkeypatch.setenv("PYTHONPATH", os.path.join(ROOT, "python") + (os.pathsep + pp if pp else ""))
-    r = sweep(None, str(tmp_path), study=study(text, info), study_text=text, progress=False, workers=2,
-              fmu=fmu_path, batch=4, report=False, runner="compiled")
+    r = sweep(
+        None,
+        str(tmp_path),
+        study=study(text, info),
+        study_text=text,
+        progress=False,
+        workers=2,
+        fmu=fmu_path,
+        batch=4,
+        report=False,
+        runner="compiled",
+    )
     assert r.complete
     t = pq.read_table(tmp_path / "results.parquet")
     assert t.column("case").to_pylist() == list(range(24))  # every case once
     lost = [row for row in t.to_pylist() if row["status"] != "ok"]
     assert [row["case"] for row in lost] == [8, 9, 10, 11]  # only the batch holding case 9
-    assert all(row["message"].startswith("BatchLost: the batch failed twice") and row["d_eta"] is None
-               for row in lost)
+    assert all(row["message"].startswith("BatchLost: the batch failed twice") and row["d_eta"] is None for row in lost)
     keep = np.array([c not in (8, 9, 10, 11) for c in range(24)])
     import pyarrow as pa
+
     assert_same(ref.filter(pa.array(keep)), t.filter(pa.array(keep)))
     assert r.summary["failed"] == 4
