@@ -10,42 +10,63 @@
 //! bad-call table and random call sequence as the plant, which shows that the layer
 //! is generic.
 
+use fmi_export::records::{self, Range};
 use fmi_export::{
-    Causality, DefaultExperiment, Experiment, InstantiateContext, Logger, Model, ModelError,
-    ModelInfo, StepError, VarType, Variable,
+    record_variables, Causality, DefaultExperiment, Experiment, InstantiateContext, Logger, Model,
+    ModelError, ModelInfo, StepError, VarType, Variable,
 };
 use serde::{Deserialize, Serialize};
 
+records::record! {
+    /// The lag's parameters.
+    #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+    pub struct Params {
+        /// Time constant τ.
+        tau: f64 = 0.5, unit "s", range Range::open_closed(0.0, 1e6);
+        /// Static gain k.
+        k: f64 = 2.0, unit "1", range Range::closed(-1e6, 1e6);
+        /// Initial output y0.
+        y0: f64 = 0.0, range Range::closed(-1e12, 1e12);
+    }
+}
+
+records::record! {
+    /// The lag's input.
+    #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+    pub struct Inputs {
+        /// Input u.
+        u: f64 = 0.0, range Range::closed(-1e6, 1e6);
+    }
+}
+
+/// Value references of the parameters, by name.
+pub const PARAMETER_VRS: &[(u32, &str)] = &[(0, "tau"), (1, "k"), (2, "y0")];
+/// Value references of the inputs, by name.
+pub const INPUT_VRS: &[(u32, &str)] = &[(3, "u")];
+
 /// Parameters, input and state of the lag.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct Lag {
-    /// Time constant τ, s.
-    pub tau: f64,
-    /// Static gain k.
-    pub k: f64,
-    /// Initial output y0.
-    pub y0: f64,
-    /// Input u.
-    pub u: f64,
+    /// Parameters.
+    pub params: Params,
+    /// Input.
+    pub inputs: Inputs,
     /// Output y.
     pub y: f64,
 }
 
-impl Default for Lag {
-    fn default() -> Self {
-        Self {
-            tau: 0.5,
-            k: 2.0,
-            y0: 0.0,
-            u: 0.0,
-            y: 0.0,
-        }
-    }
+fn edit_params(m: &mut Lag, f: &dyn Fn(&mut Params)) {
+    f(&mut m.params)
+}
+
+fn edit_inputs(m: &mut Lag, f: &dyn Fn(&mut Inputs)) {
+    f(&mut m.inputs)
 }
 
 impl Model for Lag {
     type State = Lag;
-    const STATE_VERSION: u32 = 1;
+    // 2: parameters and input as declared records.
+    const STATE_VERSION: u32 = 2;
 
     fn info() -> ModelInfo {
         ModelInfo {
@@ -65,40 +86,23 @@ impl Model for Lag {
     }
 
     fn variables() -> Vec<Variable<Self>> {
-        let d = Lag::default();
-        vec![
-            Variable::new(0, "tau", VarType::Real, Causality::Parameter, |m: &Lag| {
-                m.tau
-            })
-            .unit("s", "")
-            .describe("Time constant (> 0)")
-            .range(Some(0.0), None)
-            .check(|v| {
-                if v > 0.0 {
-                    Ok(())
-                } else {
-                    Err("must be > 0".into())
-                }
-            })
-            .start(d.tau)
-            .setter(|m, v| m.tau = v),
-            Variable::new(1, "k", VarType::Real, Causality::Parameter, |m: &Lag| m.k)
-                .unit("1", "")
-                .describe("Static gain")
-                .start(d.k)
-                .setter(|m, v| m.k = v),
-            Variable::new(2, "y0", VarType::Real, Causality::Parameter, |m: &Lag| m.y0)
-                .describe("Initial output")
-                .start(d.y0)
-                .setter(|m, v| m.y0 = v),
-            Variable::new(3, "u", VarType::Real, Causality::Input, |m: &Lag| m.u)
-                .describe("Input (|u| <= 1e6)")
-                .range(Some(-1e6), Some(1e6))
-                .start(d.u)
-                .setter(|m, v| m.u = v),
+        let mut v = record_variables(
+            PARAMETER_VRS,
+            Causality::Parameter,
+            |m: &Lag| &m.params,
+            edit_params,
+        );
+        v.extend(record_variables(
+            INPUT_VRS,
+            Causality::Input,
+            |m: &Lag| &m.inputs,
+            edit_inputs,
+        ));
+        v.push(
             Variable::new(4, "y", VarType::Real, Causality::Output, |m: &Lag| m.y)
                 .describe("Output"),
-        ]
+        );
+        v
     }
 
     fn instantiate(_ctx: &InstantiateContext<'_>, _log: &Logger<'_>) -> Result<Self, ModelError> {
@@ -110,7 +114,7 @@ impl Model for Lag {
         _experiment: &Experiment,
         _log: &Logger<'_>,
     ) -> Result<(), ModelError> {
-        self.y = self.y0;
+        self.y = self.params.y0;
         Ok(())
     }
 
@@ -121,13 +125,13 @@ impl Model for Lag {
         _experiment: &Experiment,
         _log: &Logger<'_>,
     ) -> Result<(), ModelError> {
-        self.y = self.y0;
+        self.y = self.params.y0;
         Ok(())
     }
 
     fn do_step(&mut self, _t: f64, h: f64, _log: &Logger<'_>) -> Result<(), StepError> {
-        let target = self.k * self.u;
-        self.y = target + (self.y - target) * (-h / self.tau).exp();
+        let target = self.params.k * self.inputs.u;
+        self.y = target + (self.y - target) * (-h / self.params.tau).exp();
         Ok(())
     }
 
@@ -140,10 +144,16 @@ impl Model for Lag {
     }
 
     fn validate_state(s: &Lag) -> Result<(), String> {
-        if [s.tau, s.k, s.y0, s.u, s.y].iter().all(|v| v.is_finite()) && s.tau > 0.0 {
+        s.params
+            .check_fields()
+            .map_err(|(name, v, why)| format!("parameter `{name}` = {v} {why}"))?;
+        s.inputs
+            .check_fields()
+            .map_err(|(name, v, why)| format!("input `{name}` = {v} {why}"))?;
+        if s.y.is_finite() {
             Ok(())
         } else {
-            Err("values must be finite and tau > 0".into())
+            Err(format!("y = {} must be finite", s.y))
         }
     }
 
@@ -153,3 +163,14 @@ impl Model for Lag {
 }
 
 fmi_export::export_fmu!(Lag);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_declared_field_has_one_value_reference() {
+        fmi_export::check_record_map::<Params>(PARAMETER_VRS).unwrap();
+        fmi_export::check_record_map::<Inputs>(INPUT_VRS).unwrap();
+    }
+}

@@ -74,17 +74,17 @@ records::record! {
         /// Tube bottom o_C in the UUV body frame B, y [assumed, calibrated to Table 5].
         y_sp: f64 = -0.681, unit "m", range Range::closed(-1e3, 1e3);
         /// Stowed TMV CoM distance s0 from the tube bottom along the tube axis [paper Table 4].
-        s0: f64 = 0.8866, unit "m", range Range::POSITIVE;
+        s0: f64 = 0.8866, unit "m", range Range::open_closed(0.0, 1e3);
         /// Tube length, bottom to mouth [assumed: nose flush with the mouth at s0].
         tube_length: f64 = 1.6131, unit "m", range Range::open_closed(0.0, 1e3);
         /// TMV length L_t [assumed].
         tmv_length: f64 = 1.453, unit "m", range Range::open_closed(0.0, 1e3);
         /// TMV CoM measured from its tail along its axis [assumed: mid-length].
-        tmv_cg: f64 = 0.7265, unit "m", range Range::POSITIVE;
+        tmv_cg: f64 = 0.7265, unit "m", range Range::open_closed(0.0, 1e3);
         /// TMV diameter d_t [assumed].
         tmv_diameter: f64 = 0.1131, unit "m", range Range::open_closed(0.0, 1e2);
         /// UUV hydrodynamic reference area S [paper Table 4].
-        S_ref: f64 = 1.7671, unit "m2", range Range::POSITIVE;
+        S_ref: f64 = 1.7671, unit "m2", range Range::open_closed(0.0, 1e4);
         /// UUV hull length, the envelope the tube, its mouth and the tank must lie in and
         /// the validity checks use (a cylinder centred on the CoM); `l_ref` is only the
         /// coefficients' reference length [paper Table 4: l = 5 m].
@@ -94,12 +94,12 @@ records::record! {
         /// D = 1.5 m].
         hull_diameter: f64 = 1.5, unit "m", range Range::open_closed(0.0, 1e2);
         /// UUV hydrodynamic reference length l [paper Table 4].
-        l_ref: f64 = 5.0, unit "m", range Range::POSITIVE;
+        l_ref: f64 = 5.0, unit "m", range Range::open_closed(0.0, 1e3);
         /// UUV displaced volume V_u [paper Table 4].
-        V_u: f64 = 7.169, unit "m3", range Range::NON_NEGATIVE;
+        V_u: f64 = 7.169, unit "m3", range Range::closed(0.0, 1e6);
         /// UUV drag coefficient C_Q0 of C_Q(α) = C_Q0 + C_Qa α + C_Qa2 α²; drag opposes
         /// the motion, so ≥ 0 [calibrated].
-        C_Q0: f64 = 0.07, unit "1", range Range::NON_NEGATIVE;
+        C_Q0: f64 = 0.07, unit "1", range Range::closed(0.0, 1e2);
         /// UUV drag coefficient C_Qa (per rad) [calibrated].
         C_Qa: f64 = 0.0, unit "1/rad", range Range::closed(-1e3, 1e3);
         /// UUV drag coefficient C_Qa2 (per rad²) [calibrated].
