@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="UuvTmvSeparation" guid="{1d2f4452-db15-1173-543f-92b37c5ac479}" description="Coupled planar dynamics of a UUV ejecting a trans-medium vehicle through a launch tube (Chen et al., Drones 2024, 8, 533)" generationTool="uuv-tmv-fmu 0.2.0 on fmi-export" version="0.2.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="UuvTmvSeparation" guid="{0d5fa208-d38f-079f-dc15-004743054300}" description="Coupled planar dynamics of a UUV ejecting a trans-medium vehicle through a launch tube (Chen et al., Drones 2024, 8, 533)" generationTool="uuv-tmv-fmu 0.2.0 on fmi-export" version="0.2.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="UuvTmvSeparation" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="kg.m">
@@ -101,7 +101,7 @@
       <Real unit="m" min="-1000.0" max="1000.0" start="-0.681"/>
     </ScalarVariable>
     <ScalarVariable name="s0" valueReference="7" description="Stowed TMV CoM distance s0 from the tube bottom along the tube axis [paper Table 4]." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" min="0.0" start="0.8866"/>
+      <Real unit="m" min="0.0" max="1000.0" start="0.8866"/>
     </ScalarVariable>
     <ScalarVariable name="tube_length" valueReference="8" description="Tube length, bottom to mouth [assumed: nose flush with the mouth at s0]." causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0.0" max="1000.0" start="1.6131"/>
@@ -110,22 +110,22 @@
       <Real unit="m" min="0.0" max="1000.0" start="1.453"/>
     </ScalarVariable>
     <ScalarVariable name="tmv_cg" valueReference="10" description="TMV CoM measured from its tail along its axis [assumed: mid-length]." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" min="0.0" start="0.7265"/>
+      <Real unit="m" min="0.0" max="1000.0" start="0.7265"/>
     </ScalarVariable>
     <ScalarVariable name="tmv_diameter" valueReference="11" description="TMV diameter d_t [assumed]." causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0.0" max="100.0" start="0.1131"/>
     </ScalarVariable>
     <ScalarVariable name="S_ref" valueReference="12" description="UUV hydrodynamic reference area S [paper Table 4]." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m2" min="0.0" start="1.7671"/>
+      <Real unit="m2" min="0.0" max="10000.0" start="1.7671"/>
     </ScalarVariable>
     <ScalarVariable name="l_ref" valueReference="13" description="UUV hydrodynamic reference length l [paper Table 4]." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" min="0.0" start="5.0"/>
+      <Real unit="m" min="0.0" max="1000.0" start="5.0"/>
     </ScalarVariable>
     <ScalarVariable name="V_u" valueReference="14" description="UUV displaced volume V_u [paper Table 4]." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m3" min="0.0" start="7.169"/>
+      <Real unit="m3" min="0.0" max="1000000.0" start="7.169"/>
     </ScalarVariable>
     <ScalarVariable name="C_Q0" valueReference="15" description="UUV drag coefficient C_Q0 of C_Q(α) = C_Q0 + C_Qa α + C_Qa2 α²; drag opposes the motion, so ≥ 0 [calibrated]." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" min="0.0" start="0.07"/>
+      <Real unit="1" min="0.0" max="100.0" start="0.07"/>
     </ScalarVariable>
     <ScalarVariable name="C_Qa" valueReference="16" description="UUV drag coefficient C_Qa (per rad) [calibrated]." causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/rad" min="-1000.0" max="1000.0" start="0.0"/>
