@@ -113,7 +113,8 @@ pub(crate) unsafe fn c_str(p: *const c_char) -> Option<String> {
     }
 }
 
-unsafe fn slice<'a, T>(p: *const T, n: size_t) -> Option<&'a [T]> {
+/// The C array of `n` elements at `p` (None for NULL with n > 0).
+pub(crate) unsafe fn slice<'a, T>(p: *const T, n: size_t) -> Option<&'a [T]> {
     if n == 0 {
         Some(&[])
     } else if p.is_null() {
@@ -124,7 +125,8 @@ unsafe fn slice<'a, T>(p: *const T, n: size_t) -> Option<&'a [T]> {
     }
 }
 
-unsafe fn slice_mut<'a, T>(p: *mut T, n: size_t) -> Option<&'a mut [T]> {
+/// The writable C array of `n` elements at `p` (None for NULL with n > 0).
+pub(crate) unsafe fn slice_mut<'a, T>(p: *mut T, n: size_t) -> Option<&'a mut [T]> {
     if n == 0 {
         Some(&mut [])
     } else if p.is_null() {

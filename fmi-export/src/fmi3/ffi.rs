@@ -14,7 +14,7 @@ use std::path::PathBuf;
 
 use super::types::*;
 use crate::create::{create, Request, ResourceArg};
-use crate::ffi::{c_str, c_string, fmu_state, guard, with_instance};
+use crate::ffi::{c_str, c_string, fmu_state, guard, slice, slice_mut, with_instance};
 use crate::instance::{allowed, Fmi3Options, Instance, ModelState, Res};
 use crate::logging::{LogSink, Status, LOG_STATUS_ERROR};
 use crate::model::Model;
@@ -39,28 +39,6 @@ pub unsafe fn with<M: Model>(
 ) -> fmi3Status {
     // fmi2Status and fmi3Status number OK..Fatal alike.
     unsafe { with_instance::<M>(c, func, f) as fmi3Status }
-}
-
-unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
-    if n == 0 {
-        Some(&[])
-    } else if p.is_null() {
-        None
-    } else {
-        // SAFETY: the caller provides n elements (FMI contract).
-        Some(unsafe { std::slice::from_raw_parts(p, n) })
-    }
-}
-
-unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
-    if n == 0 {
-        Some(&mut [])
-    } else if p.is_null() {
-        None
-    } else {
-        // SAFETY: the caller provides room for n elements (FMI contract).
-        Some(unsafe { std::slice::from_raw_parts_mut(p, n) })
-    }
 }
 
 /// The master's logMessage callback and environment.
