@@ -305,18 +305,13 @@ def run_bench(bench: Bench, workers: int = 1) -> list[ScenarioResult]:
     there is more than one scenario."""
     if workers <= 1 or len(bench.scenarios) <= 1:
         return [run_scenario(bench, sc) for sc in bench.scenarios]
-    import logging
+    from distributed import Client
 
-    from distributed import Client, LocalCluster
+    from .cluster import local_cluster
 
+    # The sweeps' local cluster: one thread per worker process, logs quiet.
     with (
-        LocalCluster(
-            n_workers=min(workers, len(bench.scenarios)),
-            threads_per_worker=1,
-            processes=True,
-            dashboard_address=":0",
-            silence_logs=logging.WARNING,
-        ) as cluster,
+        local_cluster(min(workers, len(bench.scenarios)), dashboard=False) as cluster,
         Client(cluster) as client,
     ):
         futures = [client.submit(run_scenario, bench, sc, pure=False) for sc in bench.scenarios]
