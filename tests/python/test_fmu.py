@@ -13,7 +13,11 @@ import pytest
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import fmi2Error
 
-from uuvtmv.driver import OUTPUTS, Plant, case_params, run_reference
+from uuvtmv.driver import FIRE_TIME, MASS_CASES, OUTPUTS, SCENARIO, Plant, case_params, run_reference
+
+# The paper's k_m = 5 pulse (data/paper.json).
+F_PULSE, T_ON = MASS_CASES[5]["f"], FIRE_TIME
+T_OFF = T_ON + SCENARIO["pulse_duration_s"]
 
 FMI2_CS_FUNCTIONS = """fmi2GetTypesPlatform fmi2GetVersion fmi2SetDebugLogging fmi2Instantiate fmi2FreeInstance
 fmi2SetupExperiment fmi2EnterInitializationMode fmi2ExitInitializationMode fmi2Terminate fmi2Reset
@@ -165,7 +169,7 @@ def _advance(p, t0, t1, h, f):
 
 
 def pulse(t):
-    return 145600.0 if 0.3 - 1e-12 <= t < 0.36 - 1e-12 else 0.0
+    return F_PULSE if T_ON - 1e-12 <= t < T_OFF - 1e-12 else 0.0
 
 
 def _trimmed(p):
@@ -301,7 +305,7 @@ def test_fmpy_simulate_fmu_with_an_input_table_reproduces_the_reference(fmu_path
     p.initialize()
     T, M = p.get("T_trim", "M_elev_trim")
     p.close()
-    rows = [(0.0, 0.0), (0.3, 0.0), (0.3, 145600.0), (0.36, 145600.0), (0.36, 0.0), (1.0, 0.0)]
+    rows = [(0.0, 0.0), (T_ON, 0.0), (T_ON, F_PULSE), (T_OFF, F_PULSE), (T_OFF, 0.0), (1.0, 0.0)]
     sig = np.array(
         [(t, f, T, M, 0.0, 0.0) for t, f in rows],
         dtype=[

@@ -21,7 +21,11 @@ def need(path):
         pytest.fail(f"{path} is missing: build it with `cargo run --release -p fmu-build`")
 
 
-def launcher_run(shape, force=145600.0, duration=0.06, fire_time=0.3, rise_time=0.005, step=1e-3, stop=0.5):
+# The paper's k_m = 5 pulse (data/paper.json).
+F_PULSE, T_PULSE = MASS_CASES[5]["f"], SCENARIO["pulse_duration_s"]
+
+
+def launcher_run(shape, force=F_PULSE, duration=T_PULSE, fire_time=FIRE_TIME, rise_time=0.005, step=1e-3, stop=0.5):
     """Steps of `step` that also land on the pulse edges; returns (impulse, f_sep samples)."""
     need(LAUNCHER)
     p = Plant(LAUNCHER, instance_name="launcher")
@@ -40,7 +44,7 @@ def launcher_run(shape, force=145600.0, duration=0.06, fire_time=0.3, rise_time=
 
 @pytest.mark.parametrize("shape, factor", [(0, 1.0), (1, 2.0 / math.pi)])
 def test_launcher_impulse_is_exact_on_the_edges(shape, factor):
-    f, T = 145600.0, 0.06
+    f, T = F_PULSE, T_PULSE
     impulse, _, fired = launcher_run(shape, force=f, duration=T, fire_time=0.3005)
     assert fired
     assert abs(impulse - factor * f * T) <= 1e-12 * factor * f * T, (impulse, factor * f * T)
@@ -48,11 +52,11 @@ def test_launcher_impulse_is_exact_on_the_edges(shape, factor):
 
 def test_launcher_trapezoid_impulse_and_rectangle_edges():
     impulse, _, _ = launcher_run(2, rise_time=0.005)
-    assert abs(impulse - 145600.0 * (0.06 - 0.005)) <= 1e-12 * 145600.0 * 0.055
+    assert abs(impulse - F_PULSE * (T_PULSE - 0.005)) <= 1e-12 * F_PULSE * (T_PULSE - 0.005)
     _, forces, _ = launcher_run(0)
-    on = [t for t, f in forces if f == 145600.0]
+    on = [t for t, f in forces if f == F_PULSE]
     assert abs(on[0] - 0.3) < 1e-12 and abs(on[-1] - 0.359) < 1e-12
-    assert all(f in (0.0, 145600.0) for _, f in forces)
+    assert all(f in (0.0, F_PULSE) for _, f in forces)
 
 
 def test_launcher_drives_the_plant_to_its_reference_metrics():
@@ -133,7 +137,7 @@ def test_launcher_table_shape_from_the_shipped_resources():
     imp_table, forces_table, fired = launcher_run(3)
     imp_trap, forces_trap, _ = launcher_run(2)
     assert fired
-    assert abs(imp_table - 145600.0 * 0.055) <= 1e-12 * 145600.0 * 0.055
+    assert abs(imp_table - F_PULSE * (T_PULSE - 0.005)) <= 1e-12 * F_PULSE * (T_PULSE - 0.005)
     assert all(abs(a - b) <= 1e-9 for (_, a), (_, b) in zip(forces_table, forces_trap))
 
 
