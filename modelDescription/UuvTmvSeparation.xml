@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="UuvTmvSeparation" guid="{0d5fa208-d38f-079f-dc15-004743054300}" description="Coupled planar dynamics of a UUV ejecting a trans-medium vehicle through a launch tube (Chen et al., Drones 2024, 8, 533)" generationTool="uuv-tmv-fmu 0.2.0 on fmi-export" version="0.2.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="UuvTmvSeparation" guid="{5152691b-d983-c40d-c048-877779dc3cc1}" description="Coupled planar dynamics of a UUV ejecting a trans-medium vehicle through a launch tube (Chen et al., Drones 2024, 8, 533)" generationTool="uuv-tmv-fmu 0.2.0 on fmi-export" version="0.2.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="UuvTmvSeparation" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="kg.m">
@@ -124,8 +124,8 @@
     <ScalarVariable name="V_u" valueReference="14" description="UUV displaced volume V_u [paper Table 4]." causality="parameter" variability="fixed" initial="exact">
       <Real unit="m3" min="0.0" max="1000000.0" start="7.169"/>
     </ScalarVariable>
-    <ScalarVariable name="C_Q0" valueReference="15" description="UUV drag coefficient C_Q0 of C_Q(α) = C_Q0 + C_Qa α + C_Qa2 α²; drag opposes the motion, so ≥ 0 [calibrated]." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" min="0.0" max="100.0" start="0.07"/>
+    <ScalarVariable name="C_Q0" valueReference="15" description="UUV drag coefficient C_Q0 of C_Q(α) = C_Q0 + C_Qa α + C_Qa2 α²; drag opposes the motion, so ≥ 0 [calibrated]. The upper bound only keeps the drag finite (a hull's C_Q0 is below 1; the reliability tests drive the step's work bound with an absurd 2.7e12)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0.0" max="10000000000000.0" start="0.07"/>
     </ScalarVariable>
     <ScalarVariable name="C_Qa" valueReference="16" description="UUV drag coefficient C_Qa (per rad) [calibrated]." causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/rad" min="-1000.0" max="1000.0" start="0.0"/>

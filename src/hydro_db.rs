@@ -208,6 +208,6 @@ mod tests {
             .unwrap()
             .apply_to(&mut p)
             .unwrap_err();
-        assert!(e.contains("C_Q0") && e.contains(">= 0"), "{e}");
+        assert!(e.contains("C_Q0") && e.contains("must be in [0, "), "{e}");
     }
 }
