@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Launcher" guid="{e2e47cb5-60a4-6e00-d9e1-61c6e21ae8a1}" description="Separation force f_sep(t) of the launch tube: one rectangular, half-sine, trapezoid or tabulated pulse" generationTool="fmu-launcher 0.1.0" version="0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Launcher" guid="{af408110-6792-1f23-7657-3e581d151164}" description="Separation force f_sep(t) of the launch tube: one rectangular, half-sine, trapezoid or tabulated pulse" generationTool="fmu-launcher 0.1.0" version="0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="Launcher" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="s">
@@ -22,8 +22,8 @@
     <ScalarVariable name="shape" valueReference="0" description="Pulse shape: rectangular (the paper's), half-sine, trapezoid, or the table resources/pulse_table.csv (time [s] since the start, force [N]; piecewise-linear). (0 rectangular, 1 half_sine, 2 trapezoid, 3 table)" causality="parameter" variability="fixed" initial="exact">
       <Integer min="0" max="3" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="pulse_force" valueReference="1" description="Peak force F [paper Table 3: the k_m = 5 pulse, 145600 N]." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="N" min="0.0" max="1000000000.0" start="145600.0"/>
+    <ScalarVariable name="pulse_force" valueReference="1" description="Peak force F, at most the plant's f_sep bound [paper Table 3: the k_m = 5 pulse, 145600 N]." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N" min="0.0" max="100000000.0" start="145600.0"/>
     </ScalarVariable>
     <ScalarVariable name="pulse_duration" valueReference="2" description="Pulse duration T (shape 3: the table's last time instead) [paper Table 3: 0.06 s]." causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="0.0" max="1000.0" start="0.06"/>
@@ -31,14 +31,14 @@
     <ScalarVariable name="rise_time" valueReference="3" description="Ramp time r of the trapezoid (2 r &lt;= T) [assumed]." causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="0.0" max="1000.0" start="0.005"/>
     </ScalarVariable>
-    <ScalarVariable name="fire_time" valueReference="4" description="The pulse fires at this time; a time before the start time disables the timer [paper §4.1: after 0.3 s of steady cruise]." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="s" min="-1000000000.0" max="1000000000.0" start="0.3"/>
+    <ScalarVariable name="fire_time" valueReference="4" description="The pulse fires at this time; a time before the start time disables the timer [paper §4.1: after 0.3 s of steady cruise]; within ±1e6 s (11 days)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" min="-1000000.0" max="1000000.0" start="0.3"/>
     </ScalarVariable>
     <ScalarVariable name="fire" valueReference="5" description="A rising edge at a communication point fires the pulse there (if not yet fired)." causality="input" variability="discrete">
       <Boolean start="false"/>
     </ScalarVariable>
-    <ScalarVariable name="f_ext" valueReference="6" description="Additional force summed into f_sep." causality="input" variability="continuous">
-      <Real unit="N" min="-1000000000.0" max="1000000000.0" start="0.0"/>
+    <ScalarVariable name="f_ext" valueReference="6" description="Additional force summed into f_sep (within the plant's f_sep range)." causality="input" variability="continuous">
+      <Real unit="N" min="-100000000.0" max="100000000.0" start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="f_sep" valueReference="7" description="Separation force at the end of the step (right-continuous at the pulse edges)" causality="output" variability="continuous">
       <Real unit="N"/>

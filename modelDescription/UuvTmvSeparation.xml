@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="UuvTmvSeparation" guid="{5152691b-d983-c40d-c048-877779dc3cc1}" description="Coupled planar dynamics of a UUV ejecting a trans-medium vehicle through a launch tube (Chen et al., Drones 2024, 8, 533)" generationTool="uuv-tmv-fmu 0.2.0 on fmi-export" version="0.2.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="UuvTmvSeparation" guid="{97044c3a-3074-7114-68c8-a4197a22a287}" description="Coupled planar dynamics of a UUV ejecting a trans-medium vehicle through a launch tube (Chen et al., Drones 2024, 8, 533)" generationTool="uuv-tmv-fmu 0.2.0 on fmi-export" version="0.2.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="UuvTmvSeparation" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="kg.m">
@@ -226,8 +226,8 @@
     <ScalarVariable name="alpha_fit_max" valueReference="95" description="Largest |α| of the UUV's hydrodynamic polynomials: beyond it the loads blend into the cross-flow model (`alpha_blend`, `C_dc`) and the flag `alpha_out_of_range` is raised (beyond the fitted data) [paper: the CFD α-sweep that C_Q, C_Y, C_M were fitted to spans ±15°; docs/physics.md]." causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad" displayUnit="deg" min="0.0" max="3.141592653589793" start="0.2617993877991494"/>
     </ScalarVariable>
-    <ScalarVariable name="Z_qdot" valueReference="110" description="UUV heave–pitch added-mass coupling Z_qdot = M_wdot (force along y_B per unit pitch acceleration; symmetric in potential flow; 0: none, as in the paper; `hydro-fit --apply` fills it from a PMM test)." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg.m" min="-1000000000.0" max="1000000000.0" start="0.0"/>
+    <ScalarVariable name="Z_qdot" valueReference="110" description="UUV heave–pitch added-mass coupling Z_qdot = M_wdot (force along y_B per unit pitch acceleration; symmetric in potential flow; 0: none, as in the paper; `hydro-fit --apply` fills it from a PMM test; bounded like `X_udot`, `Z_wdot`: up to 1e8 kg at a metre's lever)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg.m" min="-100000000.0" max="100000000.0" start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="tmv_added_mass" valueReference="111" description="TMV added mass on: cross-flow strip theory on its exited length while it leaves the tube, and its free-body added mass after the exit (off: none, as in the paper)." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>

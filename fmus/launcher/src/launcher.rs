@@ -23,15 +23,16 @@ records::record! {
         /// resources/pulse_table.csv (time [s] since the start, force [N];
         /// piecewise-linear).
         shape: Shape = Shape::Rectangular;
-        /// Peak force F [paper Table 3: the k_m = 5 pulse, 145600 N].
-        pulse_force: f64 = 145_600.0, unit "N", range Range::closed(0.0, 1e9);
+        /// Peak force F, at most the plant's f_sep bound [paper Table 3: the k_m = 5
+        /// pulse, 145600 N].
+        pulse_force: f64 = 145_600.0, unit "N", range Range::closed(0.0, 1e8);
         /// Pulse duration T (shape 3: the table's last time instead) [paper Table 3: 0.06 s].
         pulse_duration: f64 = 0.06, unit "s", range Range::open_closed(0.0, 1e3);
         /// Ramp time r of the trapezoid (2 r <= T) [assumed].
         rise_time: f64 = 0.005, unit "s", range Range::closed(0.0, 1e3);
         /// The pulse fires at this time; a time before the start time disables the
-        /// timer [paper §4.1: after 0.3 s of steady cruise].
-        fire_time: f64 = 0.3, unit "s", range Range::closed(-1e9, 1e9);
+        /// timer [paper §4.1: after 0.3 s of steady cruise]; within ±1e6 s (11 days).
+        fire_time: f64 = 0.3, unit "s", range Range::closed(-1e6, 1e6);
     }
 }
 
@@ -41,8 +42,8 @@ records::record! {
     pub struct Inputs {
         /// A rising edge at a communication point fires the pulse there (if not yet fired).
         fire: bool = false;
-        /// Additional force summed into f_sep.
-        f_ext: f64 = 0.0, unit "N", range Range::closed(-1e9, 1e9);
+        /// Additional force summed into f_sep (within the plant's f_sep range).
+        f_ext: f64 = 0.0, unit "N", range Range::closed(-1e8, 1e8);
     }
 }
 

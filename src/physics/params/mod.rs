@@ -125,8 +125,9 @@ records::record! {
         M_qdot: f64 = 0.0, unit "kg.m2", range Range::closed(-1e10, 0.0);
         /// UUV heave–pitch added-mass coupling Z_qdot = M_wdot (force along y_B per unit
         /// pitch acceleration; symmetric in potential flow; 0: none, as in the paper;
-        /// `hydro-fit --apply` fills it from a PMM test).
-        Z_qdot: f64 = 0.0, unit "kg.m", range Range::closed(-1e9, 1e9);
+        /// `hydro-fit --apply` fills it from a PMM test; bounded like `X_udot`, `Z_wdot`:
+        /// up to 1e8 kg at a metre's lever).
+        Z_qdot: f64 = 0.0, unit "kg.m", range Range::closed(-1e8, 1e8);
         /// The UUV's fitted C_M(α) already holds the steady Munk moment (steady CFD): the
         /// added mass's velocity wrench leaves out −(a22 − a11) u w while the hydrodynamics
         /// are on (off: the full Kirchhoff wrench, which counts it twice with steady-CFD
