@@ -381,17 +381,7 @@ pub unsafe fn set_values<M: Model, T: Copy>(
             let (Some(vrs), Some(vals)) = (slice(vr, nvr), slice(value, nvr)) else {
                 return Err(inst.error(format!("{func}: vr[] or value[] is NULL")));
             };
-            const ON_STACK: usize = 64;
-            if vals.len() <= ON_STACK {
-                let mut buf = [0.0; ON_STACK];
-                for (b, &v) in buf.iter_mut().zip(vals) {
-                    *b = conv(v);
-                }
-                inst.set(func, ty, vrs, &buf[..vals.len()])
-            } else {
-                let tmp: Vec<f64> = vals.iter().map(|&v| conv(v)).collect();
-                inst.set(func, ty, vrs, &tmp)
-            }
+            inst.set_converted(func, ty, vrs, vals, conv)
         })
     }
 }

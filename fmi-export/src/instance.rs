@@ -456,6 +456,30 @@ impl<M: Model> Instance<M> {
         Ok(())
     }
 
+    /// [`set`](Self::set) from the master's values of their C type, each converted by
+    /// `conv`; up to 64 values go through a buffer on the stack, so a closed loop's
+    /// setReal allocates nothing.
+    pub fn set_converted<T: Copy>(
+        &mut self,
+        func: &str,
+        ty: VarType,
+        vrs: &[u32],
+        values: &[T],
+        conv: fn(T) -> f64,
+    ) -> Res<()> {
+        const ON_STACK: usize = 64;
+        if values.len() <= ON_STACK {
+            let mut buf = [0.0; ON_STACK];
+            for (b, &v) in buf.iter_mut().zip(values) {
+                *b = conv(v);
+            }
+            self.set(func, ty, vrs, &buf[..values.len()])
+        } else {
+            let tmp: Vec<f64> = values.iter().map(|&v| conv(v)).collect();
+            self.set(func, ty, vrs, &tmp)
+        }
+    }
+
     /// fmi2Set*: all values are checked before any is applied, so a bad call changes
     /// nothing.
     pub fn set(&mut self, func: &str, ty: VarType, vrs: &[u32], values: &[f64]) -> Res<()> {
