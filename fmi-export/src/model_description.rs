@@ -8,7 +8,7 @@ use std::fmt::Write;
 use sha2::{Digest, Sha256};
 
 use crate::logging::LAYER_CATEGORIES;
-use crate::model::Model;
+use crate::model::{Model, ModelInfo};
 use crate::variable::{Causality, UnitDef, VarType, Variability, Variable, SI_UNITS};
 
 const GUID_PLACEHOLDER: &str = "@GUID@";
@@ -37,6 +37,22 @@ pub fn unit_table<M: Model>() -> Vec<UnitDef> {
     units
 }
 
+/// The header's optional attributes (` version="…" author="…" license="…"`), those the
+/// model gives, for both FMI versions.
+pub(crate) fn optional_attributes(info: &ModelInfo) -> String {
+    let mut out = String::new();
+    for (attr, value) in [
+        ("version", info.version),
+        ("author", info.author),
+        ("license", info.license),
+    ] {
+        if !value.is_empty() {
+            let _ = write!(out, r#" {attr}="{}""#, escape(value));
+        }
+    }
+    out
+}
+
 fn render<M: Model>(vars: &[Variable<M>], guid: &str) -> String {
     let info = M::info();
     let units = unit_table::<M>();
@@ -48,15 +64,7 @@ fn render<M: Model>(vars: &[Variable<M>], guid: &str) -> String {
         escape(info.description),
         escape(&info.generation_tool)
     );
-    for (attr, value) in [
-        ("version", info.version),
-        ("author", info.author),
-        ("license", info.license),
-    ] {
-        if !value.is_empty() {
-            let _ = write!(header, r#" {attr}="{}""#, escape(value));
-        }
-    }
+    header.push_str(&optional_attributes(&info));
     let _ = writeln!(
         x,
         r#"{header} variableNamingConvention="flat" numberOfEventIndicators="0">"#

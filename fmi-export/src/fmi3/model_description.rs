@@ -59,15 +59,7 @@ fn render<M: Model>(vars: &[Variable<M>], token: &str) -> String {
         escape(info.description),
         escape(&info.generation_tool)
     );
-    for (attr, value) in [
-        ("version", info.version),
-        ("author", info.author),
-        ("license", info.license),
-    ] {
-        if !value.is_empty() {
-            let _ = write!(header, r#" {attr}="{}""#, escape(value));
-        }
-    }
+    header.push_str(&crate::model_description::optional_attributes(&info));
     let _ = writeln!(x, r#"{header} variableNamingConvention="flat">"#);
     let state = info.can_get_and_set_state;
     let early = info.might_return_early;
