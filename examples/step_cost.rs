@@ -6,9 +6,10 @@
 //!   in the loop sets it;
 //!
 //! and, per step, the right-hand-side evaluations and the wall time (best of the
-//! repeats, `Instant` around the whole run); with `STEP_COST_STATE=1` also the metrics
-//! and the final state, to compare two builds bit for bit. For instruction counts run one mode under
-//! callgrind with two repeat counts and take the difference (the set-up cancels):
+//! repeats, `Instant` around the whole run), and how many steps each integration method
+//! took; with `STEP_COST_STATE=1` also the metrics and the final state, to compare two
+//! builds bit for bit. For instruction counts run one mode under callgrind with two
+//! repeat counts and take the difference (the set-up cancels):
 //!
 //! ```text
 //! cargo build --release --example step_cost
@@ -79,6 +80,14 @@ fn main() {
                 c.n_rhs,
                 c.n_accepted,
                 c.n_rejected
+            );
+            println!(
+                "  low-order steps: Bogacki-Shampine 3(2) {} accepted, {} rejected; Dormand-Prince 5(4) {} accepted, {} rejected; Dormand-Prince 8(5,3) {}",
+                c.n_bs3,
+                c.n_bs3_rejected,
+                c.n_dp5,
+                c.n_dp5_rejected,
+                c.n_accepted - c.n_bs3 - c.n_dp5
             );
             if std::env::var_os("STEP_COST_STATE").is_some() {
                 let m = plant.metrics();

@@ -1,13 +1,26 @@
 //! Error-controlled explicit Runge–Kutta integration: Dormand–Prince 8(5,3) with its
-//! 7th-order dense output (Hairer, Nørsett & Wanner, *Solving Ordinary Differential
-//! Equations I*, §II.10; the algorithm of Hairer's `dop853`).
+//! 7th-order dense output for the natural steps (Hairer, Nørsett & Wanner, *Solving
+//! Ordinary Differential Equations I*, §II.10; the algorithm of Hairer's `dop853`), and
+//! two cheap low-order pairs for steps clipped far below their natural size (a
+//! controller's communication points): Bogacki–Shampine 3(2) and Dormand–Prince 5(4).
+//!
+//! Throughout, t and h are in s, y_i in the unit of state component i and f_i in that
+//! unit per second; N is the number of components and the error is measured in the scale
+//!
+//! ```text
+//! sc_i = atol + rtol max(|y_i|, |y_new,i|)      (unit of component i)
+//! ```
+//!
+//! so that err (dimensionless) ≤ 1 accepts a step.
+//!
+//! # Natural steps: Dormand–Prince 8(5,3)
 //!
 //! One accepted step from (t, y) with f0 = f(t, y):
 //!
 //! ```text
 //! k_0 = f0,  k_i = f(t + c_i h, y + h Σ_{j<i} a_ij k_j)  (i = 1..11)
 //! y_new = y + h Σ_{j<12} b_j k_j,                 k_12 = f(t + h, y_new)  (FSAL)
-//! err = |h| ‖e5·k/sc‖² / sqrt(N (‖e5·k/sc‖² + 0.01 ‖e3·k/sc‖²)),  sc_i = atol + rtol max(|y_i|, |y_new,i|)
+//! err = |h| ‖e5·k/sc‖² / sqrt(N (‖e5·k/sc‖² + 0.01 ‖e3·k/sc‖²))
 //! ```
 //!
 //! accepted when err ≤ 1; the next step is h·clamp(0.9 err^(−1/8), 0.2, 10).
@@ -17,6 +30,56 @@
 //! where the inputs change (a controller's communication point) does not pay for it.
 //! The dense output costs three more evaluations (and k_12) and is built only when asked
 //! for (the event locator needs it only in steps where an event function changes sign).
+//!
+//! # Short clipped steps: Bogacki–Shampine 3(2), then Dormand–Prince 5(4)
+//!
+//! A step that must land on the caller's `t_end` with a span s = t_end − t of at most
+//! [`LOW_ORDER_FRACTION`] = 1/4 of the 8th-order proposal h_prop is first tried over the
+//! whole span with a low-order pair; each has the first-same-as-last property, so its
+//! end derivative f(t + s, y_new) is its last stage and comes free. Bogacki–Shampine
+//! 3(2) (Bogacki & Shampine 1989), 3 evaluations:
+//!
+//! ```text
+//! k_1 = f0,  k_2 = f(t + s/2, y + (s/2) k_1),  k_3 = f(t + 3s/4, y + (3s/4) k_2)
+//! y_new = y + s (2/9 k_1 + 1/3 k_2 + 4/9 k_3)                    (3rd order)
+//! k_4 = f(t + s, y_new)
+//! δ = s (−5/72 k_1 + 1/12 k_2 + 1/9 k_3 − 1/8 k_4)   (y_new less the 2nd-order ŷ)
+//! err = sqrt((1/N) Σ_i (δ_i / sc_i)²)
+//! ```
+//!
+//! Its dense output is the cubic Hermite interpolant on (y, f0) and (y_new, k_4), θ =
+//! (t' − t)/s:
+//!
+//! ```text
+//! y(t + θs) = (2θ³ − 3θ² + 1) y + (θ³ − 2θ² + θ) s f0 + (3θ² − 2θ³) y_new + (θ³ − θ²) s k_4
+//! ```
+//!
+//! Dormand–Prince 5(4) (Dormand & Prince 1980; Hairer's `dopri5`), 6 evaluations:
+//! k_1 = f0, k_i = f(t + c_i s, y + s Σ_{j<i} a_ij k_j) (i = 2..6), y_new = y + s Σ b_j k_j
+//! (5th order), k_7 = f(t + s, y_new), δ = s Σ_{j≤7} e_j k_j (the 5th-order solution less
+//! the 4th-order one), err as above. Its dense output is Shampine's 4th-order continuous
+//! extension, the same Hermite cubic plus θ²(1 − θ)² s Σ_j d_j k_j.
+//!
+//! The first pair whose err ≤ 1 gives the step; if both are rejected, the Dormand–Prince
+//! 8(5,3) attempt follows exactly as for any other step, so every accepted step meets the
+//! user's tolerance in the same scale. A low-order step leaves the 8th-order controller's
+//! proposal h_next alone: it says nothing about the natural step size, and a later
+//! unclipped step is taken as if the low-order steps had been Dormand–Prince 8(5,3) ones.
+//!
+//! Why 1/4: at 1/4 of the natural Dormand–Prince 8(5,3) step, Dormand–Prince 5(4) was
+//! accepted at every step of the reference scenario at rtol = 1e-9 (at 1/2 only in 10 of
+//! 16), and a rejected attempt costs 3 or 6 evaluations against the 11 of the attempt
+//! that follows. Bogacki–Shampine 3(2)'s error grows as s³, so its acceptance depends on
+//! the span itself more than on the ratio: at 1 ms and rtol = 1e-9 it passes before the
+//! release and after the exit (err ≈ 0.0002–0.04) and fails while the TMV slides out of
+//! the tube (err up to ≈ 200). After a rejection it is therefore skipped for the next 1,
+//! 2, 4, 8, then 16 short steps (doubling while it keeps failing, back to trying every
+//! step once it is accepted: [`Controller::bs3_skip`]).
+//!
+//! Cost of a short step, the fresh derivative at new inputs not counted: 3 evaluations
+//! (Bogacki–Shampine accepted), 6 (skipped, Dormand–Prince 5(4) accepted), 9 (both
+//! tried), 20 (both rejected, then 11 for Dormand–Prince 8(5,3)); f(t1, y1) is included
+//! in each low-order step and its dense output costs nothing more.
 
 #[allow(clippy::excessive_precision, clippy::unreadable_literal)]
 #[path = "dop853_tableau.rs"]
@@ -31,6 +94,144 @@ const MIN_FACTOR: f64 = 0.2;
 const MAX_FACTOR: f64 = 10.0;
 /// Rejected-step limit before giving up on one step.
 const MAX_REJECTIONS: u32 = 60;
+
+/// A step clipped to land on `t_end` with a span of at most this fraction of the
+/// 8th-order controller's proposal is first tried with the low-order pairs (see the
+/// module's documentation for the choice).
+pub const LOW_ORDER_FRACTION: f64 = 0.25;
+
+/// After its n-th rejection in a row (n = 1, 2, …) Bogacki–Shampine 3(2) is skipped for
+/// the next 2^min(n − 1, 4) short steps: at most 16.
+pub const BS3_MAX_BACKOFF: u32 = 4;
+
+/// An explicit embedded pair with the first-same-as-last property: stages k_0 = f0, …,
+/// k_{s−1} (s = `stages`), the solution y_new = y + h Σ_j a[s]_j k_j, and its end
+/// derivative k_fsal = f(t + h, y_new), kept in the step's k_12, which enters the error
+/// estimate. The tables are padded to the width of the step's stage array.
+struct Pair {
+    /// The stages before the end derivative, k_0 = f0 included: the evaluations of an
+    /// attempt, the end derivative included, number the same.
+    stages: usize,
+    /// Nodes c_i of the stages (entry 0 for k_0).
+    c: [f64; 6],
+    /// Rows 1 … s − 1: the stages' coefficients a_ij; row s: the solution's weights b_j.
+    a: [[f64; 16]; 7],
+    /// Error weights e_j = b_j − b̂_j (the solution's weights less the embedded lower
+    /// order's), entry 12 for k_fsal.
+    e: [f64; 16],
+}
+
+/// A table row from its first six entries.
+const fn row(v: [f64; 6]) -> [f64; 16] {
+    let mut r = [0.0; 16];
+    let mut i = 0;
+    while i < 6 {
+        r[i] = v[i];
+        i += 1;
+    }
+    r
+}
+
+/// `row(v)` with entry 12 (k_fsal) set.
+const fn row_fsal(v: [f64; 6], fsal: f64) -> [f64; 16] {
+    let mut r = row(v);
+    r[12] = fsal;
+    r
+}
+
+/// Bogacki–Shampine 3(2) (P. Bogacki, L. F. Shampine, *Appl. Math. Lett.* 2 (1989) 321).
+const BS3: Pair = Pair {
+    stages: 3,
+    c: [0.0, 0.5, 0.75, 0.0, 0.0, 0.0],
+    a: [
+        [0.0; 16],
+        row([0.5, 0.0, 0.0, 0.0, 0.0, 0.0]),
+        row([0.0, 0.75, 0.0, 0.0, 0.0, 0.0]),
+        row([2.0 / 9.0, 1.0 / 3.0, 4.0 / 9.0, 0.0, 0.0, 0.0]),
+        [0.0; 16],
+        [0.0; 16],
+        [0.0; 16],
+    ],
+    // b̂ = 7/24, 1/4, 1/3, 1/8
+    e: row_fsal(
+        [-5.0 / 72.0, 1.0 / 12.0, 1.0 / 9.0, 0.0, 0.0, 0.0],
+        -1.0 / 8.0,
+    ),
+};
+
+/// Dormand–Prince 5(4) (J. R. Dormand, P. J. Prince, *J. Comput. Appl. Math.* 6 (1980)
+/// 19; the coefficients of Hairer's `dopri5`).
+const DP5: Pair = Pair {
+    stages: 6,
+    c: [0.0, 0.2, 0.3, 0.8, 8.0 / 9.0, 1.0],
+    a: [
+        [0.0; 16],
+        row([0.2, 0.0, 0.0, 0.0, 0.0, 0.0]),
+        row([3.0 / 40.0, 9.0 / 40.0, 0.0, 0.0, 0.0, 0.0]),
+        row([44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0, 0.0, 0.0, 0.0]),
+        row([
+            19372.0 / 6561.0,
+            -25360.0 / 2187.0,
+            64448.0 / 6561.0,
+            -212.0 / 729.0,
+            0.0,
+            0.0,
+        ]),
+        row([
+            9017.0 / 3168.0,
+            -355.0 / 33.0,
+            46732.0 / 5247.0,
+            49.0 / 176.0,
+            -5103.0 / 18656.0,
+            0.0,
+        ]),
+        row([
+            35.0 / 384.0,
+            0.0,
+            500.0 / 1113.0,
+            125.0 / 192.0,
+            -2187.0 / 6784.0,
+            11.0 / 84.0,
+        ]),
+    ],
+    e: row_fsal(
+        [
+            71.0 / 57600.0,
+            0.0,
+            -71.0 / 16695.0,
+            71.0 / 1920.0,
+            -17253.0 / 339200.0,
+            22.0 / 525.0,
+        ],
+        -1.0 / 40.0,
+    ),
+};
+
+/// Dormand–Prince 5(4)'s continuous extension (Shampine; Hairer's `dopri5`): the
+/// weights d_j of its θ²(1 − θ)² term, entry 12 for k_fsal.
+const DP5_D: [f64; 16] = row_fsal(
+    [
+        -12715105075.0 / 11282082432.0,
+        0.0,
+        87487479700.0 / 32700410799.0,
+        -10690763975.0 / 1880347072.0,
+        701980252875.0 / 199316789632.0,
+        -1453857185.0 / 822651844.0,
+    ],
+    69997945.0 / 29380423.0,
+);
+
+/// The method that took a step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Method {
+    /// Dormand–Prince 8(5,3): every natural step, and a short clipped step that neither
+    /// low-order pair could take.
+    Dop853,
+    /// Bogacki–Shampine 3(2), a short clipped step.
+    Bs3,
+    /// Dormand–Prince 5(4), a short clipped step.
+    Dp5,
+}
 
 /// Why a step could not be taken.
 #[derive(Debug, Clone, PartialEq, Error)]
@@ -51,8 +252,10 @@ pub enum IntegrationError {
         /// Time of the step's start, s.
         t: f64,
     },
-    /// One more attempt (11 evaluations) would take the controller's count of
-    /// right-hand-side evaluations past the caller's bound.
+    /// One more Dormand–Prince 8(5,3) attempt (11 evaluations) would take the
+    /// controller's count of right-hand-side evaluations past the caller's bound (a
+    /// low-order attempt starts only when the 8th-order attempt that may follow it fits
+    /// too).
     #[error("the bound of {limit} right-hand-side evaluations is reached at t = {t} s")]
     WorkLimit {
         /// Time of the step's start, s.
@@ -74,13 +277,33 @@ pub struct Controller {
     pub h_next: f64,
     /// Largest step allowed, s.
     pub h_max: f64,
-    /// Right-hand-side evaluations so far (a step attempt costs 11, its end derivative
-    /// [`Step::f1`] 1, a dense output 3).
+    /// Right-hand-side evaluations so far, every attempt of every method counted (a
+    /// Dormand–Prince 8(5,3) attempt costs 11, its end derivative [`Step::f1`] 1 and its
+    /// dense output 3 more; a Bogacki–Shampine 3(2) attempt 3, a Dormand–Prince 5(4) one
+    /// 6, their end derivatives and dense outputs included), and the initial step-size
+    /// estimate's one.
     pub n_rhs: u64,
-    /// Accepted steps so far.
+    /// Accepted steps so far, of any method.
     pub n_accepted: u64,
-    /// Rejected step attempts so far (error above tolerance, or a non-finite result).
+    /// Rejected Dormand–Prince 8(5,3) attempts so far (error above tolerance, or a
+    /// non-finite result). Rejected low-order attempts are counted apart.
     pub n_rejected: u64,
+    /// Of the accepted steps, those taken by Bogacki–Shampine 3(2).
+    pub n_bs3: u64,
+    /// Bogacki–Shampine 3(2) attempts rejected (error above tolerance, or not finite);
+    /// each was followed by a Dormand–Prince 5(4) attempt of the same step.
+    pub n_bs3_rejected: u64,
+    /// Of the accepted steps, those taken by Dormand–Prince 5(4).
+    pub n_dp5: u64,
+    /// Dormand–Prince 5(4) attempts rejected; each was followed by a Dormand–Prince
+    /// 8(5,3) attempt of the same step.
+    pub n_dp5_rejected: u64,
+    /// Short steps for which Bogacki–Shampine 3(2) is still skipped after its last
+    /// rejection (at most 2^[`BS3_MAX_BACKOFF`]).
+    pub bs3_skip: u32,
+    /// Bogacki–Shampine 3(2)'s rejections in a row, at most [`BS3_MAX_BACKOFF`] + 1
+    /// (0 once it is accepted): the next rejection skips it for 2^min(this, 4) steps.
+    pub bs3_failures: u32,
 }
 
 impl Controller {
@@ -95,11 +318,24 @@ impl Controller {
             n_rhs: 0,
             n_accepted: 0,
             n_rejected: 0,
+            n_bs3: 0,
+            n_bs3_rejected: 0,
+            n_dp5: 0,
+            n_dp5_rejected: 0,
+            bs3_skip: 0,
+            bs3_failures: 0,
         }
+    }
+
+    /// Whether Bogacki–Shampine 3(2)'s skipping state is one this controller can reach
+    /// (a check for data from outside, e.g. a restored state).
+    pub fn backoff_is_plausible(&self) -> bool {
+        self.bs3_failures <= BS3_MAX_BACKOFF + 1 && self.bs3_skip <= 1 << BS3_MAX_BACKOFF
     }
 }
 
-/// One accepted step, with what the dense output needs.
+/// One accepted step, with what the dense output needs: of Dormand–Prince 8(5,3), or of a
+/// low-order pair ([`Step::method`]).
 #[derive(Debug, Clone)]
 pub struct Step<const N: usize> {
     /// Start time of the step, s.
@@ -111,16 +347,22 @@ pub struct Step<const N: usize> {
     end: f64,
     /// State at t0.
     pub y0: [f64; N],
-    /// 8th-order state at t0 + h.
+    /// State at t0 + h, of the method's order (8, 3 or 5).
     pub y1: [f64; N],
     /// The stages k_0 … k_15; k_12 = f(t0 + h, y1) once `has_f1`, k_13 … k_15 are the
-    /// dense output's and stay in [`Step::dense`]'s copy.
+    /// dense output's and stay in [`Step::dense`]'s copy. A low-order step keeps its
+    /// stages in k_0 … k_{s−1} and its end derivative in k_12.
     k: [[f64; N]; 16],
-    /// Whether k_12 = f(t0 + h, y1) has been evaluated.
+    /// Whether k_12 = f(t0 + h, y1) has been evaluated (always, for a low-order step).
     has_f1: bool,
+    /// The method that took the step.
+    method: Method,
 }
 
-/// The 7th-order interpolant over one step: y(t0 + θh) = y0 + Σ rows (Horner in θ, 1−θ).
+/// The interpolant over one step: y(t0 + θh) = y0 + Σ rows (Horner in θ, 1−θ); of 7th
+/// order for a Dormand–Prince 8(5,3) step. A low-order step's has the same form with
+/// rows 4 … 6 zero (Dormand–Prince 5(4), 4th order) or rows 3 … 6 zero (Bogacki–Shampine
+/// 3(2): the cubic Hermite interpolant), so the serialized form is the same for all.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(into = "DenseRepr", try_from = "DenseRepr")]
 pub struct Dense<const N: usize> {
@@ -192,7 +434,7 @@ impl<const N: usize> TryFrom<DenseRepr> for Dense<N> {
 impl<const N: usize> Dense<N> {
     /// The interpolant at time `t` (s), θ = (t − t0)/h:
     /// y = y0 + θ(r0 + (1−θ)(r1 + θ(r2 + (1−θ)(r3 + θ(r4 + (1−θ)(r5 + θ r6)))))).
-    /// Accurate to 7th order for t in [t0, t0 + h].
+    /// Accurate to 7th order for t in [t0, t0 + h] (4th or 3rd for a low-order step).
     pub fn eval(&self, t: f64) -> [f64; N] {
         let x = (t - self.t0) / self.h;
         let mut y = [0.0; N];
@@ -275,9 +517,12 @@ where
 }
 
 /// Take one accepted step from (t, y), f0 = f(t, y), no further than `t_end`; the step
-/// lands exactly on `t_end` when it reaches it. No attempt starts that would take
-/// `ctl.n_rhs` past `rhs_limit` ([`IntegrationError::WorkLimit`]): rejected attempts
-/// count too, so the caller's bound holds whatever the step does.
+/// lands exactly on `t_end` when it reaches it. A step clipped to at most
+/// [`LOW_ORDER_FRACTION`] of the proposed size is first tried with the low-order pairs
+/// (module documentation). No attempt starts that would take `ctl.n_rhs` past
+/// `rhs_limit` ([`IntegrationError::WorkLimit`]), and a low-order attempt only when the
+/// Dormand–Prince 8(5,3) attempt after it would fit too: rejected attempts count, so the
+/// caller's bound holds whatever the step does.
 pub fn step<const N: usize, F>(
     ctl: &mut Controller,
     f: &mut F,
@@ -294,6 +539,30 @@ where
     if ctl.h_next <= 0.0 || !ctl.h_next.is_finite() {
         ctl.h_next = initial_step(ctl, f, t, y, f0, span);
     }
+    let h_prop = ctl.h_next.min(ctl.h_max);
+    if span <= LOW_ORDER_FRACTION * h_prop && span > 1e-14 * t.abs().max(1.0) {
+        if let Some(st) = short_step(ctl, f, t, y, f0, t_end, rhs_limit) {
+            return Ok(st);
+        }
+    }
+    dop853(ctl, f, t, y, f0, t_end, rhs_limit)
+}
+
+/// The Dormand–Prince 8(5,3) step of [`step`], with its step-size control; `ctl.h_next`
+/// is set (no initial estimate here).
+fn dop853<const N: usize, F>(
+    ctl: &mut Controller,
+    f: &mut F,
+    t: f64,
+    y: &[f64; N],
+    f0: &[f64; N],
+    t_end: f64,
+    rhs_limit: u64,
+) -> Result<Step<N>, IntegrationError>
+where
+    F: FnMut(f64, &[f64; N], &mut [f64; N]),
+{
+    let span = t_end - t;
     let mut h_prop = ctl.h_next.min(ctl.h_max);
     let mut rejected = 0;
     loop {
@@ -370,6 +639,7 @@ where
                 y1,
                 k,
                 has_f1: false,
+                method: Method::Dop853,
             });
         }
         h_prop = h * (SAFETY * err.powf(-1.0 / 8.0)).max(MIN_FACTOR);
@@ -381,6 +651,101 @@ where
     }
 }
 
+/// The low-order attempts at a short clipped step over the whole span from (t, y) to
+/// `t_end`: Bogacki–Shampine 3(2) unless it is being skipped after a rejection, then
+/// Dormand–Prince 5(4); each only if the Dormand–Prince 8(5,3) attempt that may follow
+/// still fits in `rhs_limit`. None when neither gives the step.
+fn short_step<const N: usize, F>(
+    ctl: &mut Controller,
+    f: &mut F,
+    t: f64,
+    y: &[f64; N],
+    f0: &[f64; N],
+    t_end: f64,
+    rhs_limit: u64,
+) -> Option<Step<N>>
+where
+    F: FnMut(f64, &[f64; N], &mut [f64; N]),
+{
+    let fits = |ctl: &Controller, pair: &Pair| ctl.n_rhs + pair.stages as u64 + 11 <= rhs_limit;
+    if ctl.bs3_skip > 0 {
+        ctl.bs3_skip -= 1;
+    } else if fits(ctl, &BS3) {
+        if let Some(st) = pair_step(ctl, f, t, y, f0, t_end, Method::Bs3, &BS3) {
+            ctl.n_bs3 += 1;
+            ctl.bs3_failures = 0;
+            return Some(st);
+        }
+        ctl.n_bs3_rejected += 1;
+        ctl.bs3_skip = 1 << ctl.bs3_failures.min(BS3_MAX_BACKOFF);
+        ctl.bs3_failures = (ctl.bs3_failures + 1).min(BS3_MAX_BACKOFF + 1);
+    }
+    if fits(ctl, &DP5) {
+        if let Some(st) = pair_step(ctl, f, t, y, f0, t_end, Method::Dp5, &DP5) {
+            ctl.n_dp5 += 1;
+            return Some(st);
+        }
+        ctl.n_dp5_rejected += 1;
+    }
+    None
+}
+
+/// One attempt of `pair` over the whole span from (t, y), f0 = f(t, y), to `t_end`:
+/// the accepted step (counted in `n_accepted`), or None when its error is above
+/// tolerance or not finite. Counts its evaluations in `ctl.n_rhs`; `h_next` is left
+/// alone.
+#[allow(clippy::too_many_arguments)]
+fn pair_step<const N: usize, F>(
+    ctl: &mut Controller,
+    f: &mut F,
+    t: f64,
+    y: &[f64; N],
+    f0: &[f64; N],
+    t_end: f64,
+    method: Method,
+    pair: &Pair,
+) -> Option<Step<N>>
+where
+    F: FnMut(f64, &[f64; N], &mut [f64; N]),
+{
+    let h = t_end - t;
+    let s = pair.stages;
+    let mut k = [[0.0; N]; 16];
+    k[0] = *f0;
+    for i in 1..s {
+        let yi = combine(y, h, &k, &pair.a[i], i);
+        f(t + pair.c[i] * h, &yi, &mut k[i]);
+    }
+    let y1 = combine(y, h, &k, &pair.a[s], s);
+    f(t_end, &y1, &mut k[12]);
+    ctl.n_rhs += s as u64;
+    let mut e2 = 0.0;
+    for i in 0..N {
+        let sc = ctl.atol + ctl.rtol * y[i].abs().max(y1[i].abs());
+        let mut d = pair.e[12] * k[12][i];
+        for (e, kj) in pair.e.iter().zip(&k).take(s) {
+            d += e * kj[i];
+        }
+        e2 += (h * d / sc).powi(2);
+    }
+    let err = (e2 / N as f64).sqrt();
+    // a NaN error is a rejection too
+    if err.is_nan() || err > 1.0 {
+        return None;
+    }
+    ctl.n_accepted += 1;
+    Some(Step {
+        t0: t,
+        h,
+        end: t_end,
+        y0: *y,
+        y1,
+        k,
+        has_f1: true,
+        method,
+    })
+}
+
 impl<const N: usize> Step<N> {
     /// End time of the step, s: t0 + h, or exactly the `t_end` it was clipped to.
     pub fn t1(&self) -> f64 {
@@ -389,7 +754,7 @@ impl<const N: usize> Step<N> {
 
     /// f(t1, y1), the derivative at the step's end: the next step's f0 when nothing
     /// switches in between (first same as last). Evaluated on the first call (one
-    /// evaluation of `f`), then kept.
+    /// evaluation of `f`), then kept; a low-order step has it already.
     pub fn f1<F>(&mut self, ctl: &mut Controller, f: &mut F) -> [f64; N]
     where
         F: FnMut(f64, &[f64; N], &mut [f64; N]),
@@ -412,17 +777,29 @@ impl<const N: usize> Step<N> {
     /// derivative at the step's end on a lower-order estimate of y1, already computed.
     /// It differs from f(t1, y1) by about the local error of ŷ times the Jacobian; good
     /// enough to decide whether the step may hold a stationary point
-    /// ([`super::extrema`]), not to place it.
+    /// ([`super::extrema`]), not to place it. For a low-order step, f(t1, y1) itself.
     pub fn last_stage(&self) -> &[f64; N] {
-        &self.k[11]
+        match self.method {
+            Method::Dop853 => &self.k[11],
+            Method::Bs3 | Method::Dp5 => &self.k[12],
+        }
     }
 
-    /// Build the dense output (three more evaluations of `f`, and [`Step::f1`] if it has
-    /// not been evaluated yet).
+    /// The method that took the step.
+    pub fn method(&self) -> Method {
+        self.method
+    }
+
+    /// Build the dense output: for a Dormand–Prince 8(5,3) step three more evaluations of
+    /// `f`, and [`Step::f1`] if it has not been evaluated yet; for a low-order step none
+    /// (its interpolant is made of what the step computed).
     pub fn dense<F>(&mut self, ctl: &mut Controller, f: &mut F) -> Dense<N>
     where
         F: FnMut(f64, &[f64; N], &mut [f64; N]),
     {
+        if self.method != Method::Dop853 {
+            return self.low_order_dense();
+        }
         self.f1(ctl, f);
         let mut k = self.k;
         let h = self.h;
@@ -444,6 +821,34 @@ impl<const N: usize> Step<N> {
                     acc += D[r][j] * k[j][i];
                 }
                 rows[3 + r][i] = h * acc;
+            }
+        }
+        Dense {
+            t0: self.t0,
+            h,
+            y0: self.y0,
+            rows,
+        }
+    }
+
+    /// A low-order step's interpolant: the cubic Hermite on (y0, f0), (y1, f1) in rows
+    /// 0 … 2 (as Dormand–Prince 8(5,3)'s first three rows), and for Dormand–Prince 5(4)
+    /// its θ²(1 − θ)² term in row 3.
+    fn low_order_dense(&self) -> Dense<N> {
+        let h = self.h;
+        let mut rows = [[0.0; N]; 7];
+        for i in 0..N {
+            let dy = self.y1[i] - self.y0[i];
+            let bspl = h * self.k[0][i] - dy;
+            rows[0][i] = dy;
+            rows[1][i] = bspl;
+            rows[2][i] = dy - h * self.k[12][i] - bspl;
+            if self.method == Method::Dp5 {
+                let mut acc = DP5_D[12] * self.k[12][i];
+                for (d, kj) in DP5_D.iter().zip(&self.k).take(DP5.stages) {
+                    acc += d * kj[i];
+                }
+                rows[3][i] = h * acc;
             }
         }
         Dense {

@@ -1,9 +1,10 @@
 //! The stepping driver of the plant: integrates the [hybrid model](super::hybrid)
-//! between events with Dormand–Prince 8(5,3), locates every event inside the
-//! integrator's step on the dense output (Illinois regula falsi), switches the mode
-//! there and restarts, so results do not depend on how a caller chops time. A step
-//! that runs past the requested time is kept (the look-ahead) and later requests
-//! with the same inputs and mode are answered from its dense output.
+//! between events with Dormand–Prince 8(5,3) (and, for steps clipped far below their
+//! natural size in a closed loop, a low-order pair: [`super::integrator`]), locates
+//! every event inside the integrator's step on the dense output (Illinois regula falsi),
+//! switches the mode there and restarts, so results do not depend on how a caller chops
+//! time. A step that runs past the requested time is kept (the look-ahead) and later
+//! requests with the same inputs and mode are answered from its dense output.
 
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
@@ -114,9 +115,11 @@ pub struct Plant {
 
 /// From this many advances in a row with new inputs on (a controller in the loop), steps
 /// stop at the communication point instead of running past it: the look-ahead step and
-/// its dense output would be thrown away at the next change. Such a step costs 12
-/// evaluations: the fresh derivative at the new inputs and 11 stages; the step's end
-/// derivative is left unevaluated (see [`Step::f1`]). One change (a pulse edge)
+/// its dense output would be thrown away at the next change. Such a step is far shorter
+/// than the natural one and is taken by a low-order pair where its error allows
+/// ([`super::integrator`]): the fresh derivative at the new inputs and 3 evaluations for
+/// Bogacki–Shampine 3(2), 6 for Dormand–Prince 5(4), or 11 for Dormand–Prince 8(5,3),
+/// whose end derivative is then left unevaluated (see [`Step::f1`]). One change (a pulse edge)
 /// or two in a row (both edges of a pulse shorter than a communication interval) keep
 /// the natural steps.
 pub const CLOSED_LOOP_STREAK: u32 = 3;
@@ -532,7 +535,9 @@ impl Plant {
                 // evaluate them only then. A step that ends the advance leaves its end
                 // derivative f(t1, y1) unevaluated (the next advance starts afresh, with
                 // the inputs it brings): whether the step may hold an extremum is first
-                // decided on its last stage, which approximates it.
+                // decided on its last stage, which approximates it. A low-order step has
+                // f(t1, y1) and its dense output (the interpolant of what it computed)
+                // for nothing.
                 let ta = self.h.t;
                 let candidate = match st.f1_if_known() {
                     Some(f1) => Some(*f1),
@@ -703,7 +708,10 @@ impl Plant {
         }
         let c = &self.ctl;
         let tolerances = c.rtol > 0.0 && c.rtol < 0.1 && c.atol >= 0.0 && c.atol.is_finite();
-        let steps = c.h_next >= 0.0 && c.h_next <= MAX_STEP && c.h_max == MAX_STEP;
+        let steps = c.h_next >= 0.0
+            && c.h_next <= MAX_STEP
+            && c.h_max == MAX_STEP
+            && c.backoff_is_plausible();
         if !(tolerances && steps) {
             return Err("the integrator's controller state is not plausible".into());
         }

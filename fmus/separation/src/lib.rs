@@ -805,7 +805,7 @@ impl Separation {
 
 impl Model for Separation {
     type State = Stage;
-    const STATE_VERSION: u32 = 6;
+    const STATE_VERSION: u32 = 7;
 
     fn info() -> ModelInfo {
         ModelInfo {
