@@ -928,4 +928,328 @@ mod tests {
         assert_eq!(e, IntegrationError::WorkLimit { t: 0.05, limit: 20 });
         assert_eq!(ctl.n_rhs, 15);
     }
+
+    /// The harmonic oscillator ẍ = −x as y = (x, ẋ).
+    fn oscillator(_t: f64, y: &[f64; 2], dy: &mut [f64; 2]) {
+        dy[0] = y[1];
+        dy[1] = -y[0];
+    }
+
+    /// The oscillator's exact flow over h from y.
+    fn flow(y: &[f64; 2], h: f64) -> [f64; 2] {
+        let (s, c) = h.sin_cos();
+        [y[0] * c + y[1] * s, -y[0] * s + y[1] * c]
+    }
+
+    /// The error of `y` against `exact` in the controller's scale (RMS of the
+    /// components over sc_i = atol + rtol max(|y_i|, |exact_i|)).
+    fn scaled_error(ctl: &Controller, y: &[f64; 2], exact: &[f64; 2]) -> f64 {
+        let mut e2 = 0.0;
+        for i in 0..2 {
+            let sc = ctl.atol + ctl.rtol * y[i].abs().max(exact[i].abs());
+            e2 += ((y[i] - exact[i]) / sc).powi(2);
+        }
+        (e2 / 2.0).sqrt()
+    }
+
+    /// The dense output's value and derivative in t at `t` (forward-mode
+    /// differentiation of its Horner form).
+    fn dense_with_slope<const N: usize>(d: &Dense<N>, t: f64) -> ([f64; N], [f64; N]) {
+        let x = (t - d.t0) / d.h;
+        let (mut v, mut dv) = ([0.0; N], [0.0; N]);
+        for (i, row) in d.rows.iter().rev().enumerate() {
+            let (w, dw) = if i % 2 == 0 {
+                (x, 1.0)
+            } else {
+                (1.0 - x, -1.0)
+            };
+            for j in 0..N {
+                let a = v[j] + row[j];
+                dv[j] = dv[j] * w + a * dw;
+                v[j] = a * w;
+            }
+        }
+        for j in 0..N {
+            v[j] += d.y0[j];
+            dv[j] /= d.h;
+        }
+        (v, dv)
+    }
+
+    /// A controller whose proposal (1 s) is far above the short spans of these tests.
+    fn proposing(rtol: f64, atol: f64, h_next: f64) -> Controller {
+        let mut ctl = Controller::new(rtol, atol);
+        ctl.h_next = h_next;
+        ctl
+    }
+
+    /// 10⁴ clipped steps of 1 ms (rtol = atol = 1e-9, proposal 0.1 s) are all taken by
+    /// Bogacki–Shampine 3(2) at 3 evaluations each, every local error within the
+    /// tolerance, the proposal untouched; the local error is of 4th order in the span.
+    #[test]
+    fn bs3_takes_short_clipped_steps_within_tolerance_to_third_order() {
+        let mut f = oscillator;
+        let mut ctl = proposing(1e-9, 1e-9, 0.1);
+        let (mut t, mut y) = (0.0, [1.0, 0.0]);
+        let mut f0 = [0.0, -1.0];
+        f(t, &y, &mut f0);
+        let mut worst: f64 = 0.0;
+        let n: u32 = 10_000;
+        for k in 1..=n {
+            let t_end = f64::from(k) * 1e-3;
+            let mut st = step(&mut ctl, &mut f, t, &y, &f0, t_end, u64::MAX).unwrap();
+            assert_eq!(st.method(), Method::Bs3, "step {k}");
+            assert_eq!(st.t1(), t_end);
+            worst = worst.max(scaled_error(&ctl, &st.y1, &flow(&y, st.h)));
+            t = st.t1();
+            y = st.y1;
+            f0 = st.f1(&mut ctl, &mut f);
+        }
+        assert!(worst <= 1.0, "worst local error {worst} of the tolerance");
+        assert_eq!(ctl.n_rhs, 3 * u64::from(n));
+        assert_eq!(
+            (ctl.n_accepted, ctl.n_bs3, ctl.n_rejected),
+            (10_000, 10_000, 0)
+        );
+        assert_eq!((ctl.n_bs3_rejected, ctl.n_dp5), (0, 0));
+        assert_eq!(ctl.h_next, 0.1);
+        // The local errors (≈ 2e-5 of the tolerance: the estimate is the 2nd-order
+        // solution's) add up over the 10⁴ steps to a global one still inside it (≈ 0.17).
+        let global = scaled_error(&ctl, &y, &[t.cos(), -t.sin()]);
+        assert!(global <= 1.0, "{global}");
+        assert!((y[0] - t.cos()).abs() < 1e-9, "{}", y[0] - t.cos());
+
+        // Order: halving the span divides the local error by about 2⁴ = 16.
+        let y0 = [0.6, 0.8];
+        let local = |h: f64| {
+            let mut ctl = proposing(1e-3, 1e-3, 1.0);
+            let mut f0 = [0.0; 2];
+            oscillator(0.0, &y0, &mut f0);
+            let st = step(&mut ctl, &mut oscillator, 0.0, &y0, &f0, h, u64::MAX).unwrap();
+            assert_eq!(st.method(), Method::Bs3);
+            let exact = flow(&y0, h);
+            ((st.y1[0] - exact[0]).powi(2) + (st.y1[1] - exact[1]).powi(2)).sqrt()
+        };
+        let (e1, e2, e3) = (local(0.04), local(0.02), local(0.01));
+        for ratio in [e1 / e2, e2 / e3] {
+            assert!(
+                (14.0..18.0).contains(&ratio),
+                "{e1} {e2} {e3}: ratio {ratio}"
+            );
+        }
+    }
+
+    /// A Bogacki–Shampine 3(2) step costs 3 evaluations; its end derivative is one of
+    /// them (no further evaluation, equal to a direct one), and so is its last stage;
+    /// its dense output costs nothing and is the cubic Hermite interpolant on
+    /// (y0, f0), (y1, f1): it matches the values and slopes at both ends.
+    #[test]
+    fn a_bs3_step_costs_three_evaluations_and_interpolates_its_ends() {
+        let mut f = oscillator;
+        let mut ctl = proposing(1e-6, 1e-6, 1.0);
+        let y = [0.6, 0.8];
+        let mut f0 = [0.0; 2];
+        f(0.3, &y, &mut f0);
+        let mut st = step(&mut ctl, &mut f, 0.3, &y, &f0, 0.31, u64::MAX).unwrap();
+        assert_eq!(st.method(), Method::Bs3);
+        assert_eq!(ctl.n_rhs, 3);
+        let mut direct = [0.0; 2];
+        f(st.t1(), &st.y1, &mut direct);
+        assert_eq!(st.f1_if_known(), Some(&direct));
+        assert_eq!(st.f1(&mut ctl, &mut f), direct);
+        assert_eq!(st.last_stage(), &direct);
+        let d = st.dense(&mut ctl, &mut f);
+        assert_eq!(ctl.n_rhs, 3);
+        assert_eq!(d.interval(), (0.3, 0.3 + st.h));
+        assert!(d.rows[3..].iter().flatten().all(|r| *r == 0.0));
+        // values and slopes at both ends
+        let (v0, s0) = dense_with_slope(&d, st.t0);
+        let (v1, s1) = dense_with_slope(&d, st.t0 + st.h);
+        for i in 0..2 {
+            assert_eq!(v0[i], y[i]);
+            assert!((v1[i] - st.y1[i]).abs() <= 2.0 * f64::EPSILON, "{i}");
+            assert!(
+                (s0[i] - f0[i]).abs() <= 1e-13,
+                "{i}: {} vs {}",
+                s0[i],
+                f0[i]
+            );
+            assert!(
+                (s1[i] - direct[i]).abs() <= 1e-13,
+                "{i}: {} vs {}",
+                s1[i],
+                direct[i]
+            );
+        }
+        // the Hermite basis inside
+        for j in 1..10 {
+            let th = f64::from(j) / 10.0;
+            let v = d.eval(st.t0 + th * st.h);
+            let (h00, h10) = (
+                2.0 * th.powi(3) - 3.0 * th * th + 1.0,
+                th.powi(3) - 2.0 * th * th + th,
+            );
+            let (h01, h11) = (3.0 * th * th - 2.0 * th.powi(3), th.powi(3) - th * th);
+            for i in 0..2 {
+                let hermite =
+                    h00 * y[i] + h10 * st.h * f0[i] + h01 * st.y1[i] + h11 * st.h * direct[i];
+                assert!((v[i] - hermite).abs() <= 1e-15, "θ = {th}");
+                // and it is within the step's tolerance of the solution
+                let exact = flow(&y, th * st.h);
+                assert!((v[i] - exact[i]).abs() <= 1e-6, "θ = {th}");
+            }
+        }
+        // the same serialized form as a Dormand–Prince 8(5,3) step's
+        assert!(d.is_plausible(1e12));
+        let back: Dense<2> = bincode::deserialize(&bincode::serialize(&d).unwrap()).unwrap();
+        assert_eq!(back, d);
+    }
+
+    /// A span too long for Bogacki–Shampine 3(2) at the tolerance goes to Dormand–Prince
+    /// 5(4) (3 + 6 evaluations), whose dense output (4th order) also matches both ends;
+    /// one too long for both, to Dormand–Prince 8(5,3) (3 + 6 + 11), bit for bit the
+    /// step it takes alone, proposal included; a stiff one (λh = −100) to the 8th-order
+    /// controller, which shortens the step as before.
+    #[test]
+    fn short_steps_too_long_for_the_low_order_pairs_fall_back() {
+        let mut f = oscillator;
+        let y = [0.6, 0.8];
+        let mut f0 = [0.0; 2];
+        f(0.0, &y, &mut f0);
+
+        // Bogacki–Shampine rejected, Dormand–Prince 5(4) accepted
+        let mut ctl = proposing(1e-9, 1e-12, 1.0);
+        let mut st = step(&mut ctl, &mut f, 0.0, &y, &f0, 0.01, u64::MAX).unwrap();
+        assert_eq!(st.method(), Method::Dp5);
+        assert_eq!(ctl.n_rhs, 9);
+        assert_eq!((ctl.n_bs3_rejected, ctl.n_dp5, ctl.n_accepted), (1, 1, 1));
+        assert_eq!(ctl.h_next, 1.0);
+        assert!(scaled_error(&ctl, &st.y1, &flow(&y, 0.01)) <= 1.0);
+        let f1 = st.f1(&mut ctl, &mut f);
+        assert_eq!(st.last_stage(), &f1);
+        let d = st.dense(&mut ctl, &mut f);
+        assert_eq!(ctl.n_rhs, 9);
+        assert!(d.rows[4..].iter().flatten().all(|r| *r == 0.0));
+        let (v0, s0) = dense_with_slope(&d, 0.0);
+        let (v1, s1) = dense_with_slope(&d, 0.01);
+        for i in 0..2 {
+            assert_eq!(v0[i], y[i]);
+            assert!((v1[i] - st.y1[i]).abs() <= 2.0 * f64::EPSILON);
+            assert!((s0[i] - f0[i]).abs() <= 1e-13 && (s1[i] - f1[i]).abs() <= 1e-13);
+        }
+        for j in 1..10 {
+            let tm = 0.001 * f64::from(j);
+            let exact = flow(&y, tm);
+            assert!(scaled_error(&ctl, &d.eval(tm), &exact) <= 1.0, "t = {tm}");
+        }
+
+        // both rejected: the Dormand–Prince 8(5,3) step, as it is taken alone
+        let mut ctl = proposing(1e-12, 1e-12, 1.0);
+        let mut alone = ctl;
+        let st = step(&mut ctl, &mut f, 0.0, &y, &f0, 0.1, u64::MAX).unwrap();
+        let reference = dop853(&mut alone, &mut f, 0.0, &y, &f0, 0.1, u64::MAX).unwrap();
+        assert_eq!(st.method(), Method::Dop853);
+        assert_eq!((ctl.n_bs3_rejected, ctl.n_dp5_rejected), (1, 1));
+        assert_eq!(
+            (st.h, st.t1(), st.y1),
+            (reference.h, reference.t1(), reference.y1)
+        );
+        assert_eq!(st.last_stage(), reference.last_stage());
+        assert_eq!(ctl.h_next, alone.h_next);
+        assert_eq!(ctl.n_rhs, alone.n_rhs + 3 + 6);
+        assert_eq!(
+            (ctl.n_accepted, ctl.n_rejected),
+            (alone.n_accepted, alone.n_rejected)
+        );
+
+        // stiff: y' = −10⁵ (y − cos t), a 1-ms span
+        let mut stiff = |t: f64, y: &[f64; 1], dy: &mut [f64; 1]| dy[0] = -1e5 * (y[0] - t.cos());
+        let mut ctl = proposing(1e-9, 1e-12, 0.1);
+        let mut alone = ctl;
+        let y = [2.0];
+        let mut f0 = [0.0];
+        stiff(0.0, &y, &mut f0);
+        let st = step(&mut ctl, &mut stiff, 0.0, &y, &f0, 1e-3, u64::MAX).unwrap();
+        let reference = dop853(&mut alone, &mut stiff, 0.0, &y, &f0, 1e-3, u64::MAX).unwrap();
+        assert_eq!(st.method(), Method::Dop853);
+        assert!(st.t1() < 1e-3 && ctl.n_rejected > 0);
+        assert_eq!((st.h, st.y1), (reference.h, reference.y1));
+        assert_eq!(ctl.h_next, alone.h_next);
+        assert_eq!(ctl.n_rhs, alone.n_rhs + 3 + 6);
+    }
+
+    /// After a rejection Bogacki–Shampine 3(2) is skipped for 1, 2, 4, 8, then 16 short
+    /// steps while it keeps failing (here at 10 ms, where Dormand–Prince 5(4) takes the
+    /// steps), and tried on every step again once it is accepted (at 1 ms).
+    #[test]
+    fn bs3_is_skipped_after_rejections_and_comes_back() {
+        let mut f = oscillator;
+        let mut ctl = proposing(1e-9, 1e-12, 1.0);
+        let (mut t, mut y) = (0.0, [0.6, 0.8]);
+        let mut f0 = [0.0; 2];
+        f(t, &y, &mut f0);
+        let mut tried = Vec::new();
+        for k in 0..40 {
+            let before = ctl.n_bs3_rejected;
+            let mut st = step(&mut ctl, &mut f, t, &y, &f0, t + 0.01, u64::MAX).unwrap();
+            assert_eq!(st.method(), Method::Dp5);
+            if ctl.n_bs3_rejected > before {
+                tried.push(k);
+            }
+            (t, y, f0) = (st.t1(), st.y1, st.f1(&mut ctl, &mut f));
+        }
+        assert_eq!(tried, [0, 2, 5, 10, 19, 36]);
+        assert_eq!(ctl.n_rhs, 40 * 6 + 6 * 3);
+        assert_eq!((ctl.bs3_skip, ctl.bs3_failures), (13, 5));
+        assert!(ctl.backoff_is_plausible());
+        let mut methods = Vec::new();
+        for _ in 0..20 {
+            let mut st = step(&mut ctl, &mut f, t, &y, &f0, t + 1e-3, u64::MAX).unwrap();
+            methods.push(st.method());
+            (t, y, f0) = (st.t1(), st.y1, st.f1(&mut ctl, &mut f));
+        }
+        assert!(methods[..13].iter().all(|m| *m == Method::Dp5));
+        assert!(methods[13..].iter().all(|m| *m == Method::Bs3));
+        assert_eq!((ctl.bs3_skip, ctl.bs3_failures), (0, 0));
+    }
+
+    /// A step that is not clipped, or clipped to more than a quarter of the proposal, is
+    /// the Dormand–Prince 8(5,3) step bit for bit (11 evaluations), and leaves the
+    /// low-order counters alone; so does a short one when the bound leaves no room for a
+    /// low-order attempt and the 8th-order one after it.
+    #[test]
+    fn other_steps_are_the_dop853_steps_bit_for_bit() {
+        let mut f = oscillator;
+        let y = [0.6, 0.8];
+        let mut f0 = [0.0; 2];
+        f(0.0, &y, &mut f0);
+        for (t_end, limit) in [
+            (f64::INFINITY, u64::MAX),
+            (10.0, u64::MAX),
+            (0.05, u64::MAX),
+            (0.026, u64::MAX),
+            (0.01, 13),
+        ] {
+            let mut ctl = proposing(1e-10, 1e-12, 0.1);
+            let mut alone = ctl;
+            let st = step(&mut ctl, &mut f, 0.0, &y, &f0, t_end, limit).unwrap();
+            let reference = dop853(&mut alone, &mut f, 0.0, &y, &f0, t_end, limit).unwrap();
+            assert_eq!(st.method(), Method::Dop853, "t_end {t_end}");
+            assert_eq!(
+                (st.h, st.t1(), st.y1),
+                (reference.h, reference.t1(), reference.y1)
+            );
+            assert_eq!(st.k, reference.k);
+            assert_eq!(ctl, alone, "t_end {t_end}");
+            assert_eq!(ctl.n_rhs, 11);
+            assert_eq!(
+                (ctl.n_bs3, ctl.n_bs3_rejected, ctl.n_dp5, ctl.n_dp5_rejected),
+                (0, 0, 0, 0)
+            );
+        }
+        // with room for both attempts, the short step is a low-order one
+        let mut ctl = proposing(1e-10, 1e-12, 0.1);
+        let st = step(&mut ctl, &mut f, 0.0, &y, &f0, 0.001, 14).unwrap();
+        assert_eq!((st.method(), ctl.n_rhs), (Method::Bs3, 3));
+    }
 }
