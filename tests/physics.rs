@@ -475,6 +475,69 @@ fn a_pulse_inside_one_interval_keeps_the_natural_steps() {
     );
 }
 
+/// The closed loop's short steps are taken by the low-order pairs (Bogacki–Shampine 3(2)
+/// or Dormand–Prince 5(4), 3 or 6 evaluations, issue #19) wherever their error allows:
+/// fewer than 5.5 evaluations per 1-ms step with the fresh derivative, against 12 with
+/// Dormand–Prince 8(5,3) alone. The tube exit falls in a low-order step and is located
+/// on its interpolant; its time and the metrics agree with a run at a 1000 times tighter
+/// tolerance to well within what the tolerance allows (an error of rtol in the exited
+/// length is δt ≈ rtol L_t / v ≈ 4e-10 s).
+#[test]
+fn closed_loop_short_steps_are_low_order_and_events_stay_accurate() {
+    let p = Params::default();
+    let base = trim_at(&p, p.eta0).unwrap().inputs();
+    let input = |k: u32| Inputs {
+        f_sep: if (300..360).contains(&k) {
+            145_600.0
+        } else {
+            0.0
+        },
+        M_elev: base.M_elev + if k % 2 == 0 { 5.0 } else { -5.0 },
+        ..base
+    };
+    let run = |rtol: f64| {
+        let mut plant = Plant::new(Params { rtol, ..p.clone() }).unwrap();
+        let mut exit = None;
+        for k in 0..830 {
+            plant.set_inputs(input(k)).unwrap();
+            let c0 = *plant.controller();
+            let ev = plant.advance(f64::from(k + 1) * 1e-3).unwrap();
+            if let Some(e) = ev.iter().find(|e| e.kind == EventKind::Exit) {
+                let c = plant.controller();
+                let low = (c.n_bs3 + c.n_dp5) - (c0.n_bs3 + c0.n_dp5);
+                exit = Some((e.t, low, c.n_accepted - c0.n_accepted));
+            }
+        }
+        (plant, exit.expect("the exit"))
+    };
+    let (closed, (t_exit, low, steps)) = run(p.rtol);
+    let (reference, (t_ref, _, _)) = run(p.rtol * 1e-3);
+    let c = closed.controller();
+    let per_step = c.n_rhs as f64 / 830.0;
+    assert!(per_step < 5.5, "{per_step} RHS evaluations per step");
+    assert!(
+        c.n_bs3 + c.n_dp5 >= 820,
+        "{} + {} low-order steps",
+        c.n_bs3,
+        c.n_dp5
+    );
+    assert_eq!(low, steps, "the exit's advance is all low-order steps");
+    assert!((t_exit - t_ref).abs() < 1e-10, "{t_exit} vs {t_ref}");
+    let (m, r) = (closed.metrics(), reference.metrics());
+    for (name, a, b) in [
+        ("d_eta", m.d_eta, r.d_eta),
+        ("v_s", m.v_s, r.v_s),
+        ("t_L", m.t_L, r.t_L),
+        ("etad_min", m.etad_min, r.etad_min),
+        ("sink_max", m.sink_max, r.sink_max),
+    ] {
+        assert!(
+            (a - b).abs() <= 1e-9 * b.abs() + 1e-12,
+            "{name}: {a} vs {b}"
+        );
+    }
+}
+
 /// The in-tube equations are smooth across the exit (the exited length is not clipped at
 /// L_t), so the step that crosses it is not cut down by a cascade of rejections: the
 /// whole reference scenario takes a handful (10 of 15 rejected steps sat at the exit when

@@ -857,4 +857,22 @@ mod tests {
         fine.h.validity.raise(validity::SURFACE_BREACH, 0.0);
         fine.check_restored().unwrap();
     }
+
+    /// A restored controller whose low-order back-off could not have been reached is
+    /// refused; the largest reachable one is accepted.
+    #[test]
+    fn an_unreachable_low_order_backoff_is_refused_on_restore() {
+        use crate::physics::integrator::BS3_MAX_BACKOFF;
+        let plant = Plant::new(Params::default()).unwrap();
+        let mut p = plant.clone();
+        p.ctl.bs3_failures = BS3_MAX_BACKOFF + 1;
+        p.ctl.bs3_skip = 1 << BS3_MAX_BACKOFF;
+        p.check_restored().unwrap();
+        p.ctl.bs3_skip += 1;
+        let e = p.check_restored().unwrap_err();
+        assert!(e.contains("controller"), "{e}");
+        let mut p = plant.clone();
+        p.ctl.bs3_failures = BS3_MAX_BACKOFF + 2;
+        p.check_restored().unwrap_err();
+    }
 }
