@@ -399,7 +399,7 @@ impl<M: Model> Instance<M> {
         const F: &str = "fmi3UpdateDiscreteStates";
         self.check(F, allowed::UPDATE_DISCRETE_STATES)?;
         let log = Logger::new(self.sink.as_ref(), &self.filter);
-        match self.model.update_discrete_states(&log) {
+        match self.model.update_discrete_states(self.time, &log) {
             Ok(d) => Ok(d),
             Err(e) => {
                 self.machine = S::Error;

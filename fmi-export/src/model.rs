@@ -161,6 +161,9 @@ pub struct DiscreteStates {
     pub terminate_simulation: bool,
     /// `valuesOfContinuousStatesChanged`.
     pub continuous_states_changed: bool,
+    /// `nextEventTimeDefined` and `nextEventTime`: the model's next time event, s (a
+    /// sample instant, a pulse edge), for a master that puts communication points on them.
+    pub next_event_time: Option<f64>,
 }
 
 /// A model exported as an FMI 2.0 co-simulation FMU by [`export_fmu!`](crate::export_fmu).
@@ -222,10 +225,16 @@ pub trait Model: Sized + Send + 'static {
         self.do_step(t, h, log).map(|()| StepEnd::Complete)
     }
 
-    /// FMI 3.0 only, fmi3UpdateDiscreteStates in Event Mode: settle what the event and
-    /// the inputs set in Event Mode changed. The default has nothing to update.
-    fn update_discrete_states(&mut self, log: &Logger<'_>) -> Result<DiscreteStates, ModelError> {
-        let _ = log;
+    /// FMI 3.0 only, fmi3UpdateDiscreteStates in Event Mode at time `t` (s, the
+    /// instance's current time): settle what the event and the inputs set in Event Mode
+    /// changed, and announce the next time event. The default has nothing to update and
+    /// announces none.
+    fn update_discrete_states(
+        &mut self,
+        t: f64,
+        log: &Logger<'_>,
+    ) -> Result<DiscreteStates, ModelError> {
+        let _ = (t, log);
         Ok(DiscreteStates::default())
     }
 

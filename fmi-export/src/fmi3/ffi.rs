@@ -476,8 +476,8 @@ pub unsafe fn update_discrete_states<M: Model>(
             put(terminate_simulation, d.terminate_simulation);
             put(nominals_changed, false);
             put(values_changed, d.continuous_states_changed);
-            put(next_event_time_defined, false);
-            put(next_event_time, 0.0);
+            put(next_event_time_defined, d.next_event_time.is_some());
+            put(next_event_time, d.next_event_time.unwrap_or(0.0));
             Ok(())
         })
     }

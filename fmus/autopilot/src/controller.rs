@@ -19,6 +19,9 @@
 //!              q = clamp((m_c − m_ballast) / tank_time_constant, ±q_max)
 //! ```
 //!
+//! T is the time since the last sample: the sample period for the periodic samples, and
+//! the time since the last sample for a sample taken at an event between two of them
+//! (FMI 3.0 Event Mode: the gains switch at the tube exit itself; [`crate::sampled`]).
 //! The gains kp, ki, kd are `*_pre` while `phase` is 0 or 1 and `*_post` when it is 2.
 //! The tank loop runs only with `tank_loop_enabled` (else q = 0). Every parameter,
 //! input and output is declared once below, with its unit, range, default and meaning
@@ -251,10 +254,21 @@ impl Controller {
         }
     }
 
-    /// One sample: depth loop → pitch PID (+ ejection feedforward) → actuator; tank loop.
+    /// One periodic sample, a sample period T after the last one: depth loop → pitch PID
+    /// (+ ejection feedforward) → actuator; tank loop. [`Controller::sample_after`] with
+    /// Δt = T.
     pub fn sample(&mut self, i: &Inputs) -> Outputs {
+        self.sample_after(i, self.params.sample_period)
+    }
+
+    /// One sample `dt` (s, > 0) after the last: the periodic one (Δt = T), or one taken
+    /// at an event between two periodic samples (FMI 3.0 Event Mode, [`crate::sampled`]).
+    /// Every term that integrates over the interval uses Δt: the pitch and depth
+    /// integrals ∫e += e Δt, the rate filter r += Δt/(T_d + Δt) (η̇ − r), and the
+    /// rate limit |δ − δ_prev| ≤ δ̇_max Δt.
+    pub fn sample_after(&mut self, i: &Inputs, dt: f64) -> Outputs {
         let p = self.params;
-        let t = p.sample_period;
+        let t = dt;
         let g = p.gains(i.phase);
         let e_d = i.depth_error();
         // The depth loop adds its correction to the pitch command (e.g. the trim pitch);
@@ -284,7 +298,7 @@ impl Controller {
         if !winds_up(cmd, delta, g.ki, e) {
             self.integral += e * t;
         }
-        let (q_ballast, tank_saturated) = self.tank(i, e_d);
+        let (q_ballast, tank_saturated) = self.tank(i, e_d, t);
         self.out = Outputs {
             delta,
             delta_cmd: cmd,
@@ -302,12 +316,11 @@ impl Controller {
     /// the tank there, q = clamp((m_c − m_ballast)/τ, ±q_max). Commanding the water mass, the
     /// vertical force, rather than the flow keeps depth a double integrator of the command
     /// (a flow command would make it a triple one, which PD cannot stabilise).
-    fn tank(&mut self, i: &Inputs, e_d: f64) -> (f64, bool) {
+    fn tank(&mut self, i: &Inputs, e_d: f64, t: f64) -> (f64, bool) {
         let p = self.params;
         if !p.tank_loop_enabled {
             return (0.0, false);
         }
-        let t = p.sample_period;
         self.fired |= i.f_sep > 0.0;
         if self.m_ballast0.is_nan() {
             self.m_ballast0 = i.m_ballast;

@@ -8,8 +8,8 @@ pub mod controller;
 pub mod sampled;
 
 use fmi_export::{
-    record_variables, Causality, DefaultExperiment, Experiment, InstantiateContext, Logger, Model,
-    ModelError, ModelInfo, StepError, UnitDef, VarType, Variable,
+    record_variables, Causality, DefaultExperiment, DiscreteStates, Experiment, InstantiateContext,
+    Logger, Model, ModelError, ModelInfo, StepError, UnitDef, VarType, Variable,
 };
 
 pub use controller::{Controller, Gains, Inputs, Outputs, Params};
@@ -153,7 +153,7 @@ pub fn variables() -> Vec<Variable<Autopilot>> {
 
 impl Model for Autopilot {
     type State = Autopilot;
-    const STATE_VERSION: u32 = 4;
+    const STATE_VERSION: u32 = 5;
 
     fn info() -> ModelInfo {
         ModelInfo {
@@ -198,8 +198,7 @@ impl Model for Autopilot {
     ) -> Result<(), ModelError> {
         self.ctl.params.validate()?;
         self.ctl = Controller::new(self.ctl.params);
-        self.start_time = experiment.start_time;
-        self.next_sample = 0;
+        self.start(experiment.start_time);
         Ok(())
     }
 
@@ -207,6 +206,20 @@ impl Model for Autopilot {
         self.step(t, h).map_err(|message| StepError::Discard {
             reached: t,
             message,
+        })
+    }
+
+    /// FMI 3.0 Event Mode: a sample at the event when the phase input switched the gain
+    /// set ([`Autopilot::event_sample`]); the next periodic sample is the time event.
+    fn update_discrete_states(
+        &mut self,
+        t: f64,
+        _log: &Logger<'_>,
+    ) -> Result<DiscreteStates, ModelError> {
+        self.event_sample(t);
+        Ok(DiscreteStates {
+            next_event_time: Some(self.next_sample_time_after(t)),
+            ..DiscreteStates::default()
         })
     }
 

@@ -110,6 +110,18 @@ impl Launcher {
         pulse + self.ext_impulse
     }
 
+    /// The pulse's next edge after `t` (its start, then its end; beyond the edge
+    /// tolerance), s, or None when the pulse is over or will not fire on the timer: the
+    /// time event announced to an FMI 3.0 master (`nextEventTime`).
+    pub fn next_edge_after(&self, t: f64) -> Option<f64> {
+        if self.t_fired.is_none() && !self.timer_armed() {
+            return None;
+        }
+        [self.pulse_start_time(), self.pulse_end_time()]
+            .into_iter()
+            .find(|&e| e > t + edge_tol(t))
+    }
+
     fn timer_armed(&self) -> bool {
         self.params.fire_time >= self.start_time - edge_tol(self.start_time)
     }

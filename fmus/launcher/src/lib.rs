@@ -11,8 +11,8 @@ pub mod launcher;
 pub mod pulse;
 
 use fmi_export::{
-    record_variables, Causality, DefaultExperiment, Experiment, InstantiateContext, Logger, Model,
-    ModelError, ModelInfo, StepError, VarType, Variability, Variable,
+    record_variables, Causality, DefaultExperiment, DiscreteStates, Experiment, InstantiateContext,
+    Logger, Model, ModelError, ModelInfo, StepError, VarType, Variability, Variable,
 };
 
 pub use launcher::{Inputs, Launcher, Params};
@@ -176,6 +176,18 @@ impl Model for Launcher {
         Ok(())
     }
 
+    /// FMI 3.0 Event Mode: nothing to settle; the pulse's next edge is the time event.
+    fn update_discrete_states(
+        &mut self,
+        t: f64,
+        _log: &Logger<'_>,
+    ) -> Result<DiscreteStates, ModelError> {
+        Ok(DiscreteStates {
+            next_event_time: self.next_edge_after(t),
+            ..DiscreteStates::default()
+        })
+    }
+
     fn reset(&mut self) {
         // The table stays: it was read at instantiation.
         let table = self.table.take();
@@ -306,6 +318,24 @@ mod tests {
         l.step(0.3, 0.1);
         assert_eq!(l.t_fired, Some(0.1));
         assert_eq!(l.f_sep(), 0.0);
+    }
+
+    /// The time events announced in FMI 3.0 Event Mode: the pulse's start, then its end,
+    /// then none; none for a launcher that fires only on its input.
+    #[test]
+    fn the_next_time_event_is_the_next_pulse_edge() {
+        let mut l = Launcher::default();
+        l.start(0.0);
+        assert_eq!(l.next_edge_after(0.0), Some(0.3));
+        l.step(0.0, 0.3);
+        assert_eq!(l.t_fired, Some(0.3));
+        assert_eq!(l.next_edge_after(0.3), Some(0.3 + 0.06));
+        l.step(0.3, 0.06);
+        assert_eq!(l.next_edge_after(0.36), None);
+        let mut l = Launcher::default();
+        l.params.fire_time = -1.0; // the timer is off
+        l.start(0.0);
+        assert_eq!(l.next_edge_after(0.0), None);
     }
 
     fn table(text: &str) -> Table {
