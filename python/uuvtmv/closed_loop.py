@@ -23,15 +23,15 @@ from __future__ import annotations
 
 import math
 import os
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
 from . import lqr as lqr_design
-from .cosim import Connection, FloatGrid, Master
-from .driver import DEFAULT_FMU, FIRE_TIME, MASS_CASES, SCENARIO, Plant, case_params
+from .cosim import Connection, Event, FloatGrid, Master
+from .driver import DEFAULT_FMU, FIRE_TIME, MASS_CASES, SCENARIO, Plant, Plant3, case_params, fmi3_path
 from .identification import LIN_STATES, identify, step_check  # noqa: F401 (LIN_STATES: the tests read it here)
 from .lqr import Lqr
 from .metrics import flags, settling_time  # noqa: F401 (flags: the tests read it here)
@@ -96,7 +96,8 @@ def start_values(md_path_or_plant: Plant | str, params: dict | None = None) -> d
         from fmpy import read_model_description
 
         variables = read_model_description(md_path_or_plant).modelVariables
-    values = {v.name: float(v.start) for v in variables if v.type == "Real" and v.start is not None}
+    real = ("Real", "Float64")  # FMI 2.0, FMI 3.0
+    values = {v.name: float(v.start) for v in variables if v.type in real and v.start is not None}
     values.update(params or {})
     return values
 
@@ -144,8 +145,15 @@ PLANT_TO_AUTOPILOT = ["eta", "etad", "y_u", "vx_u", "vy_u", "phase", "m_ballast"
 
 class CoSim:
     """The plant, the Autopilot and the Launcher of one `Case` on the master (Gauss-Seidel,
-    order Autopilot, plant, Launcher; grid k STEP). `lqr` commands the deflection through
-    the Autopilot (as its actuator) when the controller is the LQR."""
+    order Autopilot, plant, Launcher; grid k `step`, the Autopilot sampling at `step`).
+    `lqr` commands the deflection through the Autopilot (as its actuator) when the
+    controller is the LQR.
+
+    `fmi=3` runs the FMI 3.0 archives of the same FMUs (target/fmu/fmi3/); with
+    `event_mode` all three are made with Event Mode and the plant with early return, so
+    the master stops at the plant's events (the tube exit) and the Autopilot switches to
+    its post-separation gains there (`cosim.Master`'s events, `sampled.rs`'s event
+    sample), not at the next sample."""
 
     def __init__(
         self,
@@ -155,10 +163,23 @@ class CoSim:
         autopilot: str = AUTOPILOT_FMU,
         launcher: str = LAUNCHER_FMU,
         start_params: dict | None = None,
+        step: float = STEP,
+        fmi: int = 2,
+        event_mode: bool = False,
+        on_event: Callable[[Master, Event], None] | None = None,
     ):
         self.case = case
+        self.step_size = step
         c = case.controller
-        self.plant = Plant(fmu, "uuv")
+        if fmi not in (2, 3) or (event_mode and fmi != 3):
+            raise ValueError(f"fmi={fmi}, event_mode={event_mode}: FMI 2 or 3, event mode with FMI 3 only")
+
+        def make(path: str, name: str, early: bool = False) -> Plant:
+            if fmi == 2:
+                return Plant(path, name)
+            return Plant3(fmi3_path(path), name, event_mode=event_mode, early_return=early)
+
+        self.plant = make(fmu, "uuv", early=True)
         params = case_params(case.k_m, case.depth)
         params.update(start_params or {})
         values = start_values(self.plant, params)
@@ -167,11 +188,11 @@ class CoSim:
         self.plant.initialize(**params)
         self.T, self.M_trim, self.eta0, self.y0 = self.plant.get("T_trim", "M_elev_trim", "eta0", "y_u")
         self.arm = ejection_moment_arm(values)
-        self.launcher = Plant(launcher, "launcher")
+        self.launcher = make(launcher, "launcher")
         f = MASS_CASES[case.k_m]["f"]
         self.launcher.initialize(pulse_force=f, pulse_duration=SCENARIO["pulse_duration_s"], fire_time=FIRE_TIME)
-        self.ap = Plant(autopilot, "autopilot")
-        ap = dict(sample_period=STEP, q_max=case.q_max)
+        self.ap = make(autopilot, "autopilot")
+        ap = dict(sample_period=step, q_max=case.q_max)
         if c.kind in ("pid", "cascade"):
             ap.update(PID_GAINS)
         if c.kind == "cascade":
@@ -215,9 +236,11 @@ class CoSim:
         self.master = Master(
             {"autopilot": self.ap, "plant": self.plant, "launcher": self.launcher},
             conns,
-            FloatGrid(STEP),
+            FloatGrid(step),
             order=["autopilot", "plant", "launcher"],
             before_step=hooks,
+            events=event_mode,
+            on_event=on_event,
         )
 
     def _lqr_command(self, master: Master) -> None:
@@ -253,39 +276,45 @@ AUTOPILOT_SERIES = ["delta", "delta_cmd", "q_ballast", "k_delta"]
 def simulate(case: Case, lqr: Lqr | None = None, **kw: Any) -> Result:
     """Run one case from t = 0 to the fire time + `case.recovery`; the series hold the
     plant's and the Autopilot's outputs at every communication point (the deflection is
-    zero for the open loop, which does not use the elevator). `kw` go to `CoSim`."""
+    zero for the open loop, which does not use the elevator). `kw` go to `CoSim` (the
+    step, FMI 3.0, event mode); the events the master stopped at are in
+    `metrics["events"]` as (t, component)."""
     cs = CoSim(case, lqr=lqr, **kw)
-    n = int(round((FIRE_TIME + case.recovery) / STEP))
+    step = cs.step_size
+    n = int(round((FIRE_TIME + case.recovery) / step))
     rows = []
     try:
         for k in range(n + 1):
             if k:
                 cs.step()
             ap = cs.ap.get(*AUTOPILOT_SERIES)
-            sat = bool(cs.ap.fmu.getBoolean([cs.ap.vr["saturated"]])[0])
+            sat = bool(cs.ap.value("saturated"))
             if case.controller.kind == "open":  # the elevator is not used
                 ap[AUTOPILOT_SERIES.index("delta")] = ap[AUTOPILOT_SERIES.index("delta_cmd")] = 0.0
                 sat = False
             rows.append([cs.t, *cs.plant.get(*SERIES), cs.plant.phase(), *ap, float(sat)])
-        validity = cs.plant.fmu.getInteger([cs.plant.vr["validity_ever"]])[0]
+        validity = int(cs.plant.value("validity_ever"))
         arr = np.array(rows)
         names = ["t", *SERIES, "phase", *AUTOPILOT_SERIES, "saturated"]
         series = {nm: arr[:, i] for i, nm in enumerate(names)}
         res = Result(case, series)
         delta_max, rate_max = cs.ap.get("delta_max", "delta_rate_max")
-        res.metrics = metrics(series, cs.eta0, cs.y0, delta_max, rate_max, validity)
+        res.metrics = metrics(series, cs.eta0, cs.y0, delta_max, rate_max, validity, step)
         res.metrics["t_exit"] = cs.plant.get("t_exit")[0]
+        res.metrics["events"] = [(e.t, e.component) for e in cs.master.events_seen]
         return res
     finally:
         cs.close()
 
 
-def metrics(s: dict, eta0: float, y0: float, delta_max: float, delta_rate_max: float, validity: int) -> dict:
-    """The figures of one run (see the module's doc); angles in degrees."""
+def metrics(
+    s: dict, eta0: float, y0: float, delta_max: float, delta_rate_max: float, validity: int, step: float = STEP
+) -> dict:
+    """The figures of one run on the grid k `step` (see the module's doc); angles in degrees."""
     t = s["t"]
     d_eta = s["eta"] - eta0
     d_depth = -(s["y_u"] - y0)
-    rate = np.diff(s["delta"]) / STEP
+    rate = np.diff(s["delta"]) / step
     surf = np.nonzero(s["y_u"] >= 0.0)[0]
     return dict(
         peak_deta_deg=float(np.max(np.abs(d_eta)) / DEG),
@@ -296,7 +325,7 @@ def metrics(s: dict, eta0: float, y0: float, delta_max: float, delta_rate_max: f
         peak_delta_cmd_deg=float(np.max(np.abs(s["delta_cmd"])) / DEG),
         delta_max_deg=delta_max / DEG,
         delta_rate_max_deg_s=delta_rate_max / DEG,
-        time_saturated_s=float(np.sum(s["saturated"][1:]) * STEP),
+        time_saturated_s=float(np.sum(s["saturated"][1:]) * step),
         rms_delta_rate_deg_s=float(np.sqrt(np.mean(rate**2)) / DEG),
         peak_q_kg_s=float(np.max(np.abs(s["q_ballast"]))),
         rise_m=float(np.max(s["y_u"] - y0)),

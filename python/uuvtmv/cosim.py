@@ -107,40 +107,22 @@ class Source:
         """Nothing to free."""
 
 
-def do_step(comp: Any, t: float, h: float) -> None:
-    """Step a `driver.Plant` (fmi2DoStep) or a `Source` over [t, t + h)."""
-    if isinstance(comp, Source):
-        comp.do_step(t, h)
-    else:
-        comp.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+def do_step(comp: Any, t: float, h: float) -> float:
+    """Step a component (`driver.Plant`, `driver.Plant3`, `Source`) over [t, t + h); the
+    time it reached (before t + h only for an FMI 3.0 FMU that returned early)."""
+    reached = comp.do_step(t, h)
+    return t + h if reached is None else reached
 
 
 def get_value(comp: Any, name: str) -> Any:
-    """One variable of a `driver.Plant` by name, read with the getter of its type (or a
-    `Source`'s output)."""
-    if isinstance(comp, Source):
-        return comp.value(name)
-    vr, typ = comp.vr[name], comp.types[name]
-    if typ == "Real":
-        return comp.fmu.getReal([vr])[0]
-    if typ == "Integer" or typ == "Enumeration":
-        return comp.fmu.getInteger([vr])[0]
-    if typ == "Boolean":
-        return bool(comp.fmu.getBoolean([vr])[0])
-    raise ValueError(f"{name}: type {typ} is not exchanged by the master")
+    """One variable of a component by name (an FMU's, read with the getter of its type, or
+    a `Source`'s output)."""
+    return comp.value(name)
 
 
 def set_value(comp: Any, name: str, value: Any) -> None:
-    """One variable of a `driver.Plant` by name, written with the setter of its type."""
-    vr, typ = comp.vr[name], comp.types[name]
-    if typ == "Real":
-        comp.fmu.setReal([vr], [float(value)])
-    elif typ == "Integer" or typ == "Enumeration":
-        comp.fmu.setInteger([vr], [int(value)])
-    elif typ == "Boolean":
-        comp.fmu.setBoolean([vr], [bool(value)])
-    else:
-        raise ValueError(f"{name}: type {typ} is not exchanged by the master")
+    """One variable of an FMU component by name, written with the setter of its type."""
+    comp.set_value(name, value)
 
 
 class StepError(RuntimeError):
@@ -153,12 +135,37 @@ class StepError(RuntimeError):
         super().__init__(f"{component}: doStep from t = {t:.6g} s failed: {cause}")
 
 
+# Event iterations in Event Mode before the master gives up (each is one Gauss-Seidel sweep
+# of set inputs + fmi3UpdateDiscreteStates over the components).
+MAX_EVENT_ITERATIONS = 20
+
+
+@dataclass(frozen=True)
+class Event:
+    """An event the master stopped at: its time (s) and the component that returned early
+    at it (or asked for event handling at the end of its step)."""
+
+    t: float
+    component: str
+
+
 class Master:
     """Components stepped together on `grid` (see the module's doc).
 
     `before_step[name](master)` runs after that component's inputs are set and before it
     steps (Gauss-Seidel only): a controller computed in the master, as the control study's
-    LQR is. `t` and `k` are the current communication point and its index."""
+    LQR is. `t` and `k` are the current communication point and its index.
+
+    With `events` (Gauss-Seidel only; FMI 3.0 components made with event mode, at least
+    one with early return), a step that a component ends early at an event t_e
+    (lastSuccessfulTime < t + h, eventHandlingNeeded) is cut there: the components before
+    it in the order, already at t + h, are set back to their state at t (fmi3SetFMUState,
+    saved before they stepped) and stepped to t_e; those after it step to t_e. All then
+    enter Event Mode; the master sets every input from its source and calls
+    fmi3UpdateDiscreteStates on each in the order (`before_step` hooks too), until none
+    asks for another sweep; `on_event(master, event)` then sees the post-event values;
+    then all enter Step Mode and the step goes on from t_e to t + h. `events_seen` lists
+    the events. Without events the step is the plain one."""
 
     def __init__(
         self,
@@ -168,6 +175,8 @@ class Master:
         order: Sequence[str] | str = "jacobi",
         before_step: Mapping[str, Callable[[Master], None]] | None = None,
         k0: int = 0,
+        events: bool = False,
+        on_event: Callable[[Master, Event], None] | None = None,
     ):
         self.components = dict(components)
         self.connections = list(connections)
@@ -182,15 +191,25 @@ class Master:
         self.before_step = dict(before_step or {})
         self.k = k0
         self._held: dict[int, Any] = {}  # Jacobi: connection index -> output at t_k
+        if events and self.jacobi:
+            raise ValueError("events need a Gauss-Seidel order")
+        self.events = events
+        self.events_seen: list[Event] = []
+        self.on_event = on_event
+        # The components that may end a step early, and those before the first of them
+        # (whose state is saved before each step, to set them back to it).
+        early = [i for i, n in enumerate(self.order) if getattr(self.components[n], "early_return", False)]
+        self._rewound = self.order[: early[0]] if events and early else []
 
     @property
     def t(self) -> float:
         """The current communication point t_k, s."""
         return self.grid.t(self.k)
 
-    def _inputs_of(self, dst: str, values: Mapping[int, Any] | None = None) -> None:
-        """Set the inputs of `dst` from its sources (now, or from `values` if given)."""
-        t = self.t
+    def _inputs_of(self, dst: str, values: Mapping[int, Any] | None = None, t: float | None = None) -> None:
+        """Set the inputs of `dst` from its sources (now, or from `values` if given), handed
+        over at `t` (default: the current communication point)."""
+        t = self.t if t is None else t
         for i, c in enumerate(self.connections):
             if c.dst != dst:
                 continue
@@ -213,14 +232,85 @@ class Master:
                 self._inputs_of(name, self._held)
             self.transfer()
 
-    def _do_step(self, name: str, t: float, h: float) -> None:
+    def _do_step(self, name: str, t: float, h: float) -> float:
         try:
-            do_step(self.components[name], t, h)
+            return do_step(self.components[name], t, h)
         except Exception as e:
             raise StepError(name, t, e) from e
 
+    def _sweep(self, t: float, h: float) -> tuple[int, float] | None:
+        """Events: one Gauss-Seidel sweep from t over h; (index in the order, t_e) of the
+        first component that stopped at an event, after every component is brought to t_e;
+        None when all reached t + h without one."""
+        saved = {n: self.components[n].save() for n in self._rewound}
+        try:
+            for i, name in enumerate(self.order):
+                self._inputs_of(name, t=t)
+                hook = self.before_step.get(name)
+                if hook is not None:
+                    hook(self)
+                comp = self.components[name]
+                reached = self._do_step(name, t, h)
+                if reached < t + h or getattr(comp, "event_pending", False):
+                    t_e = reached
+                    for prev in self.order[:i]:
+                        self.components[prev].restore(saved[prev])
+                        self._do_step(prev, t, t_e - t)
+                    for nxt in self.order[i + 1 :]:
+                        self._inputs_of(nxt, t=t_e)
+                        self._do_step(nxt, t, t_e - t)
+                    return i, t_e
+            return None
+        finally:
+            for n, st in saved.items():
+                self.components[n].free(st)
+
+    def _handle_event(self, event: Event) -> None:
+        """Event Mode at the event for every component: inputs set and discrete states
+        updated in the order until none asks for more, `on_event(master, event)` (the
+        values read there are the post-event ones), then Step Mode."""
+        t_e = event.t
+        comps = [self.components[n] for n in self.order]
+        for c in comps:
+            c.enter_event_mode()
+        for _ in range(MAX_EVENT_ITERATIONS):
+            again = False
+            for name in self.order:
+                self._inputs_of(name, t=t_e)
+                hook = self.before_step.get(name)
+                if hook is not None:
+                    hook(self)
+                again |= self.components[name].update_discrete_states()
+            if not again:
+                break
+        else:
+            raise RuntimeError(f"event iteration at t = {t_e} s did not settle in {MAX_EVENT_ITERATIONS} sweeps")
+        if self.on_event is not None:
+            self.on_event(self, event)
+        for c in comps:
+            c.enter_step_mode()
+
+    def _step_events(self) -> None:
+        t, t_end = self.grid.t(self.k), self.grid.t(self.k + 1)
+        h = self.grid.h(self.k)
+        while True:
+            stop = self._sweep(t, h)
+            if stop is None:
+                break
+            i, t_e = stop
+            event = Event(t_e, self.order[i])
+            self.events_seen.append(event)
+            self._handle_event(event)
+            if t_e >= t + h:
+                break
+            t, h = t_e, t_end - t_e
+        self.k += 1
+
     def step(self) -> None:
         """One communication step [t_k, t_k+1) in the master's ordering."""
+        if self.events:
+            self._step_events()
+            return
         t, h = self.grid.t(self.k), self.grid.h(self.k)
         if self.jacobi:
             if not self._held:

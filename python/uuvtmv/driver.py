@@ -101,12 +101,175 @@ class Plant:
         """The plant's separation phase (its Integer output `phase`)."""
         return self.fmu.getInteger([self.vr["phase"]])[0]
 
+    def value(self, name: str):
+        """One variable by name, read with the getter of its type (Real, Integer or
+        Enumeration, Boolean)."""
+        vr, typ = self.vr[name], self.types[name]
+        if typ == "Real":
+            return self.fmu.getReal([vr])[0]
+        if typ in ("Integer", "Enumeration"):
+            return self.fmu.getInteger([vr])[0]
+        if typ == "Boolean":
+            return bool(self.fmu.getBoolean([vr])[0])
+        raise ValueError(f"{name}: type {typ} is not exchanged by the master")
+
+    def set_value(self, name: str, value) -> None:
+        """One variable by name, written with the setter of its type."""
+        vr, typ = self.vr[name], self.types[name]
+        if typ == "Real":
+            self.fmu.setReal([vr], [float(value)])
+        elif typ in ("Integer", "Enumeration"):
+            self.fmu.setInteger([vr], [int(value)])
+        elif typ == "Boolean":
+            self.fmu.setBoolean([vr], [bool(value)])
+        else:
+            raise ValueError(f"{name}: type {typ} is not exchanged by the master")
+
+    def do_step(self, t: float, h: float) -> float:
+        """fmi2DoStep over [t, t + h); the time reached, t + h."""
+        self.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+        return t + h
+
     def initialize(self, start_time: float = 0.0, **params):
         """setupExperiment at `start_time`, set `params` by name, then through initialization mode."""
         self.fmu.setupExperiment(startTime=start_time)
         self.set(**params)
         self.fmu.enterInitializationMode()
         self.fmu.exitInitializationMode()
+
+    def close(self):
+        """Terminate and free the instance."""
+        self.fmu.terminate()
+        self.fmu.freeInstance()
+
+
+# FMI 3.0 variable types by the FMI 2.0 names the rest of the package uses.
+FMI3_TYPES = {"Float64": "Real", "Int32": "Integer", "Enumeration": "Enumeration", "Boolean": "Boolean"}
+
+
+def fmi3_path(fmu_path: str) -> str:
+    """The FMI 3.0 archive beside an FMI 2.0 one: target/fmu/X.fmu -> target/fmu/fmi3/X.fmu."""
+    return os.path.join(os.path.dirname(fmu_path), "fmi3", os.path.basename(fmu_path))
+
+
+class Plant3(Plant):
+    """One FMI 3.0 co-simulation instance with the same name-based access as `Plant`, made
+    with `event_mode` (eventModeUsed) and `early_return` (earlyReturnAllowed).
+
+    `do_step` returns the time reached: t + h, or the event's time when the FMU returned
+    early at one; `event_pending` then says the FMU asked for event handling
+    (eventHandlingNeeded), which the master does with `enter_event_mode`,
+    `update_discrete_states` and `enter_step_mode`."""
+
+    def __init__(
+        self,
+        fmu_path: str,
+        instance_name: str = "uuv",
+        event_mode: bool = False,
+        early_return: bool = False,
+        logger=None,
+    ):
+        from fmpy.fmi3 import FMU3Slave
+
+        self.md = read_model_description(fmu_path)
+        self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
+        self.types = {v.name: FMI3_TYPES.get(v.type, v.type) for v in self.md.modelVariables}
+        self.unzipdir = extract(fmu_path)
+        self.event_mode, self.early_return = event_mode, early_return and event_mode
+        self.fmu = FMU3Slave(
+            guid=self.md.guid,
+            unzipDirectory=self.unzipdir,
+            modelIdentifier=self.md.coSimulation.modelIdentifier,
+            instanceName=instance_name,
+        )
+        log = (lambda env, status, cat, msg: logger(status, cat.decode(), msg.decode())) if logger else None
+        self.fmu.instantiate(eventModeUsed=event_mode, earlyReturnAllowed=self.early_return, logMessage=log)
+        self.next_event_time: float | None = None  # the last time event the FMU announced
+        self.event_pending = False  # the last doStep asked for event handling
+
+    def set(self, **values):
+        """Set Float64, Int32 and Boolean variables by name."""
+        for k, v in values.items():
+            self.set_value(k, v)
+
+    def get(self, *names):
+        """The Float64 variables `names`, in that order."""
+        return self.fmu.getFloat64([self.vr[n] for n in names])
+
+    def phase(self):
+        """The plant's separation phase (its Int32 output `phase`)."""
+        return self.fmu.getInt32([self.vr["phase"]])[0]
+
+    def value(self, name: str):
+        """One variable by name, read with the getter of its type."""
+        vr, typ = self.vr[name], self.types[name]
+        if typ == "Real":
+            return self.fmu.getFloat64([vr])[0]
+        if typ == "Integer":
+            return self.fmu.getInt32([vr])[0]
+        if typ == "Boolean":
+            return bool(self.fmu.getBoolean([vr])[0])
+        raise ValueError(f"{name}: type {typ} is not exchanged by the master")
+
+    def set_value(self, name: str, value) -> None:
+        """One variable by name, written with the setter of its type."""
+        vr, typ = self.vr[name], self.types[name]
+        if typ == "Real":
+            self.fmu.setFloat64([vr], [float(value)])
+        elif typ == "Integer":
+            self.fmu.setInt32([vr], [int(value)])
+        elif typ == "Boolean":
+            self.fmu.setBoolean([vr], [bool(value)])
+        else:
+            raise ValueError(f"{name}: type {typ} is not exchanged by the master")
+
+    def initialize(self, start_time: float = 0.0, **params):
+        """Set `params` by name, enter and exit initialization mode at `start_time`; with
+        event mode, settle the initial event and enter step mode."""
+        self.set(**params)
+        self.fmu.enterInitializationMode(startTime=start_time)
+        self.fmu.exitInitializationMode()
+        if self.event_mode:
+            self.update_discrete_states()
+            self.fmu.enterStepMode()
+
+    def do_step(self, t: float, h: float) -> float:
+        """fmi3DoStep over [t, t + h); the time reached (lastSuccessfulTime when the FMU
+        returned early for an event)."""
+        need, terminate, early, last = self.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+        if terminate:
+            raise RuntimeError(f"{self.md.modelName}: terminateSimulation at t = {last} s")
+        self.event_pending = bool(need)
+        return last if early else t + h
+
+    def enter_event_mode(self) -> None:
+        """fmi3EnterEventMode."""
+        self.fmu.enterEventMode()
+
+    def update_discrete_states(self) -> bool:
+        """fmi3UpdateDiscreteStates: whether the FMU asks for another call
+        (discreteStatesNeedUpdate); keeps the announced time event in `next_event_time`."""
+        need, terminate, _, _, defined, t_next = self.fmu.updateDiscreteStates()
+        if terminate:
+            raise RuntimeError(f"{self.md.modelName}: terminateSimulation in event mode")
+        self.next_event_time = t_next if defined else None
+        return bool(need)
+
+    def enter_step_mode(self) -> None:
+        """fmi3EnterStepMode."""
+        self.fmu.enterStepMode()
+
+    def save(self):
+        """fmi3GetFMUState: a handle to the instance's state (free it with `free`)."""
+        return self.fmu.getFMUState()
+
+    def restore(self, state) -> None:
+        """fmi3SetFMUState."""
+        self.fmu.setFMUState(state)
+
+    def free(self, state) -> None:
+        """fmi3FreeFMUState."""
+        self.fmu.freeFMUState(state)
 
     def close(self):
         """Terminate and free the instance."""
