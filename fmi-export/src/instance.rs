@@ -418,14 +418,28 @@ impl<M: Model> Instance<M> {
         Ok(())
     }
 
+    /// The variable of `vr` if a call for values of type `ty` may access it. FMI 2.0
+    /// accesses an enumeration as an Integer (fmi2GetInteger); FMI 3.0 only as an
+    /// Enumeration (fmi3GetInt64), never through fmi3GetInt32.
     fn variable(&self, func: &str, vr: u32, ty: VarType) -> Res<&Variable<M>> {
         let i = self.by_vr.get(vr as usize).copied().unwrap_or(u32::MAX);
+        let fmi2_integer = |v: &Variable<M>| {
+            self.fmi3.is_none() && ty == VarType::Integer && v.ty == VarType::Enumeration
+        };
         match self.vars.get(i as usize) {
-            Some(v) if v.ty == ty => Ok(v),
-            Some(v) => Err(self.error(format!(
-                "{func}: value reference {vr} (`{}`) is of type {:?}, not {ty:?}",
-                v.name, v.ty
-            ))),
+            Some(v) if v.ty == ty || fmi2_integer(v) => Ok(v),
+            Some(v) => {
+                // FMI 2.0 calls an enumeration an Integer.
+                let shown = if self.fmi3.is_none() && v.ty == VarType::Enumeration {
+                    VarType::Integer
+                } else {
+                    v.ty
+                };
+                Err(self.error(format!(
+                    "{func}: value reference {vr} (`{}`) is of type {shown:?}, not {ty:?}",
+                    v.name
+                )))
+            }
             None => Err(self.error(format!("{func}: unknown value reference {vr}"))),
         }
     }

@@ -149,7 +149,7 @@ fn render<M: Model>(vars: &[Variable<M>], guid: &str) -> String {
         }
         let num = |x: f64| match v.ty {
             VarType::Real => fmt_real(x),
-            VarType::Integer => format!("{}", x as i64),
+            VarType::Integer | VarType::Enumeration => format!("{}", x as i64),
             VarType::Boolean => format!("{}", x != 0.0),
         };
         if v.ty != VarType::Boolean {
@@ -163,9 +163,10 @@ fn render<M: Model>(vars: &[Variable<M>], guid: &str) -> String {
         if let Some(s) = v.start {
             let _ = write!(attrs, r#" start="{}""#, num(s));
         }
+        // FMI 2.0 keeps an enumeration an Integer: its description lists the items.
         let tag = match v.ty {
             VarType::Real => "Real",
-            VarType::Integer => "Integer",
+            VarType::Integer | VarType::Enumeration => "Integer",
             VarType::Boolean => "Boolean",
         };
         let _ = writeln!(x, "      <{tag}{attrs}/>");

@@ -18,6 +18,11 @@ pub enum VarType {
     Integer,
     /// `fmi2Boolean`.
     Boolean,
+    /// An enumeration: an integer `0 ..= n−1` naming one of [`Variable::items`]. FMI 2.0
+    /// declares and accesses it as an Integer (the descriptions stay as they were), FMI
+    /// 3.0 as an `Enumeration` with its `EnumerationType`, read and written by
+    /// fmi3GetInt64/fmi3SetInt64.
+    Enumeration,
 }
 
 /// `causality` of a scalar variable (FMI 2.0 §2.2.7).
@@ -95,6 +100,8 @@ pub struct Variable<M> {
     pub set: Option<Setter<M>>,
     /// Further checks of a value before it is set (e.g. an exclusive bound).
     pub check: Option<Check>,
+    /// The item names of an [`VarType::Enumeration`], by value 0, 1, …; empty otherwise.
+    pub items: &'static [&'static str],
 }
 
 impl<M> fmt::Debug for Variable<M> {
@@ -140,7 +147,18 @@ impl<M> Variable<M> {
             get: Box::new(get),
             set: None,
             check: None,
+            items: &[],
         }
+    }
+
+    /// Make it an [`VarType::Enumeration`] of these item names (values 0, 1, …); no
+    /// names leave it as it is.
+    pub fn items(mut self, items: &'static [&'static str]) -> Self {
+        if !items.is_empty() {
+            self.ty = VarType::Enumeration;
+            self.items = items;
+        }
+        self
     }
 
     /// Set the variability.
@@ -198,7 +216,7 @@ impl<M> Variable<M> {
         if !v.is_finite() {
             return Err("is not a finite number".into());
         }
-        if self.ty == VarType::Integer && v.fract() != 0.0 {
+        if matches!(self.ty, VarType::Integer | VarType::Enumeration) && v.fract() != 0.0 {
             return Err("is not an integer".into());
         }
         if let Some(lo) = self.min {
@@ -223,8 +241,8 @@ impl<M> Variable<M> {
 pub type EditRecord<M, R> = fn(&mut M, &dyn Fn(&mut R));
 
 /// The variable type, description suffix and `min`/`max` a record field declares: a
-/// real or count its range's finite bounds, a switch a Boolean, a choice an Integer
-/// `0 ..= n−1` whose description lists the options.
+/// real or count its range's finite bounds, a switch a Boolean, a choice an Enumeration
+/// `0 ..= n−1` whose description lists the options (FMI 2.0 shows it as an Integer).
 fn field_shape<R>(f: &FieldInfo<R>) -> (VarType, String, Option<f64>, Option<f64>) {
     let d = f.description.trim().to_string();
     match f.kind {
@@ -243,12 +261,20 @@ fn field_shape<R>(f: &FieldInfo<R>) -> (VarType, String, Option<f64>, Option<f64
                 .map(|(i, o)| format!("{i} {o}"))
                 .collect();
             (
-                VarType::Integer,
+                VarType::Enumeration,
                 format!("{d} ({})", list.join(", ")),
                 Some(0.0),
                 Some(opts.len().saturating_sub(1) as f64),
             )
         }
+    }
+}
+
+/// The item names of a choice field (empty for other kinds).
+fn choice_items<R>(f: &FieldInfo<R>) -> &'static [&'static str] {
+    match f.kind {
+        FieldKind::Choice(opts) => opts,
+        _ => &[],
     }
 }
 
@@ -270,6 +296,7 @@ impl<M: 'static> Variable<M> {
         Variable::new(value_reference, f.name, ty, causality, move |m: &M| {
             getter(get(m))
         })
+        .items(choice_items(f))
         .unit(f.unit, f.display_unit)
         .describe(description)
         .range(min, max)
@@ -299,6 +326,7 @@ impl<M: 'static> Variable<M> {
             Causality::Output,
             move |m: &M| getter(get(m)),
         )
+        .items(choice_items(f))
         .unit(f.unit, f.display_unit)
         .describe(description)
     }

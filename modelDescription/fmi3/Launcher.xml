@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="Launcher" instantiationToken="{f6d9a71d-4e8f-a275-e813-a8664b15af8c}" description="Separation force f_sep(t) of the launch tube: one rectangular, half-sine, trapezoid or tabulated pulse" generationTool="fmu-launcher 0.1.0" version="0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="Launcher" instantiationToken="{3f06cfe1-adb1-d192-b0aa-2e161757e5c7}" description="Separation force f_sep(t) of the launch tube: one rectangular, half-sine, trapezoid or tabulated pulse" generationTool="fmu-launcher 0.1.0" version="0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="Launcher" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="true" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="s">
@@ -16,6 +16,12 @@
     <Float64Type name="s" unit="s"/>
     <Float64Type name="N" unit="N"/>
     <Float64Type name="N.s" unit="N.s"/>
+    <EnumerationType name="shapeType">
+      <Item name="rectangular" value="0"/>
+      <Item name="half_sine" value="1"/>
+      <Item name="trapezoid" value="2"/>
+      <Item name="table" value="3"/>
+    </EnumerationType>
   </TypeDefinitions>
   <LogCategories>
     <Category name="logStatusWarning" description="Messages with status fmi3Warning"/>
@@ -25,7 +31,7 @@
   <DefaultExperiment startTime="0.0" stopTime="1.0" stepSize="0.001"/>
   <ModelVariables>
     <Float64 name="time" valueReference="1048576" description="Simulation time" causality="independent" variability="continuous" declaredType="s"/>
-    <Int32 name="shape" valueReference="0" description="Pulse shape: rectangular (the paper's), half-sine, trapezoid, or the table resources/pulse_table.csv (time [s] since the start, force [N]; piecewise-linear). (0 rectangular, 1 half_sine, 2 trapezoid, 3 table)" causality="parameter" variability="fixed" initial="exact" min="0" max="3" start="0"/>
+    <Enumeration name="shape" valueReference="0" description="Pulse shape: rectangular (the paper's), half-sine, trapezoid, or the table resources/pulse_table.csv (time [s] since the start, force [N]; piecewise-linear). (0 rectangular, 1 half_sine, 2 trapezoid, 3 table)" causality="parameter" variability="fixed" initial="exact" declaredType="shapeType" min="0" max="3" start="0"/>
     <Float64 name="pulse_force" valueReference="1" description="Peak force F, at most the plant's f_sep bound [paper Table 3: the k_m = 5 pulse, 145600 N]." causality="parameter" variability="fixed" initial="exact" declaredType="N" min="0.0" max="100000000.0" start="145600.0"/>
     <Float64 name="pulse_duration" valueReference="2" description="Pulse duration T (shape 3: the table's last time instead) [paper Table 3: 0.06 s]." causality="parameter" variability="fixed" initial="exact" declaredType="s" min="0.0" max="1000.0" start="0.06"/>
     <Float64 name="rise_time" valueReference="3" description="Ramp time r of the trapezoid (2 r &lt;= T) [assumed]." causality="parameter" variability="fixed" initial="exact" declaredType="s" min="0.0" max="1000.0" start="0.005"/>

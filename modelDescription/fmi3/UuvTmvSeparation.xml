@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="UuvTmvSeparation" instantiationToken="{a1b47541-c82a-d679-6866-d76f476fc37d}" description="Coupled planar dynamics of a UUV ejecting a trans-medium vehicle through a launch tube (Chen et al., Drones 2024, 8, 533)" generationTool="uuv-tmv-fmu 0.2.0 on fmi-export" version="0.2.0" license="MIT OR Apache-2.0" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="UuvTmvSeparation" instantiationToken="{dfc3410a-1383-407f-b291-9028331563af}" description="Coupled planar dynamics of a UUV ejecting a trans-medium vehicle through a launch tube (Chen et al., Drones 2024, 8, 533)" generationTool="uuv-tmv-fmu 0.2.0 on fmi-export" version="0.2.0" license="MIT OR Apache-2.0" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="UuvTmvSeparation" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="true" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="true" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="kg.m">
@@ -94,6 +94,14 @@
     <Float64Type name="N.s" unit="N.s"/>
     <Float64Type name="N.m.s" unit="N.m.s"/>
     <Float64Type name="J" unit="J"/>
+    <EnumerationType name="water_pressure_modelType">
+      <Item name="paper" value="0"/>
+      <Item name="exact" value="1"/>
+    </EnumerationType>
+    <EnumerationType name="validity_actionType">
+      <Item name="warn" value="0"/>
+      <Item name="stop" value="1"/>
+    </EnumerationType>
   </TypeDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Phase changes: release, bottom stop, exit, broach"/>
@@ -132,7 +140,7 @@
     <Float64 name="M_qdot" valueReference="25" description="UUV pitch added-mass derivative M_qdot (≤ 0)." causality="parameter" variability="fixed" initial="exact" declaredType="kg.m2" min="-10000000000.0" max="0.0" start="0.0"/>
     <Float64 name="C_Dt" valueReference="26" description="TMV axial drag coefficient on its cross-section [assumed]." causality="parameter" variability="fixed" initial="exact" declaredType="1" min="0.0" max="100.0" start="0.3"/>
     <Float64 name="C_Nt" valueReference="27" description="TMV cross-flow drag coefficient per unit length on its diameter [assumed]." causality="parameter" variability="fixed" initial="exact" declaredType="1" min="0.0" max="100.0" start="1.2"/>
-    <Int32 name="water_pressure_model" valueReference="28" description="Hydrostatic load on the exited TMV part: paper (Eqs. 74-82) or exact. (0 paper, 1 exact)" causality="parameter" variability="fixed" initial="exact" min="0" max="1" start="0"/>
+    <Enumeration name="water_pressure_model" valueReference="28" description="Hydrostatic load on the exited TMV part: paper (Eqs. 74-82) or exact. (0 paper, 1 exact)" causality="parameter" variability="fixed" initial="exact" declaredType="water_pressure_modelType" min="0" max="1" start="0"/>
     <Float64 name="rho" valueReference="29" description="Water density ρ [our analysis: ρ V_u equals the system mass at 1000]." causality="parameter" variability="fixed" initial="exact" declaredType="kg/m3" min="0.0" max="20000.0" start="1000.0"/>
     <Float64 name="g" valueReference="30" description="Gravitational acceleration g." causality="parameter" variability="fixed" initial="exact" declaredType="m/s2" min="0.0" max="100.0" start="9.81"/>
     <Float64 name="depth0" valueReference="31" description="Initial depth of the UUV CoM below the free surface (y0 = −depth0) [paper §4.1]." causality="parameter" variability="fixed" initial="exact" declaredType="m" min="0.0" max="12000.0" start="10.0"/>
@@ -151,7 +159,7 @@
     <Float64 name="tank_capacity" valueReference="88" description="Compensating tank capacity [assumed: more than the k_m = 5 TMV's 1195 kg]." causality="parameter" variability="fixed" initial="exact" declaredType="kg" min="0.0" max="100000000.0" start="1500.0"/>
     <Float64 name="tank_m0" valueReference="89" description="Water in the compensating tank at t = 0 [assumed: empty, so the paper's Table 5 is unchanged]." causality="parameter" variability="fixed" initial="exact" declaredType="kg" min="0.0" max="100000000.0" start="0.0"/>
     <Float64 name="q_max" valueReference="90" description="Largest flooding or blowing rate of the compensating tank [assumed]." causality="parameter" variability="fixed" initial="exact" declaredType="kg/s" min="0.0" max="1000000.0" start="200.0"/>
-    <Int32 name="validity_action" valueReference="94" description="What the plant does when a validity flag is first raised: warn (record it, log one warning, go on) or stop (the step ends with an error naming the flag). (0 warn, 1 stop)" causality="parameter" variability="fixed" initial="exact" min="0" max="1" start="0"/>
+    <Enumeration name="validity_action" valueReference="94" description="What the plant does when a validity flag is first raised: warn (record it, log one warning, go on) or stop (the step ends with an error naming the flag). (0 warn, 1 stop)" causality="parameter" variability="fixed" initial="exact" declaredType="validity_actionType" min="0" max="1" start="0"/>
     <Float64 name="alpha_fit_max" valueReference="95" description="Largest |α| of the UUV's hydrodynamic polynomials: beyond it the loads blend into the cross-flow model (`alpha_blend`, `C_dc`) and the flag `alpha_out_of_range` is raised (beyond the fitted data) [paper: the CFD α-sweep that C_Q, C_Y, C_M were fitted to spans ±15°; docs/physics.md]." causality="parameter" variability="fixed" initial="exact" declaredType="rad in deg" min="0.0" max="3.141592653589793" start="0.2617993877991494"/>
     <Float64 name="Z_qdot" valueReference="110" description="UUV heave–pitch added-mass coupling Z_qdot = M_wdot (force along y_B per unit pitch acceleration; symmetric in potential flow; 0: none, as in the paper; `hydro-fit --apply` fills it from a PMM test; bounded like `X_udot`, `Z_wdot`: up to 1e8 kg at a metre's lever)." causality="parameter" variability="fixed" initial="exact" declaredType="kg.m" min="-100000000.0" max="100000000.0" start="0.0"/>
     <Boolean name="tmv_added_mass" valueReference="111" description="TMV added mass on: cross-flow strip theory on its exited length while it leaves the tube, and its free-body added mass after the exit (off: none, as in the paper)." causality="parameter" variability="fixed" initial="exact" start="false"/>

@@ -207,6 +207,8 @@ class Plant3(Plant):
             return self.fmu.getFloat64([vr])[0]
         if typ == "Integer":
             return self.fmu.getInt32([vr])[0]
+        if typ == "Enumeration":
+            return self.fmu.getInt64([vr])[0]
         if typ == "Boolean":
             return bool(self.fmu.getBoolean([vr])[0])
         raise ValueError(f"{name}: type {typ} is not exchanged by the master")
@@ -218,6 +220,8 @@ class Plant3(Plant):
             self.fmu.setFloat64([vr], [float(value)])
         elif typ == "Integer":
             self.fmu.setInt32([vr], [int(value)])
+        elif typ == "Enumeration":
+            self.fmu.setInt64([vr], [int(value)])
         elif typ == "Boolean":
             self.fmu.setBoolean([vr], [bool(value)])
         else:

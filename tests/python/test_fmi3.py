@@ -6,6 +6,7 @@ integrator, and the FMI 3.0 state machine refuses illegal calls like the FMI 2.0
 
 import ctypes
 import os
+import re
 import shutil
 import zipfile
 
@@ -98,16 +99,30 @@ def test_fmi3_archives_validate_and_carry_the_platform_tuples(name):
     assert md.coSimulation.mightReturnEarlyFromDoStep == (name == "UuvTmvSeparation")
     time = [v for v in md.modelVariables if v.causality == "independent"]
     assert [(v.name, v.type, v.valueReference) for v in time] == [("time", "Float64", 1 << 20)]
-    # The FMI 2.0 variables, the same references, names, types, starts.
+    # The FMI 2.0 variables, the same references, names, types, starts; an FMI 2.0
+    # Integer whose description lists its choices is an FMI 3.0 Enumeration of them.
     md2 = read_model_description(PROFILES[name]["path"])
+    choices = {
+        v.name: m.group(1).split(", ")
+        for v in md2.modelVariables
+        if v.type == "Integer" and (m := re.search(r"\((0 \w+(?:, \d+ \w+)*)\)$", v.description or ""))
+    }
     as3 = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean"}
     v3 = {
         v.valueReference: (v.name, v.type, v.causality, v.start)
         for v in md.modelVariables
         if v.causality != "independent"
     }
-    v2 = {v.valueReference: (v.name, as3[v.type], v.causality, v.start) for v in md2.modelVariables}
+    v2 = {
+        v.valueReference: (v.name, "Enumeration" if v.name in choices else as3[v.type], v.causality, v.start)
+        for v in md2.modelVariables
+    }
     assert v3 == v2
+    assert (PROFILES[name]["enum"] in choices) == (name in ("UuvTmvSeparation", "Launcher"))
+    for v in md.modelVariables:
+        if v.name in choices:
+            items = [(it.name, int(it.value)) for it in v.declaredType.items]
+            assert [f"{val} {n}" for n, val in items] == choices[v.name]
     assert md.guid != md2.guid
     with zipfile.ZipFile(path) as z:
         names = z.namelist()
@@ -199,13 +214,23 @@ class Fmu3:
     def get(self, *names):
         out = []
         for n in names:
-            f = {"Float64": self.fmu.getFloat64, "Int32": self.fmu.getInt32, "Boolean": self.fmu.getBoolean}[self.ty[n]]
+            f = {
+                "Float64": self.fmu.getFloat64,
+                "Int32": self.fmu.getInt32,
+                "Enumeration": self.fmu.getInt64,
+                "Boolean": self.fmu.getBoolean,
+            }[self.ty[n]]
             out.append(f([self.vr[n]])[0])
         return out
 
     def set(self, **values):
         for n, v in values.items():
-            f = {"Float64": self.fmu.setFloat64, "Int32": self.fmu.setInt32, "Boolean": self.fmu.setBoolean}[self.ty[n]]
+            f = {
+                "Float64": self.fmu.setFloat64,
+                "Int32": self.fmu.setInt32,
+                "Enumeration": self.fmu.setInt64,
+                "Boolean": self.fmu.setBoolean,
+            }[self.ty[n]]
             f([self.vr[n]], [v])
 
     def expect_error(self, fragment, call, *args):
@@ -284,6 +309,30 @@ def test_a_step_that_contains_the_exit_returns_early_at_t_exit():
             assert stops == []
         for a, b in zip(got, ref):
             assert abs(a - b) <= 1e-12 * max(1.0, abs(b)), (got, ref)
+
+
+@pytest.mark.parametrize("model", ["Launcher", "UuvTmvSeparation"])
+def test_fmi3_enumerations_go_through_int64_only(model):
+    """An FMI 3.0 Enumeration (the Launcher's shape, the plant's water-pressure model) is
+    read and written by fmi3GetInt64/fmi3SetInt64, range-checked like its FMI 2.0
+    Integer; fmi3GetInt32 refuses it, fmi3GetInt64 refuses an Int32 or Float64."""
+    enum = PROFILES[model]["enum"]
+    x = Fmu3(fmi3_path(model))
+    (v,) = [v for v in x.md.modelVariables if v.name == enum]
+    n_items = len(v.declaredType.items)
+    vr = x.vr[enum]
+    x.fmu.setInt64([vr], [n_items - 1])
+    x.log.clear()
+    with pytest.raises(FMICallException):
+        x.fmu.setInt64([vr], [n_items])  # beyond the last item
+    assert any(enum in m for m in x.log), x.log
+    x.expect_error("Enumeration", x.fmu.setInt32, [vr], [0])
+    x.init()
+    assert x.fmu.getInt64([vr]) == [n_items - 1]
+    x.expect_error("Enumeration", x.fmu.getInt32, [vr])
+    other = x.vr[PROFILES[model]["output"]]
+    x.expect_error("Enumeration", x.fmu.getInt64, [other])
+    x.close()
 
 
 def test_fmi3_state_machine_refuses_illegal_calls_and_changes_nothing(name):
@@ -458,6 +507,8 @@ def test_fmi3_random_call_sequences_leave_the_instance_usable(name):
                 "setf",
                 "getf",
                 "geti",
+                "gete",
+                "sete",
                 "reset",
                 "terminate",
                 "getstate",
@@ -492,6 +543,10 @@ def test_fmi3_random_call_sequences_leave_the_instance_usable(name):
                 x.fmu.getFloat64([rng.choice(floats + [n_vars + 7, TIME]) for _ in range(rng.randint(1, 5))])
             elif op == "geti":
                 x.fmu.getInt32([rng.randrange(n_vars + 3)])
+            elif op == "gete":
+                x.fmu.getInt64([rng.randrange(n_vars + 3)])
+            elif op == "sete":
+                x.fmu.setInt64([rng.randrange(n_vars + 3)], [rng.choice([0, 1, 3, -1, 7, 2**40])])
             elif op == "reset":
                 x.fmu.reset()
             elif op == "terminate":

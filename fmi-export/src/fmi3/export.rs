@@ -380,10 +380,10 @@ macro_rules! __export_fmi3 {
                 instance: fmi3Instance,
                 value_references: *const fmi3ValueReference,
                 n_value_references: usize,
-                _values: *mut fmi3Int64,
-                _n_values: usize,
+                values: *mut fmi3Int64,
+                n_values: usize,
             ) -> fmi3Status {
-                unsafe { ffi3::no_values::<M>(instance, "fmi3GetInt64", allowed::GET, value_references, n_value_references) }
+                unsafe { ffi3::get_int64::<M>(instance, value_references, n_value_references, values, n_values) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetUInt64(
@@ -490,10 +490,10 @@ macro_rules! __export_fmi3 {
                 instance: fmi3Instance,
                 value_references: *const fmi3ValueReference,
                 n_value_references: usize,
-                _values: *const fmi3Int64,
-                _n_values: usize,
+                values: *const fmi3Int64,
+                n_values: usize,
             ) -> fmi3Status {
-                unsafe { ffi3::no_values::<M>(instance, "fmi3SetInt64", allowed::SET, value_references, n_value_references) }
+                unsafe { ffi3::set_int64::<M>(instance, value_references, n_value_references, values, n_values) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3SetUInt64(

@@ -302,6 +302,50 @@ pub unsafe fn get_int32<M: Model>(
     }
 }
 
+/// fmi3GetInt64: the Enumeration variables (FMI 3.0 §2.4.7.1; this FMU has no Int64).
+pub unsafe fn get_int64<M: Model>(
+    c: fmi3Instance,
+    vr: *const fmi3ValueReference,
+    nvr: usize,
+    v: *mut fmi3Int64,
+    nv: usize,
+) -> fmi3Status {
+    unsafe {
+        get_values::<M, _>(
+            c,
+            "fmi3GetInt64",
+            VarType::Enumeration,
+            vr,
+            nvr,
+            v,
+            nv,
+            |x| x as fmi3Int64,
+        )
+    }
+}
+
+/// fmi3SetInt64: the Enumeration variables.
+pub unsafe fn set_int64<M: Model>(
+    c: fmi3Instance,
+    vr: *const fmi3ValueReference,
+    nvr: usize,
+    v: *const fmi3Int64,
+    nv: usize,
+) -> fmi3Status {
+    unsafe {
+        set_values::<M, _>(
+            c,
+            "fmi3SetInt64",
+            VarType::Enumeration,
+            vr,
+            nvr,
+            v,
+            nv,
+            |x| x as f64,
+        )
+    }
+}
+
 /// fmi3GetBoolean.
 pub unsafe fn get_boolean<M: Model>(
     c: fmi3Instance,

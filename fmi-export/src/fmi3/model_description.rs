@@ -1,7 +1,8 @@
 //! The FMI 3.0 `modelDescription.xml` (FMI 3.0 §2.4, §4.3.1), from the same
 //! [`ModelInfo`](crate::ModelInfo) and variable table as the FMI 2.0 one
 //! ([`crate::model_description`]): Real → `Float64`, Integer → `Int32`, Boolean →
-//! `Boolean`, and the `independent` variable `time` at
+//! `Boolean`, an enumeration → `Enumeration` of an `EnumerationType` named
+//! `<variable>Type` with the items, and the `independent` variable `time` at
 //! [`TIME_VALUE_REFERENCE`]. The `instantiationToken` is derived from the description's
 //! own content like the FMI 2.0 GUID, so the two differ and a state serialized by one
 //! ABI is refused by the other.
@@ -22,7 +23,13 @@ pub fn type_name(ty: VarType) -> &'static str {
         VarType::Real => "Float64",
         VarType::Integer => "Int32",
         VarType::Boolean => "Boolean",
+        VarType::Enumeration => "Enumeration",
     }
+}
+
+/// The name of an enumeration variable's `EnumerationType`.
+fn enumeration_type(name: &str) -> String {
+    format!("{name}Type")
 }
 
 /// The `Float64Type` that carries a unit and display unit: named by the unit, with
@@ -101,6 +108,17 @@ fn render<M: Model>(vars: &[Variable<M>], token: &str) -> String {
             escape(unit)
         );
     }
+    for v in vars.iter().filter(|v| v.ty == VarType::Enumeration) {
+        let _ = writeln!(
+            x,
+            r#"    <EnumerationType name="{}">"#,
+            escape(&enumeration_type(v.name))
+        );
+        for (i, item) in v.items.iter().enumerate() {
+            let _ = writeln!(x, r#"      <Item name="{}" value="{i}"/>"#, escape(item));
+        }
+        x.push_str("    </EnumerationType>\n");
+    }
     x.push_str("  </TypeDefinitions>\n");
     x.push_str("  <LogCategories>\n");
     for (name, desc) in info.log_categories.iter().chain(LAYER_CATEGORIES.iter()) {
@@ -144,7 +162,13 @@ fn render<M: Model>(vars: &[Variable<M>], token: &str) -> String {
             _ => "",
         };
         let mut attrs = String::new();
-        if !v.unit.is_empty() {
+        if v.ty == VarType::Enumeration {
+            let _ = write!(
+                attrs,
+                r#" declaredType="{}""#,
+                escape(&enumeration_type(v.name))
+            );
+        } else if !v.unit.is_empty() {
             let _ = write!(
                 attrs,
                 r#" declaredType="{}""#,
@@ -153,7 +177,7 @@ fn render<M: Model>(vars: &[Variable<M>], token: &str) -> String {
         }
         let num = |x: f64| match v.ty {
             VarType::Real => fmt_real(x),
-            VarType::Integer => format!("{}", x as i64),
+            VarType::Integer | VarType::Enumeration => format!("{}", x as i64),
             VarType::Boolean => format!("{}", x != 0.0),
         };
         if v.ty != VarType::Boolean {
