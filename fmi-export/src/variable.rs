@@ -102,6 +102,10 @@ pub struct Variable<M> {
     pub check: Option<Check>,
     /// The item names of an [`VarType::Enumeration`], by value 0, 1, …; empty otherwise.
     pub items: &'static [&'static str],
+    /// An output's direct dependencies: the inputs whose values at a communication point
+    /// change it at that point (direct feedthrough), by name; `None` when undeclared
+    /// (it may then depend on every input). The FMI 3.0 `ModelStructure` lists them.
+    pub depends_on: Option<&'static [&'static str]>,
 }
 
 impl<M> fmt::Debug for Variable<M> {
@@ -148,7 +152,16 @@ impl<M> Variable<M> {
             set: None,
             check: None,
             items: &[],
+            depends_on: None,
         }
+    }
+
+    /// Declare an output's direct dependencies: the inputs (by name) whose values at a
+    /// communication point enter it at that point; `&[]` for none (a state, a value
+    /// held since the last step).
+    pub fn depends_on(mut self, inputs: &'static [&'static str]) -> Self {
+        self.depends_on = Some(inputs);
+        self
     }
 
     /// Make it an [`VarType::Enumeration`] of these item names (values 0, 1, …); no
@@ -558,6 +571,25 @@ pub fn check_table<M>(vars: &[Variable<M>], units: &[UnitDef]) -> Result<(), Str
         }
         if !names.insert(v.name) {
             return Err(format!("variable name `{}` is used twice", v.name));
+        }
+        if let Some(deps) = v.depends_on {
+            if v.causality != Causality::Output {
+                return Err(format!(
+                    "`{}`: only an output declares its dependencies",
+                    v.name
+                ));
+            }
+            for d in deps {
+                if !vars
+                    .iter()
+                    .any(|w| w.name == *d && w.causality == Causality::Input)
+                {
+                    return Err(format!(
+                        "`{}` depends on `{d}`, which is not an input",
+                        v.name
+                    ));
+                }
+            }
         }
         let writable = matches!(v.causality, Causality::Parameter | Causality::Input);
         if writable != v.set.is_some() {

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="Autopilot" instantiationToken="{03124037-9970-db03-ef4c-b243ee94e3d0}" description="Sampled pitch/depth autopilot (PID with anti-windup) with a rate- and position-limited elevator" generationTool="fmu-autopilot 0.1.0" version="0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="Autopilot" instantiationToken="{eac5a7d9-d4b1-32cb-5594-9173b6c05436}" description="Sampled pitch/depth autopilot (PID with anti-windup) with a rate- and position-limited elevator" generationTool="fmu-autopilot 0.1.0" version="0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="Autopilot" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="true" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="s.rad/m">
@@ -143,14 +143,14 @@
     <Float64 name="delta_cmd" valueReference="44" description="Deflection the control law asked for at the last sample, before the limits." causality="output" variability="continuous" declaredType="rad in deg"/>
   </ModelVariables>
   <ModelStructure>
-    <Output valueReference="26"/>
-    <Output valueReference="27"/>
-    <Output valueReference="28"/>
-    <Output valueReference="29"/>
-    <Output valueReference="39"/>
-    <Output valueReference="40"/>
-    <Output valueReference="43"/>
-    <Output valueReference="44"/>
+    <Output valueReference="26" dependencies="24 22 23"/>
+    <Output valueReference="27" dependencies=""/>
+    <Output valueReference="28" dependencies=""/>
+    <Output valueReference="29" dependencies=""/>
+    <Output valueReference="39" dependencies=""/>
+    <Output valueReference="40" dependencies=""/>
+    <Output valueReference="43" dependencies="22 23"/>
+    <Output valueReference="44" dependencies=""/>
     <InitialUnknown valueReference="26"/>
     <InitialUnknown valueReference="27"/>
     <InitialUnknown valueReference="28"/>

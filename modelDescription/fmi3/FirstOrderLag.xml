@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="FirstOrderLag" instantiationToken="{e29665d8-7bad-52c9-edfa-2fb01d0f3d78}" description="First-order lag tau*dy/dt = k*u - y (the fmi-export layer's test model)" generationTool="fmi-export-lag 0.1.0" version="0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="FirstOrderLag" instantiationToken="{7a8abe65-f332-7fe6-5f8f-702692d5ab66}" description="First-order lag tau*dy/dt = k*u - y (the fmi-export layer's test model)" generationTool="fmi-export-lag 0.1.0" version="0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="FirstOrderLag" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="true" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -28,7 +28,7 @@
     <Float64 name="y" valueReference="4" description="Output" causality="output" variability="continuous"/>
   </ModelVariables>
   <ModelStructure>
-    <Output valueReference="4"/>
+    <Output valueReference="4" dependencies=""/>
     <InitialUnknown valueReference="4"/>
   </ModelStructure>
 </fmiModelDescription>

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="Launcher" instantiationToken="{3f06cfe1-adb1-d192-b0aa-2e161757e5c7}" description="Separation force f_sep(t) of the launch tube: one rectangular, half-sine, trapezoid or tabulated pulse" generationTool="fmu-launcher 0.1.0" version="0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="Launcher" instantiationToken="{22960aec-889c-645b-f112-0c91ea579331}" description="Separation force f_sep(t) of the launch tube: one rectangular, half-sine, trapezoid or tabulated pulse" generationTool="fmu-launcher 0.1.0" version="0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="Launcher" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="true" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="s">
@@ -45,11 +45,11 @@
     <Float64 name="pulse_end_time" valueReference="11" description="End of the pulse (pulse_start_time + its duration); land a communication point here" causality="output" variability="discrete" declaredType="s"/>
   </ModelVariables>
   <ModelStructure>
-    <Output valueReference="7"/>
-    <Output valueReference="8"/>
-    <Output valueReference="9"/>
-    <Output valueReference="10"/>
-    <Output valueReference="11"/>
+    <Output valueReference="7" dependencies="6"/>
+    <Output valueReference="8" dependencies=""/>
+    <Output valueReference="9" dependencies=""/>
+    <Output valueReference="10" dependencies=""/>
+    <Output valueReference="11" dependencies=""/>
     <InitialUnknown valueReference="7"/>
     <InitialUnknown valueReference="8"/>
     <InitialUnknown valueReference="9"/>

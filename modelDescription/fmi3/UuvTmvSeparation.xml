@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="UuvTmvSeparation" instantiationToken="{dfc3410a-1383-407f-b291-9028331563af}" description="Coupled planar dynamics of a UUV ejecting a trans-medium vehicle through a launch tube (Chen et al., Drones 2024, 8, 533)" generationTool="uuv-tmv-fmu 0.2.0 on fmi-export" version="0.2.0" license="MIT OR Apache-2.0" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="UuvTmvSeparation" instantiationToken="{9c172aff-07f7-6590-ba19-f9dc0152b231}" description="Coupled planar dynamics of a UUV ejecting a trans-medium vehicle through a launch tube (Chen et al., Drones 2024, 8, 533)" generationTool="uuv-tmv-fmu 0.2.0 on fmi-export" version="0.2.0" license="MIT OR Apache-2.0" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="UuvTmvSeparation" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="true" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="true" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="kg.m">
@@ -232,55 +232,55 @@
     <Float64 name="E_kin" valueReference="123" description="Total kinetic energy: bodies, the tank's water and the fluid's added mass; in an ideal fluid it changes by the ejection work" causality="output" variability="continuous" declaredType="J"/>
   </ModelVariables>
   <ModelStructure>
-    <Output valueReference="46"/>
-    <Output valueReference="47"/>
-    <Output valueReference="48"/>
-    <Output valueReference="49"/>
-    <Output valueReference="50"/>
-    <Output valueReference="51"/>
-    <Output valueReference="52"/>
-    <Output valueReference="53"/>
-    <Output valueReference="54"/>
-    <Output valueReference="55"/>
-    <Output valueReference="56"/>
-    <Output valueReference="57"/>
-    <Output valueReference="58"/>
-    <Output valueReference="59"/>
-    <Output valueReference="60"/>
-    <Output valueReference="61"/>
-    <Output valueReference="62"/>
-    <Output valueReference="63"/>
-    <Output valueReference="64"/>
-    <Output valueReference="65"/>
-    <Output valueReference="66"/>
-    <Output valueReference="67"/>
-    <Output valueReference="68"/>
-    <Output valueReference="69"/>
-    <Output valueReference="70"/>
-    <Output valueReference="71"/>
-    <Output valueReference="72"/>
-    <Output valueReference="73"/>
-    <Output valueReference="74"/>
-    <Output valueReference="75"/>
-    <Output valueReference="76"/>
-    <Output valueReference="77"/>
-    <Output valueReference="78"/>
-    <Output valueReference="79"/>
-    <Output valueReference="80"/>
-    <Output valueReference="92"/>
-    <Output valueReference="93"/>
-    <Output valueReference="96"/>
-    <Output valueReference="97"/>
-    <Output valueReference="98"/>
-    <Output valueReference="99"/>
-    <Output valueReference="100"/>
-    <Output valueReference="101"/>
-    <Output valueReference="102"/>
-    <Output valueReference="103"/>
-    <Output valueReference="120"/>
-    <Output valueReference="121"/>
-    <Output valueReference="122"/>
-    <Output valueReference="123"/>
+    <Output valueReference="46" dependencies=""/>
+    <Output valueReference="47" dependencies=""/>
+    <Output valueReference="48" dependencies=""/>
+    <Output valueReference="49" dependencies=""/>
+    <Output valueReference="50" dependencies=""/>
+    <Output valueReference="51" dependencies=""/>
+    <Output valueReference="52" dependencies="44 45"/>
+    <Output valueReference="53" dependencies="44 45"/>
+    <Output valueReference="54" dependencies=""/>
+    <Output valueReference="55" dependencies=""/>
+    <Output valueReference="56" dependencies=""/>
+    <Output valueReference="57" dependencies=""/>
+    <Output valueReference="58" dependencies=""/>
+    <Output valueReference="59" dependencies=""/>
+    <Output valueReference="60" dependencies=""/>
+    <Output valueReference="61" dependencies=""/>
+    <Output valueReference="62" dependencies="44 45"/>
+    <Output valueReference="63" dependencies="44 45"/>
+    <Output valueReference="64" dependencies="44 45"/>
+    <Output valueReference="65" dependencies="44 45"/>
+    <Output valueReference="66" dependencies="44 45"/>
+    <Output valueReference="67" dependencies="44 45"/>
+    <Output valueReference="68" dependencies="44 45"/>
+    <Output valueReference="69" dependencies="44 45"/>
+    <Output valueReference="70" dependencies=""/>
+    <Output valueReference="71" dependencies=""/>
+    <Output valueReference="72" dependencies=""/>
+    <Output valueReference="73" dependencies=""/>
+    <Output valueReference="74" dependencies=""/>
+    <Output valueReference="75" dependencies=""/>
+    <Output valueReference="76" dependencies=""/>
+    <Output valueReference="77" dependencies=""/>
+    <Output valueReference="78" dependencies=""/>
+    <Output valueReference="79" dependencies=""/>
+    <Output valueReference="80" dependencies=""/>
+    <Output valueReference="92" dependencies=""/>
+    <Output valueReference="93" dependencies="91"/>
+    <Output valueReference="96" dependencies=""/>
+    <Output valueReference="97" dependencies=""/>
+    <Output valueReference="98" dependencies="44 45"/>
+    <Output valueReference="99" dependencies=""/>
+    <Output valueReference="100" dependencies="44 45"/>
+    <Output valueReference="101" dependencies=""/>
+    <Output valueReference="102" dependencies=""/>
+    <Output valueReference="103" dependencies=""/>
+    <Output valueReference="120" dependencies="44 45"/>
+    <Output valueReference="121" dependencies="44 45"/>
+    <Output valueReference="122" dependencies="44 45"/>
+    <Output valueReference="123" dependencies="44 45"/>
     <InitialUnknown valueReference="46"/>
     <InitialUnknown valueReference="47"/>
     <InitialUnknown valueReference="48"/>

@@ -689,3 +689,56 @@ def test_fmu_check_passes_every_fmi3_binary_under_its_platform_tuple(name, tmp_p
         for s in lib["slices"]:
             assert len(s["fmi3_exports"]) >= 64, (lib["folder"], s["arch"])
             assert len(s["fmi_exports"]) == 34  # the same binary serves both
+
+
+def _observed_feedthrough(name, stops):
+    """The inputs that change each output at the communication point itself: an FMI 2.0
+    instance stepped (1e-2 s; the plant on its trim with the pulse) to each time of
+    `stops`, then every input changed alone and every output read again."""
+    from uuvtmv.driver import Plant
+
+    path = PROFILES[name]["path"]
+    md = read_model_description(path)
+    inputs = [v for v in md.modelVariables if v.causality == "input"]
+    outputs = [v.name for v in md.modelVariables if v.causality == "output"]
+    seen = {o: set() for o in outputs}
+    for t_stop in stops:
+        p = Plant(path)
+        p.initialize()
+        if name == "UuvTmvSeparation":
+            T, M = p.get("T_trim", "M_elev_trim")
+            p.set(T_thrust=T, M_elev=M)
+        for k in range(int(round(t_stop / 1e-2))):
+            if name == "UuvTmvSeparation":
+                p.set(f_sep=145600.0 if 30 <= k < 36 else 0.0)
+            p.do_step(k * 1e-2, 1e-2)
+        base = {o: p.value(o) for o in outputs}
+        for i in inputs:
+            old = p.value(i.name)
+            new = (not old) if i.type == "Boolean" else (old + 1 if i.type != "Real" else 0.9 * old + 0.37)
+            try:
+                p.set_value(i.name, new)
+            except Exception:  # noqa: S112 - a value out of the input's range: try the next input
+                continue
+            for o in outputs:
+                a, b = base[o], p.value(o)
+                if not (a == b or (a != a and b != b)):
+                    seen[o].add(i.name)
+            p.set_value(i.name, old)
+        p.close()
+    return seen
+
+
+def test_fmi3_output_dependencies_cover_the_observed_direct_feedthrough(name):
+    """Every FMI 3.0 output declares its direct dependencies (ModelStructure), and they
+    include every input found to change that output at the same communication point:
+    in the tube before the fire, during the pulse, after the separation."""
+    md = read_model_description(fmi3_path(name))
+    declared = {o.variable.name: {d.name for d in o.dependencies} for o in md.outputs}
+    assert all(o.dependencies is not None for o in md.outputs)
+    assert set(declared) == {v.name for v in md.modelVariables if v.causality == "output"}
+    observed = _observed_feedthrough(name, [0.0, 0.2, 0.33, 0.6])
+    for out, inputs in observed.items():
+        assert inputs <= declared[out], (out, inputs, declared[out])
+    if name == "UuvTmvSeparation":  # the finding the declaration rests on
+        assert observed["Fu_xB"] and observed["q_ballast_eff"] == {"q_ballast"}

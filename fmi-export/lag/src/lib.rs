@@ -100,7 +100,8 @@ impl Model for Lag {
         ));
         v.push(
             Variable::new(4, "y", VarType::Real, Causality::Output, |m: &Lag| m.y)
-                .describe("Output"),
+                .describe("Output")
+                .depends_on(&[]),
         );
         v
     }

@@ -202,10 +202,27 @@ fn render<M: Model>(vars: &[Variable<M>], token: &str) -> String {
     }
     x.push_str("  </ModelVariables>\n");
     x.push_str("  <ModelStructure>\n");
-    // No `dependencies` attribute: each unknown may depend on every known (the
-    // conservative default of FMI 3.0 §2.4.8); the table does not say more.
+    // An output's `dependencies` are the inputs it depends on directly, where the table
+    // declares them (`Variable::depends_on`); without the attribute it may depend on
+    // every known (the conservative default of FMI 3.0 §2.4.8). The initial unknowns
+    // carry none: at initialization they may depend on every parameter.
     for v in vars.iter().filter(|v| v.causality == Causality::Output) {
-        let _ = writeln!(x, r#"    <Output valueReference="{}"/>"#, v.value_reference);
+        let deps = match v.depends_on {
+            Some(names) => {
+                let refs: Vec<String> = names
+                    .iter()
+                    .filter_map(|n| vars.iter().find(|w| w.name == *n))
+                    .map(|w| w.value_reference.to_string())
+                    .collect();
+                format!(r#" dependencies="{}""#, refs.join(" "))
+            }
+            None => String::new(),
+        };
+        let _ = writeln!(
+            x,
+            r#"    <Output valueReference="{}"{deps}/>"#,
+            v.value_reference
+        );
     }
     for v in vars.iter().filter(|v| {
         matches!(

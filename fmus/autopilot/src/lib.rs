@@ -119,12 +119,18 @@ pub fn variables() -> Vec<Variable<Autopilot>> {
         |m: &Autopilot| &m.inputs,
         edit_inputs,
     ));
-    v.extend(record_variables(
-        OUTPUT_VRS,
-        Causality::Output,
-        |m: &Autopilot| &m.ctl.out,
-        no_edit,
-    ));
+    // The controller's outputs are held from the last sample: no input enters them
+    // between samples.
+    v.extend(
+        record_variables(
+            OUTPUT_VRS,
+            Causality::Output,
+            |m: &Autopilot| &m.ctl.out,
+            no_edit,
+        )
+        .into_iter()
+        .map(|x| x.depends_on(&[])),
+    );
     v.push(
         Variable::new(
             26,
@@ -134,7 +140,8 @@ pub fn variables() -> Vec<Variable<Autopilot>> {
             Autopilot::m_elev,
         )
         .unit("N.m", "")
-        .describe("Elevator moment M_trim + 0.5 rho U^2 S_ref l_ref C_Mdelta delta"),
+        .describe("Elevator moment M_trim + 0.5 rho U^2 S_ref l_ref C_Mdelta delta")
+        .depends_on(&["M_trim", "vx_u", "vy_u"]),
     );
     v.push(
         Variable::new(
@@ -145,7 +152,8 @@ pub fn variables() -> Vec<Variable<Autopilot>> {
             Autopilot::k_delta,
         )
         .unit("N.m/rad", "")
-        .describe("Elevator authority: moment per rad of deflection at the current inputs' speed"),
+        .describe("Elevator authority: moment per rad of deflection at the current inputs' speed")
+        .depends_on(&["vx_u", "vy_u"]),
     );
     v.sort_by_key(|x| x.value_reference);
     v

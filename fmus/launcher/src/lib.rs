@@ -38,7 +38,8 @@ fn edit_inputs(m: &mut Launcher, f: &dyn Fn(&mut Inputs)) {
     f(&mut m.inputs)
 }
 
-/// An output computed from the launcher's state.
+/// An output computed from the launcher's state (no input enters it directly; `f_sep`
+/// adds `f_ext`).
 fn output(
     vr: u32,
     name: &'static str,
@@ -50,6 +51,7 @@ fn output(
     Variable::new(vr, name, ty, Causality::Output, get)
         .unit(unit, "")
         .describe(description)
+        .depends_on(&[])
 }
 
 /// The variable table, in value-reference order.
@@ -74,7 +76,8 @@ pub fn variables() -> Vec<Variable<Launcher>> {
             "N",
             "Separation force at the end of the step (right-continuous at the pulse edges)",
             Launcher::f_sep,
-        ),
+        )
+        .depends_on(&["f_ext"]),
         output(
             8,
             "impulse",

@@ -714,7 +714,26 @@ pub fn variables() -> Vec<Variable<Separation>> {
             |r| r.kinetic_energy,
         ),
     ]);
+    for x in v.iter_mut().filter(|x| x.causality == Causality::Output) {
+        x.depends_on = Some(direct_feedthrough(x.name));
+    }
     v
+}
+
+/// The inputs an output depends on directly, at the communication point itself (FMI 3.0
+/// `ModelStructure` `dependencies`): the flow angles, the hydraulic loads, the impulse
+/// and energy totals (their added-mass part) and the α flag use the velocities relative
+/// to the current; the effective tank flow clips the commanded one. Every other output
+/// is the state or a value latched by the steps (the forces, moment and thrust act on
+/// the motion, not on any output at the same instant).
+fn direct_feedthrough(output: &str) -> &'static [&'static str] {
+    const CURRENT: &[&str] = &["current_x", "current_y"];
+    match output {
+        "alpha" | "theta" | "Fu_xB" | "Fu_yB" | "Mu" | "Ft_xB" | "Ft_yB" | "Ft_xC" | "Ft_yC"
+        | "Mt" | "P_x" | "P_y" | "L_z" | "E_kin" | "alpha_out_of_range" | "validity" => CURRENT,
+        "q_ballast_eff" => &["q_ballast"],
+        _ => &[],
+    }
 }
 
 /// One warning per validity flag raised for the first time (the bits of `new`).
