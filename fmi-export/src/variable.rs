@@ -629,3 +629,44 @@ pub fn check_table<M>(vars: &[Variable<M>], units: &[UnitDef]) -> Result<(), Str
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    struct M {
+        u: f64,
+    }
+
+    fn table(deps: &'static [&'static str], causality: Causality) -> Vec<Variable<M>> {
+        vec![
+            Variable::new(0, "u", VarType::Real, Causality::Input, |m: &M| m.u)
+                .start(0.0)
+                .setter(|m, v| m.u = v),
+            Variable::new(1, "y", VarType::Real, causality, |m: &M| 2.0 * m.u).depends_on(deps),
+        ]
+    }
+
+    /// Only an output declares dependencies, and only on inputs of the table.
+    #[test]
+    fn dependencies_name_inputs_of_an_output() {
+        assert!(check_table(&table(&["u"], Causality::Output), &[]).is_ok());
+        assert!(check_table(&table(&[], Causality::Output), &[]).is_ok());
+        let e = check_table(&table(&["y"], Causality::Output), &[]).unwrap_err();
+        assert!(e.contains("not an input"), "{e}");
+        let e = check_table(&table(&["nope"], Causality::Output), &[]).unwrap_err();
+        assert!(e.contains("`nope`"), "{e}");
+        let e = check_table(&table(&["u"], Causality::CalculatedParameter), &[]).unwrap_err();
+        assert!(e.contains("only an output"), "{e}");
+    }
+
+    /// A choice field is an Enumeration with the choice's names; no names keep the type.
+    #[test]
+    fn items_make_an_enumeration() {
+        let v = Variable::new(0, "c", VarType::Integer, Causality::Output, |m: &M| m.u);
+        assert_eq!(v.items(&[]).ty, VarType::Integer);
+        let v = Variable::new(0, "c", VarType::Integer, Causality::Output, |m: &M| m.u);
+        let e = v.items(&["a", "b"]);
+        assert_eq!((e.ty, e.items), (VarType::Enumeration, &["a", "b"][..]));
+    }
+}
