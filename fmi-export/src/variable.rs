@@ -18,6 +18,11 @@ pub enum VarType {
     Integer,
     /// `fmi2Boolean`.
     Boolean,
+    /// An enumeration: an integer `0 ..= n−1` naming one of [`Variable::items`]. FMI 2.0
+    /// declares and accesses it as an Integer (the descriptions stay as they were), FMI
+    /// 3.0 as an `Enumeration` with its `EnumerationType`, read and written by
+    /// fmi3GetInt64/fmi3SetInt64.
+    Enumeration,
 }
 
 /// `causality` of a scalar variable (FMI 2.0 §2.2.7).
@@ -95,6 +100,12 @@ pub struct Variable<M> {
     pub set: Option<Setter<M>>,
     /// Further checks of a value before it is set (e.g. an exclusive bound).
     pub check: Option<Check>,
+    /// The item names of an [`VarType::Enumeration`], by value 0, 1, …; empty otherwise.
+    pub items: &'static [&'static str],
+    /// An output's direct dependencies: the inputs whose values at a communication point
+    /// change it at that point (direct feedthrough), by name; `None` when undeclared
+    /// (it may then depend on every input). The FMI 3.0 `ModelStructure` lists them.
+    pub depends_on: Option<&'static [&'static str]>,
 }
 
 impl<M> fmt::Debug for Variable<M> {
@@ -140,7 +151,27 @@ impl<M> Variable<M> {
             get: Box::new(get),
             set: None,
             check: None,
+            items: &[],
+            depends_on: None,
         }
+    }
+
+    /// Declare an output's direct dependencies: the inputs (by name) whose values at a
+    /// communication point enter it at that point; `&[]` for none (a state, a value
+    /// held since the last step).
+    pub fn depends_on(mut self, inputs: &'static [&'static str]) -> Self {
+        self.depends_on = Some(inputs);
+        self
+    }
+
+    /// Make it an [`VarType::Enumeration`] of these item names (values 0, 1, …); no
+    /// names leave it as it is.
+    pub fn items(mut self, items: &'static [&'static str]) -> Self {
+        if !items.is_empty() {
+            self.ty = VarType::Enumeration;
+            self.items = items;
+        }
+        self
     }
 
     /// Set the variability.
@@ -198,7 +229,7 @@ impl<M> Variable<M> {
         if !v.is_finite() {
             return Err("is not a finite number".into());
         }
-        if self.ty == VarType::Integer && v.fract() != 0.0 {
+        if matches!(self.ty, VarType::Integer | VarType::Enumeration) && v.fract() != 0.0 {
             return Err("is not an integer".into());
         }
         if let Some(lo) = self.min {
@@ -223,8 +254,8 @@ impl<M> Variable<M> {
 pub type EditRecord<M, R> = fn(&mut M, &dyn Fn(&mut R));
 
 /// The variable type, description suffix and `min`/`max` a record field declares: a
-/// real or count its range's finite bounds, a switch a Boolean, a choice an Integer
-/// `0 ..= n−1` whose description lists the options.
+/// real or count its range's finite bounds, a switch a Boolean, a choice an Enumeration
+/// `0 ..= n−1` whose description lists the options (FMI 2.0 shows it as an Integer).
 fn field_shape<R>(f: &FieldInfo<R>) -> (VarType, String, Option<f64>, Option<f64>) {
     let d = f.description.trim().to_string();
     match f.kind {
@@ -243,12 +274,20 @@ fn field_shape<R>(f: &FieldInfo<R>) -> (VarType, String, Option<f64>, Option<f64
                 .map(|(i, o)| format!("{i} {o}"))
                 .collect();
             (
-                VarType::Integer,
+                VarType::Enumeration,
                 format!("{d} ({})", list.join(", ")),
                 Some(0.0),
                 Some(opts.len().saturating_sub(1) as f64),
             )
         }
+    }
+}
+
+/// The item names of a choice field (empty for other kinds).
+fn choice_items<R>(f: &FieldInfo<R>) -> &'static [&'static str] {
+    match f.kind {
+        FieldKind::Choice(opts) => opts,
+        _ => &[],
     }
 }
 
@@ -270,6 +309,7 @@ impl<M: 'static> Variable<M> {
         Variable::new(value_reference, f.name, ty, causality, move |m: &M| {
             getter(get(m))
         })
+        .items(choice_items(f))
         .unit(f.unit, f.display_unit)
         .describe(description)
         .range(min, max)
@@ -299,6 +339,7 @@ impl<M: 'static> Variable<M> {
             Causality::Output,
             move |m: &M| getter(get(m)),
         )
+        .items(choice_items(f))
         .unit(f.unit, f.display_unit)
         .describe(description)
     }
@@ -531,6 +572,25 @@ pub fn check_table<M>(vars: &[Variable<M>], units: &[UnitDef]) -> Result<(), Str
         if !names.insert(v.name) {
             return Err(format!("variable name `{}` is used twice", v.name));
         }
+        if let Some(deps) = v.depends_on {
+            if v.causality != Causality::Output {
+                return Err(format!(
+                    "`{}`: only an output declares its dependencies",
+                    v.name
+                ));
+            }
+            for d in deps {
+                if !vars
+                    .iter()
+                    .any(|w| w.name == *d && w.causality == Causality::Input)
+                {
+                    return Err(format!(
+                        "`{}` depends on `{d}`, which is not an input",
+                        v.name
+                    ));
+                }
+            }
+        }
         let writable = matches!(v.causality, Causality::Parameter | Causality::Input);
         if writable != v.set.is_some() {
             return Err(format!(
@@ -568,4 +628,45 @@ pub fn check_table<M>(vars: &[Variable<M>], units: &[UnitDef]) -> Result<(), Str
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    struct M {
+        u: f64,
+    }
+
+    fn table(deps: &'static [&'static str], causality: Causality) -> Vec<Variable<M>> {
+        vec![
+            Variable::new(0, "u", VarType::Real, Causality::Input, |m: &M| m.u)
+                .start(0.0)
+                .setter(|m, v| m.u = v),
+            Variable::new(1, "y", VarType::Real, causality, |m: &M| 2.0 * m.u).depends_on(deps),
+        ]
+    }
+
+    /// Only an output declares dependencies, and only on inputs of the table.
+    #[test]
+    fn dependencies_name_inputs_of_an_output() {
+        assert!(check_table(&table(&["u"], Causality::Output), &[]).is_ok());
+        assert!(check_table(&table(&[], Causality::Output), &[]).is_ok());
+        let e = check_table(&table(&["y"], Causality::Output), &[]).unwrap_err();
+        assert!(e.contains("not an input"), "{e}");
+        let e = check_table(&table(&["nope"], Causality::Output), &[]).unwrap_err();
+        assert!(e.contains("`nope`"), "{e}");
+        let e = check_table(&table(&["u"], Causality::CalculatedParameter), &[]).unwrap_err();
+        assert!(e.contains("only an output"), "{e}");
+    }
+
+    /// A choice field is an Enumeration with the choice's names; no names keep the type.
+    #[test]
+    fn items_make_an_enumeration() {
+        let v = Variable::new(0, "c", VarType::Integer, Causality::Output, |m: &M| m.u);
+        assert_eq!(v.items(&[]).ty, VarType::Integer);
+        let v = Variable::new(0, "c", VarType::Integer, Causality::Output, |m: &M| m.u);
+        let e = v.items(&["a", "b"]);
+        assert_eq!((e.ty, e.items), (VarType::Enumeration, &["a", "b"][..]));
+    }
 }

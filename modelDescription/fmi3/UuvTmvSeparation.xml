@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="UuvTmvSeparation" instantiationToken="{a1b47541-c82a-d679-6866-d76f476fc37d}" description="Coupled planar dynamics of a UUV ejecting a trans-medium vehicle through a launch tube (Chen et al., Drones 2024, 8, 533)" generationTool="uuv-tmv-fmu 0.2.0 on fmi-export" version="0.2.0" license="MIT OR Apache-2.0" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="UuvTmvSeparation" instantiationToken="{9c172aff-07f7-6590-ba19-f9dc0152b231}" description="Coupled planar dynamics of a UUV ejecting a trans-medium vehicle through a launch tube (Chen et al., Drones 2024, 8, 533)" generationTool="uuv-tmv-fmu 0.2.0 on fmi-export" version="0.2.0" license="MIT OR Apache-2.0" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="UuvTmvSeparation" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="true" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="true" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="kg.m">
@@ -94,6 +94,14 @@
     <Float64Type name="N.s" unit="N.s"/>
     <Float64Type name="N.m.s" unit="N.m.s"/>
     <Float64Type name="J" unit="J"/>
+    <EnumerationType name="water_pressure_modelType">
+      <Item name="paper" value="0"/>
+      <Item name="exact" value="1"/>
+    </EnumerationType>
+    <EnumerationType name="validity_actionType">
+      <Item name="warn" value="0"/>
+      <Item name="stop" value="1"/>
+    </EnumerationType>
   </TypeDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Phase changes: release, bottom stop, exit, broach"/>
@@ -132,7 +140,7 @@
     <Float64 name="M_qdot" valueReference="25" description="UUV pitch added-mass derivative M_qdot (≤ 0)." causality="parameter" variability="fixed" initial="exact" declaredType="kg.m2" min="-10000000000.0" max="0.0" start="0.0"/>
     <Float64 name="C_Dt" valueReference="26" description="TMV axial drag coefficient on its cross-section [assumed]." causality="parameter" variability="fixed" initial="exact" declaredType="1" min="0.0" max="100.0" start="0.3"/>
     <Float64 name="C_Nt" valueReference="27" description="TMV cross-flow drag coefficient per unit length on its diameter [assumed]." causality="parameter" variability="fixed" initial="exact" declaredType="1" min="0.0" max="100.0" start="1.2"/>
-    <Int32 name="water_pressure_model" valueReference="28" description="Hydrostatic load on the exited TMV part: paper (Eqs. 74-82) or exact. (0 paper, 1 exact)" causality="parameter" variability="fixed" initial="exact" min="0" max="1" start="0"/>
+    <Enumeration name="water_pressure_model" valueReference="28" description="Hydrostatic load on the exited TMV part: paper (Eqs. 74-82) or exact. (0 paper, 1 exact)" causality="parameter" variability="fixed" initial="exact" declaredType="water_pressure_modelType" min="0" max="1" start="0"/>
     <Float64 name="rho" valueReference="29" description="Water density ρ [our analysis: ρ V_u equals the system mass at 1000]." causality="parameter" variability="fixed" initial="exact" declaredType="kg/m3" min="0.0" max="20000.0" start="1000.0"/>
     <Float64 name="g" valueReference="30" description="Gravitational acceleration g." causality="parameter" variability="fixed" initial="exact" declaredType="m/s2" min="0.0" max="100.0" start="9.81"/>
     <Float64 name="depth0" valueReference="31" description="Initial depth of the UUV CoM below the free surface (y0 = −depth0) [paper §4.1]." causality="parameter" variability="fixed" initial="exact" declaredType="m" min="0.0" max="12000.0" start="10.0"/>
@@ -151,7 +159,7 @@
     <Float64 name="tank_capacity" valueReference="88" description="Compensating tank capacity [assumed: more than the k_m = 5 TMV's 1195 kg]." causality="parameter" variability="fixed" initial="exact" declaredType="kg" min="0.0" max="100000000.0" start="1500.0"/>
     <Float64 name="tank_m0" valueReference="89" description="Water in the compensating tank at t = 0 [assumed: empty, so the paper's Table 5 is unchanged]." causality="parameter" variability="fixed" initial="exact" declaredType="kg" min="0.0" max="100000000.0" start="0.0"/>
     <Float64 name="q_max" valueReference="90" description="Largest flooding or blowing rate of the compensating tank [assumed]." causality="parameter" variability="fixed" initial="exact" declaredType="kg/s" min="0.0" max="1000000.0" start="200.0"/>
-    <Int32 name="validity_action" valueReference="94" description="What the plant does when a validity flag is first raised: warn (record it, log one warning, go on) or stop (the step ends with an error naming the flag). (0 warn, 1 stop)" causality="parameter" variability="fixed" initial="exact" min="0" max="1" start="0"/>
+    <Enumeration name="validity_action" valueReference="94" description="What the plant does when a validity flag is first raised: warn (record it, log one warning, go on) or stop (the step ends with an error naming the flag). (0 warn, 1 stop)" causality="parameter" variability="fixed" initial="exact" declaredType="validity_actionType" min="0" max="1" start="0"/>
     <Float64 name="alpha_fit_max" valueReference="95" description="Largest |α| of the UUV's hydrodynamic polynomials: beyond it the loads blend into the cross-flow model (`alpha_blend`, `C_dc`) and the flag `alpha_out_of_range` is raised (beyond the fitted data) [paper: the CFD α-sweep that C_Q, C_Y, C_M were fitted to spans ±15°; docs/physics.md]." causality="parameter" variability="fixed" initial="exact" declaredType="rad in deg" min="0.0" max="3.141592653589793" start="0.2617993877991494"/>
     <Float64 name="Z_qdot" valueReference="110" description="UUV heave–pitch added-mass coupling Z_qdot = M_wdot (force along y_B per unit pitch acceleration; symmetric in potential flow; 0: none, as in the paper; `hydro-fit --apply` fills it from a PMM test; bounded like `X_udot`, `Z_wdot`: up to 1e8 kg at a metre's lever)." causality="parameter" variability="fixed" initial="exact" declaredType="kg.m" min="-100000000.0" max="100000000.0" start="0.0"/>
     <Boolean name="tmv_added_mass" valueReference="111" description="TMV added mass on: cross-flow strip theory on its exited length while it leaves the tube, and its free-body added mass after the exit (off: none, as in the paper)." causality="parameter" variability="fixed" initial="exact" start="false"/>
@@ -224,55 +232,55 @@
     <Float64 name="E_kin" valueReference="123" description="Total kinetic energy: bodies, the tank's water and the fluid's added mass; in an ideal fluid it changes by the ejection work" causality="output" variability="continuous" declaredType="J"/>
   </ModelVariables>
   <ModelStructure>
-    <Output valueReference="46"/>
-    <Output valueReference="47"/>
-    <Output valueReference="48"/>
-    <Output valueReference="49"/>
-    <Output valueReference="50"/>
-    <Output valueReference="51"/>
-    <Output valueReference="52"/>
-    <Output valueReference="53"/>
-    <Output valueReference="54"/>
-    <Output valueReference="55"/>
-    <Output valueReference="56"/>
-    <Output valueReference="57"/>
-    <Output valueReference="58"/>
-    <Output valueReference="59"/>
-    <Output valueReference="60"/>
-    <Output valueReference="61"/>
-    <Output valueReference="62"/>
-    <Output valueReference="63"/>
-    <Output valueReference="64"/>
-    <Output valueReference="65"/>
-    <Output valueReference="66"/>
-    <Output valueReference="67"/>
-    <Output valueReference="68"/>
-    <Output valueReference="69"/>
-    <Output valueReference="70"/>
-    <Output valueReference="71"/>
-    <Output valueReference="72"/>
-    <Output valueReference="73"/>
-    <Output valueReference="74"/>
-    <Output valueReference="75"/>
-    <Output valueReference="76"/>
-    <Output valueReference="77"/>
-    <Output valueReference="78"/>
-    <Output valueReference="79"/>
-    <Output valueReference="80"/>
-    <Output valueReference="92"/>
-    <Output valueReference="93"/>
-    <Output valueReference="96"/>
-    <Output valueReference="97"/>
-    <Output valueReference="98"/>
-    <Output valueReference="99"/>
-    <Output valueReference="100"/>
-    <Output valueReference="101"/>
-    <Output valueReference="102"/>
-    <Output valueReference="103"/>
-    <Output valueReference="120"/>
-    <Output valueReference="121"/>
-    <Output valueReference="122"/>
-    <Output valueReference="123"/>
+    <Output valueReference="46" dependencies=""/>
+    <Output valueReference="47" dependencies=""/>
+    <Output valueReference="48" dependencies=""/>
+    <Output valueReference="49" dependencies=""/>
+    <Output valueReference="50" dependencies=""/>
+    <Output valueReference="51" dependencies=""/>
+    <Output valueReference="52" dependencies="44 45"/>
+    <Output valueReference="53" dependencies="44 45"/>
+    <Output valueReference="54" dependencies=""/>
+    <Output valueReference="55" dependencies=""/>
+    <Output valueReference="56" dependencies=""/>
+    <Output valueReference="57" dependencies=""/>
+    <Output valueReference="58" dependencies=""/>
+    <Output valueReference="59" dependencies=""/>
+    <Output valueReference="60" dependencies=""/>
+    <Output valueReference="61" dependencies=""/>
+    <Output valueReference="62" dependencies="44 45"/>
+    <Output valueReference="63" dependencies="44 45"/>
+    <Output valueReference="64" dependencies="44 45"/>
+    <Output valueReference="65" dependencies="44 45"/>
+    <Output valueReference="66" dependencies="44 45"/>
+    <Output valueReference="67" dependencies="44 45"/>
+    <Output valueReference="68" dependencies="44 45"/>
+    <Output valueReference="69" dependencies="44 45"/>
+    <Output valueReference="70" dependencies=""/>
+    <Output valueReference="71" dependencies=""/>
+    <Output valueReference="72" dependencies=""/>
+    <Output valueReference="73" dependencies=""/>
+    <Output valueReference="74" dependencies=""/>
+    <Output valueReference="75" dependencies=""/>
+    <Output valueReference="76" dependencies=""/>
+    <Output valueReference="77" dependencies=""/>
+    <Output valueReference="78" dependencies=""/>
+    <Output valueReference="79" dependencies=""/>
+    <Output valueReference="80" dependencies=""/>
+    <Output valueReference="92" dependencies=""/>
+    <Output valueReference="93" dependencies="91"/>
+    <Output valueReference="96" dependencies=""/>
+    <Output valueReference="97" dependencies=""/>
+    <Output valueReference="98" dependencies="44 45"/>
+    <Output valueReference="99" dependencies=""/>
+    <Output valueReference="100" dependencies="44 45"/>
+    <Output valueReference="101" dependencies=""/>
+    <Output valueReference="102" dependencies=""/>
+    <Output valueReference="103" dependencies=""/>
+    <Output valueReference="120" dependencies="44 45"/>
+    <Output valueReference="121" dependencies="44 45"/>
+    <Output valueReference="122" dependencies="44 45"/>
+    <Output valueReference="123" dependencies="44 45"/>
     <InitialUnknown valueReference="46"/>
     <InitialUnknown valueReference="47"/>
     <InitialUnknown valueReference="48"/>

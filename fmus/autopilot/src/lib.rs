@@ -8,8 +8,8 @@ pub mod controller;
 pub mod sampled;
 
 use fmi_export::{
-    record_variables, Causality, DefaultExperiment, Experiment, InstantiateContext, Logger, Model,
-    ModelError, ModelInfo, StepError, UnitDef, VarType, Variable,
+    record_variables, Causality, DefaultExperiment, DiscreteStates, Experiment, InstantiateContext,
+    Logger, Model, ModelError, ModelInfo, StepError, UnitDef, VarType, Variable,
 };
 
 pub use controller::{Controller, Gains, Inputs, Outputs, Params};
@@ -119,12 +119,18 @@ pub fn variables() -> Vec<Variable<Autopilot>> {
         |m: &Autopilot| &m.inputs,
         edit_inputs,
     ));
-    v.extend(record_variables(
-        OUTPUT_VRS,
-        Causality::Output,
-        |m: &Autopilot| &m.ctl.out,
-        no_edit,
-    ));
+    // The controller's outputs are held from the last sample: no input enters them
+    // between samples.
+    v.extend(
+        record_variables(
+            OUTPUT_VRS,
+            Causality::Output,
+            |m: &Autopilot| &m.ctl.out,
+            no_edit,
+        )
+        .into_iter()
+        .map(|x| x.depends_on(&[])),
+    );
     v.push(
         Variable::new(
             26,
@@ -134,7 +140,8 @@ pub fn variables() -> Vec<Variable<Autopilot>> {
             Autopilot::m_elev,
         )
         .unit("N.m", "")
-        .describe("Elevator moment M_trim + 0.5 rho U^2 S_ref l_ref C_Mdelta delta"),
+        .describe("Elevator moment M_trim + 0.5 rho U^2 S_ref l_ref C_Mdelta delta")
+        .depends_on(&["M_trim", "vx_u", "vy_u"]),
     );
     v.push(
         Variable::new(
@@ -145,7 +152,8 @@ pub fn variables() -> Vec<Variable<Autopilot>> {
             Autopilot::k_delta,
         )
         .unit("N.m/rad", "")
-        .describe("Elevator authority: moment per rad of deflection at the current inputs' speed"),
+        .describe("Elevator authority: moment per rad of deflection at the current inputs' speed")
+        .depends_on(&["vx_u", "vy_u"]),
     );
     v.sort_by_key(|x| x.value_reference);
     v
@@ -153,7 +161,7 @@ pub fn variables() -> Vec<Variable<Autopilot>> {
 
 impl Model for Autopilot {
     type State = Autopilot;
-    const STATE_VERSION: u32 = 4;
+    const STATE_VERSION: u32 = 5;
 
     fn info() -> ModelInfo {
         ModelInfo {
@@ -198,8 +206,7 @@ impl Model for Autopilot {
     ) -> Result<(), ModelError> {
         self.ctl.params.validate()?;
         self.ctl = Controller::new(self.ctl.params);
-        self.start_time = experiment.start_time;
-        self.next_sample = 0;
+        self.start(experiment.start_time);
         Ok(())
     }
 
@@ -207,6 +214,20 @@ impl Model for Autopilot {
         self.step(t, h).map_err(|message| StepError::Discard {
             reached: t,
             message,
+        })
+    }
+
+    /// FMI 3.0 Event Mode: a sample at the event when the phase input switched the gain
+    /// set ([`Autopilot::event_sample`]); the next periodic sample is the time event.
+    fn update_discrete_states(
+        &mut self,
+        t: f64,
+        _log: &Logger<'_>,
+    ) -> Result<DiscreteStates, ModelError> {
+        self.event_sample(t);
+        Ok(DiscreteStates {
+            next_event_time: Some(self.next_sample_time_after(t)),
+            ..DiscreteStates::default()
         })
     }
 

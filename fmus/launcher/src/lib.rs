@@ -11,8 +11,8 @@ pub mod launcher;
 pub mod pulse;
 
 use fmi_export::{
-    record_variables, Causality, DefaultExperiment, Experiment, InstantiateContext, Logger, Model,
-    ModelError, ModelInfo, StepError, VarType, Variability, Variable,
+    record_variables, Causality, DefaultExperiment, DiscreteStates, Experiment, InstantiateContext,
+    Logger, Model, ModelError, ModelInfo, StepError, VarType, Variability, Variable,
 };
 
 pub use launcher::{Inputs, Launcher, Params};
@@ -38,7 +38,8 @@ fn edit_inputs(m: &mut Launcher, f: &dyn Fn(&mut Inputs)) {
     f(&mut m.inputs)
 }
 
-/// An output computed from the launcher's state.
+/// An output computed from the launcher's state (no input enters it directly; `f_sep`
+/// adds `f_ext`).
 fn output(
     vr: u32,
     name: &'static str,
@@ -50,6 +51,7 @@ fn output(
     Variable::new(vr, name, ty, Causality::Output, get)
         .unit(unit, "")
         .describe(description)
+        .depends_on(&[])
 }
 
 /// The variable table, in value-reference order.
@@ -74,7 +76,8 @@ pub fn variables() -> Vec<Variable<Launcher>> {
             "N",
             "Separation force at the end of the step (right-continuous at the pulse edges)",
             Launcher::f_sep,
-        ),
+        )
+        .depends_on(&["f_ext"]),
         output(
             8,
             "impulse",
@@ -174,6 +177,18 @@ impl Model for Launcher {
     fn do_step(&mut self, t: f64, h: f64, _log: &Logger<'_>) -> Result<(), StepError> {
         self.step(t, h);
         Ok(())
+    }
+
+    /// FMI 3.0 Event Mode: nothing to settle; the pulse's next edge is the time event.
+    fn update_discrete_states(
+        &mut self,
+        t: f64,
+        _log: &Logger<'_>,
+    ) -> Result<DiscreteStates, ModelError> {
+        Ok(DiscreteStates {
+            next_event_time: self.next_edge_after(t),
+            ..DiscreteStates::default()
+        })
     }
 
     fn reset(&mut self) {
@@ -306,6 +321,24 @@ mod tests {
         l.step(0.3, 0.1);
         assert_eq!(l.t_fired, Some(0.1));
         assert_eq!(l.f_sep(), 0.0);
+    }
+
+    /// The time events announced in FMI 3.0 Event Mode: the pulse's start, then its end,
+    /// then none; none for a launcher that fires only on its input.
+    #[test]
+    fn the_next_time_event_is_the_next_pulse_edge() {
+        let mut l = Launcher::default();
+        l.start(0.0);
+        assert_eq!(l.next_edge_after(0.0), Some(0.3));
+        l.step(0.0, 0.3);
+        assert_eq!(l.t_fired, Some(0.3));
+        assert_eq!(l.next_edge_after(0.3), Some(0.3 + 0.06));
+        l.step(0.3, 0.06);
+        assert_eq!(l.next_edge_after(0.36), None);
+        let mut l = Launcher::default();
+        l.params.fire_time = -1.0; // the timer is off
+        l.start(0.0);
+        assert_eq!(l.next_edge_after(0.0), None);
     }
 
     fn table(text: &str) -> Table {
