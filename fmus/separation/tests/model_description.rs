@@ -3,7 +3,7 @@
 
 use std::collections::BTreeSet;
 
-use fmi_export::{guid, model_description, Causality};
+use fmi_export::{guid, model_description, Causality, VarType};
 use uuv_tmv::physics::Params;
 use uuv_tmv_fmu::{variables, Separation};
 
@@ -37,7 +37,12 @@ fn pinned_value_references_hold() {
             .find(|v| v.value_reference == vr)
             .unwrap_or_else(|| panic!("value reference {vr} ({name}) is gone"));
         assert_eq!(v.name, name, "value reference {vr}");
-        assert_eq!(format!("{:?}", v.ty), ty, "{name}");
+        // The FMI 2.0 type: an enumeration is declared as an Integer there.
+        let fmi2_ty = match v.ty {
+            VarType::Enumeration => "Integer".to_string(),
+            t => format!("{t:?}"),
+        };
+        assert_eq!(fmi2_ty, ty, "{name}");
         let c = match v.causality {
             Causality::Parameter => "parameter",
             Causality::CalculatedParameter => "calculatedParameter",
