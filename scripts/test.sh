@@ -12,8 +12,10 @@ cargo clippy --workspace --all-targets -q -- -D warnings
 .venv/bin/mypy --config-file python/pyproject.toml
 cargo run -q --release -p fmu-build -- --check
 cargo run -q --release -p fmu-build -- --osp
-cargo test --workspace --release
-cargo build --release --workspace
+# The binaries the Python suites run (fmu-check, hydro-fit, paper-study; fmu-build is built
+# above), then the Rust tests in their own profile (Cargo.toml: release without LTO).
+cargo build -q --release -p fmu-check -p hydro-fit -p uuv-tmv --bins
+cargo test --workspace --profile release-test
 .venv/bin/python -m pytest -q tests/python
 # The short, bounded reliability jobs: memcheck (C host under valgrind, load/unload
 # cycles), every fuzz target for 10 s, a 10^5-step soak (docs/reliability.md).
