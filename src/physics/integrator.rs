@@ -535,21 +535,44 @@ pub fn step<const N: usize, F>(
 where
     F: FnMut(f64, &[f64; N], &mut [f64; N]),
 {
+    let mut st = Step::empty();
+    step_into(ctl, f, t, y, f0, t_end, rhs_limit, &mut st)?;
+    Ok(st)
+}
+
+/// [`step`], writing the accepted step into `out` (its storage reused: a `Step` is
+/// about 2 KB, too large to move around at every step); `out` is unspecified on an
+/// error.
+#[allow(clippy::too_many_arguments)]
+pub fn step_into<const N: usize, F>(
+    ctl: &mut Controller,
+    f: &mut F,
+    t: f64,
+    y: &[f64; N],
+    f0: &[f64; N],
+    t_end: f64,
+    rhs_limit: u64,
+    out: &mut Step<N>,
+) -> Result<(), IntegrationError>
+where
+    F: FnMut(f64, &[f64; N], &mut [f64; N]),
+{
     let span = t_end - t;
     if ctl.h_next <= 0.0 || !ctl.h_next.is_finite() {
         ctl.h_next = initial_step(ctl, f, t, y, f0, span);
     }
     let h_prop = ctl.h_next.min(ctl.h_max);
-    if span <= LOW_ORDER_FRACTION * h_prop && span > 1e-14 * t.abs().max(1.0) {
-        if let Some(st) = short_step(ctl, f, t, y, f0, t_end, rhs_limit) {
-            return Ok(st);
-        }
+    if span <= LOW_ORDER_FRACTION * h_prop
+        && span > 1e-14 * t.abs().max(1.0)
+        && short_step(ctl, f, t, y, f0, t_end, rhs_limit, out)
+    {
+        return Ok(());
     }
-    dop853(ctl, f, t, y, f0, t_end, rhs_limit)
+    dop853_into(ctl, f, t, y, f0, t_end, rhs_limit, out)
 }
 
-/// The Dormand–Prince 8(5,3) step of [`step`], with its step-size control; `ctl.h_next`
-/// is set (no initial estimate here).
+/// [`dop853_into`] into a new step (the tests' reference).
+#[cfg(test)]
 fn dop853<const N: usize, F>(
     ctl: &mut Controller,
     f: &mut F,
@@ -559,6 +582,27 @@ fn dop853<const N: usize, F>(
     t_end: f64,
     rhs_limit: u64,
 ) -> Result<Step<N>, IntegrationError>
+where
+    F: FnMut(f64, &[f64; N], &mut [f64; N]),
+{
+    let mut st = Step::empty();
+    dop853_into(ctl, f, t, y, f0, t_end, rhs_limit, &mut st)?;
+    Ok(st)
+}
+
+/// The Dormand–Prince 8(5,3) step of [`step`], with its step-size control; `ctl.h_next`
+/// is set (no initial estimate here); the accepted step goes into `out`.
+#[allow(clippy::too_many_arguments)]
+fn dop853_into<const N: usize, F>(
+    ctl: &mut Controller,
+    f: &mut F,
+    t: f64,
+    y: &[f64; N],
+    f0: &[f64; N],
+    t_end: f64,
+    rhs_limit: u64,
+    out: &mut Step<N>,
+) -> Result<(), IntegrationError>
 where
     F: FnMut(f64, &[f64; N], &mut [f64; N]),
 {
@@ -579,13 +623,14 @@ where
                 limit: rhs_limit,
             });
         }
-        let mut k = [[0.0; N]; 16];
+        out.k = [[0.0; N]; 16];
+        let k = &mut out.k;
         k[0] = *f0;
         for i in 1..12 {
-            let yi = combine(y, h, &k, &A[i], i);
+            let yi = combine(y, h, k, &A[i], i);
             f(t + C[i] * h, &yi, &mut k[i]);
         }
-        let y1 = combine(y, h, &k, &A[12], 12);
+        let y1 = combine(y, h, k, &A[12], 12);
         ctl.n_rhs += 11;
 
         let (mut e5, mut e3) = (0.0, 0.0);
@@ -631,16 +676,14 @@ where
             // A step shortened to land on t_end says little about the right size.
             ctl.h_next = if clipped { h_new.max(h_prop) } else { h_new };
             ctl.n_accepted += 1;
-            return Ok(Step {
-                t0: t,
-                h,
-                end: t1,
-                y0: *y,
-                y1,
-                k,
-                has_f1: false,
-                method: Method::Dop853,
-            });
+            out.t0 = t;
+            out.h = h;
+            out.end = t1;
+            out.y0 = *y;
+            out.y1 = y1;
+            out.has_f1 = false;
+            out.method = Method::Dop853;
+            return Ok(());
         }
         h_prop = h * (SAFETY * err.powf(-1.0 / 8.0)).max(MIN_FACTOR);
         rejected += 1;
@@ -654,7 +697,8 @@ where
 /// The low-order attempts at a short clipped step over the whole span from (t, y) to
 /// `t_end`: Bogacki–Shampine 3(2) unless it is being skipped after a rejection, then
 /// Dormand–Prince 5(4); each only if the Dormand–Prince 8(5,3) attempt that may follow
-/// still fits in `rhs_limit`. None when neither gives the step.
+/// still fits in `rhs_limit`. Whether one gave the step (then in `out`).
+#[allow(clippy::too_many_arguments)]
 fn short_step<const N: usize, F>(
     ctl: &mut Controller,
     f: &mut F,
@@ -663,7 +707,8 @@ fn short_step<const N: usize, F>(
     f0: &[f64; N],
     t_end: f64,
     rhs_limit: u64,
-) -> Option<Step<N>>
+    out: &mut Step<N>,
+) -> bool
 where
     F: FnMut(f64, &[f64; N], &mut [f64; N]),
 {
@@ -671,28 +716,28 @@ where
     if ctl.bs3_skip > 0 {
         ctl.bs3_skip -= 1;
     } else if fits(ctl, &BS3) {
-        if let Some(st) = pair_step(ctl, f, t, y, f0, t_end, Method::Bs3, &BS3) {
+        if pair_step(ctl, f, t, y, f0, t_end, Method::Bs3, &BS3, out) {
             ctl.n_bs3 += 1;
             ctl.bs3_failures = 0;
-            return Some(st);
+            return true;
         }
         ctl.n_bs3_rejected += 1;
         ctl.bs3_skip = 1 << ctl.bs3_failures.min(BS3_MAX_BACKOFF);
         ctl.bs3_failures = (ctl.bs3_failures + 1).min(BS3_MAX_BACKOFF + 1);
     }
     if fits(ctl, &DP5) {
-        if let Some(st) = pair_step(ctl, f, t, y, f0, t_end, Method::Dp5, &DP5) {
+        if pair_step(ctl, f, t, y, f0, t_end, Method::Dp5, &DP5, out) {
             ctl.n_dp5 += 1;
-            return Some(st);
+            return true;
         }
         ctl.n_dp5_rejected += 1;
     }
-    None
+    false
 }
 
 /// One attempt of `pair` over the whole span from (t, y), f0 = f(t, y), to `t_end`:
-/// the accepted step (counted in `n_accepted`), or None when its error is above
-/// tolerance or not finite. Counts its evaluations in `ctl.n_rhs`; `h_next` is left
+/// true with the accepted step in `out` (counted in `n_accepted`), false when its error
+/// is above tolerance or not finite (`out` then unspecified). Counts its evaluations in `ctl.n_rhs`; `h_next` is left
 /// alone.
 #[allow(clippy::too_many_arguments)]
 fn pair_step<const N: usize, F>(
@@ -704,26 +749,28 @@ fn pair_step<const N: usize, F>(
     t_end: f64,
     method: Method,
     pair: &Pair,
-) -> Option<Step<N>>
+    out: &mut Step<N>,
+) -> bool
 where
     F: FnMut(f64, &[f64; N], &mut [f64; N]),
 {
     let h = t_end - t;
     let s = pair.stages;
-    let mut k = [[0.0; N]; 16];
+    out.k = [[0.0; N]; 16];
+    let k = &mut out.k;
     k[0] = *f0;
     for i in 1..s {
-        let yi = combine(y, h, &k, &pair.a[i], i);
+        let yi = combine(y, h, k, &pair.a[i], i);
         f(t + pair.c[i] * h, &yi, &mut k[i]);
     }
-    let y1 = combine(y, h, &k, &pair.a[s], s);
+    let y1 = combine(y, h, k, &pair.a[s], s);
     f(t_end, &y1, &mut k[12]);
     ctl.n_rhs += s as u64;
     let mut e2 = 0.0;
     for i in 0..N {
         let sc = ctl.atol + ctl.rtol * y[i].abs().max(y1[i].abs());
         let mut d = pair.e[12] * k[12][i];
-        for (e, kj) in pair.e.iter().zip(&k).take(s) {
+        for (e, kj) in pair.e.iter().zip(k.iter()).take(s) {
             d += e * kj[i];
         }
         e2 += (h * d / sc).powi(2);
@@ -731,22 +778,34 @@ where
     let err = (e2 / N as f64).sqrt();
     // a NaN error is a rejection too
     if err.is_nan() || err > 1.0 {
-        return None;
+        return false;
     }
     ctl.n_accepted += 1;
-    Some(Step {
-        t0: t,
-        h,
-        end: t_end,
-        y0: *y,
-        y1,
-        k,
-        has_f1: true,
-        method,
-    })
+    out.t0 = t;
+    out.h = h;
+    out.end = t_end;
+    out.y0 = *y;
+    out.y1 = y1;
+    out.has_f1 = true;
+    out.method = method;
+    true
 }
 
 impl<const N: usize> Step<N> {
+    /// Storage for [`step_into`]: a step of zero length at t = 0 from the zero state.
+    pub fn empty() -> Self {
+        Self {
+            t0: 0.0,
+            h: 0.0,
+            end: 0.0,
+            y0: [0.0; N],
+            y1: [0.0; N],
+            k: [[0.0; N]; 16],
+            has_f1: false,
+            method: Method::Dop853,
+        }
+    }
+
     /// End time of the step, s: t0 + h, or exactly the `t_end` it was clipped to.
     pub fn t1(&self) -> f64 {
         self.end

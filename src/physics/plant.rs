@@ -12,7 +12,7 @@ use thiserror::Error;
 use super::equations::{ix, State, Tank, N_STATE};
 use super::extrema::StepEnds;
 use super::hybrid::{rhs, Event, EventKind, Hybrid, Metrics, Mode, Phase, MAX_WATCH};
-use super::integrator::{step, Controller, Dense, IntegrationError, Step};
+use super::integrator::{step_into, Controller, Dense, IntegrationError, Step};
 use super::loads::Inputs;
 use super::params::{ParamError, Params, ValidityAction};
 use super::validity::{self, ValidityLog};
@@ -99,6 +99,34 @@ struct Lookahead {
     ends: StepEnds,
 }
 
+/// What an advance may change, kept to put the plant back when it fails: all of it but
+/// the parameters and the inputs, which an advance does not change.
+struct Undo {
+    t: f64,
+    y: State,
+    mode: Mode,
+    metrics: Metrics,
+    validity: ValidityLog,
+    ctl: Controller,
+    lookahead: Option<Lookahead>,
+    last_inputs: Option<Inputs>,
+    input_change_streak: u32,
+}
+
+impl Undo {
+    fn restore(self, plant: &mut Plant) {
+        plant.h.t = self.t;
+        plant.h.y = self.y;
+        plant.h.mode = self.mode;
+        plant.h.metrics = self.metrics;
+        plant.h.validity = self.validity;
+        plant.ctl = self.ctl;
+        plant.lookahead = self.lookahead;
+        plant.last_inputs = self.last_inputs;
+        plant.input_change_streak = self.input_change_streak;
+    }
+}
+
 /// The coupled plant: the hybrid state, its inputs and the solver state. `Clone` is a
 /// complete snapshot; serde gives its serialized form.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -111,6 +139,37 @@ pub struct Plant {
     last_inputs: Option<Inputs>,
     /// How many advances in a row began with inputs that differ from the last advance's.
     input_change_streak: u32,
+    /// Storage for the integrator's step, reused by every advance: not part of the
+    /// plant's state (not compared, copied or serialized).
+    #[serde(skip)]
+    step_buf: StepBuf,
+}
+
+/// [`Plant::step_buf`]: a clone is fresh storage, and any two are equal.
+struct StepBuf(Step<N_STATE>);
+
+impl Default for StepBuf {
+    fn default() -> Self {
+        Self(Step::empty())
+    }
+}
+
+impl Clone for StepBuf {
+    fn clone(&self) -> Self {
+        Self::default()
+    }
+}
+
+impl PartialEq for StepBuf {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+impl std::fmt::Debug for StepBuf {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("StepBuf")
+    }
 }
 
 /// From this many advances in a row with new inputs on (a controller in the loop), steps
@@ -137,6 +196,7 @@ impl Plant {
             lookahead: None,
             last_inputs: None,
             input_change_streak: 0,
+            step_buf: StepBuf::default(),
         };
         plant.observe_start();
         Ok(plant)
@@ -160,9 +220,14 @@ impl Plant {
     /// Sample the validity flags of the present state: record the new ones, or with
     /// `validity_action` = stop refuse them (the state is not recorded).
     fn observe(&mut self) -> Result<(), PlantError> {
-        let (p, y, u) = (&self.h.params, &self.h.y, &self.inputs);
-        let f = validity::flags(p, &self.h.metrics, y, u);
-        let new = f & !self.h.validity.ever;
+        Self::observe_in(&mut self.h, &self.inputs)
+    }
+
+    /// [`Self::observe`] on the hybrid state alone (the plant's other fields stay free).
+    fn observe_in(h: &mut Hybrid, u: &Inputs) -> Result<(), PlantError> {
+        let (p, y) = (&h.params, &h.y);
+        let f = validity::flags(p, &h.metrics, y, u);
+        let new = f & !h.validity.ever;
         if new == 0 {
             return Ok(());
         }
@@ -170,11 +235,11 @@ impl Plant {
             let bit: u32 = 1 << new.trailing_zeros();
             return Err(PlantError::Validity {
                 flag: validity::first_name(new),
-                t: self.h.t,
-                detail: validity::measure(bit, p, &self.h.metrics, y, u),
+                t: h.t,
+                detail: validity::measure(bit, p, &h.metrics, y, u),
             });
         }
-        self.h.validity.raise(new, self.h.t);
+        h.validity.raise(new, h.t);
         Ok(())
     }
 
@@ -182,12 +247,12 @@ impl Plant {
     /// present state and, for the part (ta, tb) of a step, with the extrema inside it:
     /// `inside` are the step's stationary times there ([`StepEnds::stationary`]) with
     /// its dense output to evaluate them on ([`super::extrema`]).
-    fn track(&mut self, inside: Option<([Option<f64>; 4], &Dense<N_STATE>)>) {
-        let m = &mut self.h.metrics;
+    fn track(h: &mut Hybrid, inside: Option<([Option<f64>; 4], &Dense<N_STATE>)>) {
+        let m = &mut h.metrics;
         if !m.t_release.is_finite() {
             return;
         }
-        let y = &self.h.y;
+        let y = &h.y;
         let (mut etad_min, mut y_min) = (m.etad_min.min(y[ix::ETAD]), y[ix::Y]);
         if let Some((times, dense)) = inside {
             for (k, t) in times.iter().enumerate() {
@@ -207,8 +272,8 @@ impl Plant {
 
     /// The stationary times of the tracked quantities in (ta, tb) of a step, or None when
     /// there are none or nothing is tracked yet (before the release).
-    fn stationary(&self, ends: &StepEnds, ta: f64, tb: f64) -> Option<[Option<f64>; 4]> {
-        if !self.h.metrics.t_release.is_finite() {
+    fn stationary(h: &Hybrid, ends: &StepEnds, ta: f64, tb: f64) -> Option<[Option<f64>; 4]> {
+        if !h.metrics.t_release.is_finite() {
             return None;
         }
         let times = ends.stationary(ta, tb);
@@ -360,13 +425,8 @@ impl Plant {
                 self.h.t = t_end;
                 self.h.sync_tmv_body();
                 let metrics = self.h.metrics;
-                match self.stationary(&la.ends, t0, t_end) {
-                    Some(times) => {
-                        let dense = la.dense.clone();
-                        self.track(Some((times, &dense)));
-                    }
-                    None => self.track(None),
-                }
+                let times = Self::stationary(&self.h, &la.ends, t0, t_end);
+                Self::track(&mut self.h, times.map(|t| (t, &la.dense)));
                 if let Err(e) = self.observe() {
                     (self.h.t, self.h.y, self.h.metrics) = (t0, y0, metrics);
                     return Err(e);
@@ -376,48 +436,77 @@ impl Plant {
                 return Ok(false);
             }
         }
-        // Work on a copy so that a failed advance leaves the plant as it was; a look-ahead
-        // made with other inputs or in another mode is of no use to the copy.
-        let stale = |la: &Lookahead| la.inputs != self.inputs || la.mode != self.h.mode;
-        let mut work = Plant {
-            h: self.h.clone(),
-            inputs: self.inputs,
+        // Work in place, keeping what the advance may change (not the parameters nor the
+        // inputs) so that a failed advance leaves the plant as it was; a look-ahead made
+        // with other inputs or in another mode is of no use to the advance, and is only
+        // kept to be put back.
+        let stale = self
+            .lookahead
+            .as_ref()
+            .is_some_and(|la| la.inputs != self.inputs || la.mode != self.h.mode);
+        let undo = Undo {
+            t: self.h.t,
+            y: self.h.y,
+            mode: self.h.mode,
+            metrics: self.h.metrics,
+            validity: self.h.validity,
             ctl: self.ctl,
-            lookahead: self.lookahead.as_ref().filter(|la| !stale(la)).cloned(),
-            last_inputs: Some(self.inputs),
-            input_change_streak: if changed {
-                self.input_change_streak.saturating_add(1)
+            lookahead: if stale {
+                self.lookahead.take()
             } else {
-                0
+                self.lookahead.clone()
             },
+            last_inputs: self.last_inputs,
+            input_change_streak: self.input_change_streak,
         };
+        self.last_inputs = Some(self.inputs);
+        self.input_change_streak = if changed {
+            self.input_change_streak.saturating_add(1)
+        } else {
+            0
+        };
+        let r = self.advance_work(t_end, releasing, events, stop_at_event);
+        if r.is_err() {
+            undo.restore(self);
+        }
+        r
+    }
+
+    /// The advance proper, on the plant itself ([`Self::advance_events`] puts it back
+    /// when this fails); whether it stopped at an event inside the advance.
+    fn advance_work(
+        &mut self,
+        t_end: f64,
+        releasing: bool,
+        events: &mut Vec<Event>,
+        stop_at_event: bool,
+    ) -> Result<bool, PlantError> {
         if releasing {
-            work.h.release();
+            self.h.release();
             events.push(Event {
                 kind: EventKind::Release,
-                t: work.h.t,
+                t: self.h.t,
             });
         }
         // The tank flags follow the water at the start of every advance (the flow may have
         // reversed); a change drops the look-ahead below.
-        let m_b = work.h.y[ix::MB];
-        work.h.mode.set_tank(&work.h.params, m_b);
-        if work.h.mode.on_stop
-            && work
+        let m_b = self.h.y[ix::MB];
+        self.h.mode.set_tank(&self.h.params, m_b);
+        if self.h.mode.on_stop
+            && self
                 .h
-                .event_value(EventKind::LeaveStop, &work.inputs, &work.h.y)
+                .event_value(EventKind::LeaveStop, &self.inputs, &self.h.y)
                 < 0.0
         {
-            work.h.mode.on_stop = false;
+            self.h.mode.on_stop = false;
             events.push(Event {
                 kind: EventKind::LeaveStop,
-                t: work.h.t,
+                t: self.h.t,
             });
         }
-        let budget = work.ctl.n_rhs + u64::from(work.h.params.max_rhs_per_advance);
+        let budget = self.ctl.n_rhs + u64::from(self.h.params.max_rhs_per_advance);
         let at_start = events.len();
-        work.advance_inner(t_end, budget, events, stop_at_event)?;
-        *self = work;
+        self.advance_inner(t_end, budget, events, stop_at_event)?;
         Ok(stop_at_event && events.len() > at_start)
     }
 
@@ -438,6 +527,8 @@ impl Plant {
         }
         let mut f0 = [0.0; N_STATE];
         let mut fresh = true;
+        // The step's storage, kept in the plant (a `Step` is about 2 KB).
+        let st = &mut self.step_buf.0;
         while self.h.t < t_end && !(stop_at_event && events.len() > at_start) {
             if let Some(la) = self.lookahead.take() {
                 let ta = self.h.t;
@@ -445,18 +536,18 @@ impl Plant {
                     // Answer from the step already taken.
                     self.h.t = t_end;
                     self.h.y = la.dense.eval(t_end);
-                    let times = self.stationary(&la.ends, ta, t_end);
-                    self.track(times.map(|t| (t, &la.dense)));
+                    let times = Self::stationary(&self.h, &la.ends, ta, t_end);
+                    Self::track(&mut self.h, times.map(|t| (t, &la.dense)));
                     self.lookahead = Some(la);
                 } else {
                     self.h.t = la.t_valid;
                     self.h.y = la.y_valid;
-                    let times = self.stationary(&la.ends, ta, la.t_valid);
-                    self.track(times.map(|t| (t, &la.dense)));
+                    let times = Self::stationary(&self.h, &la.ends, ta, la.t_valid);
+                    Self::track(&mut self.h, times.map(|t| (t, &la.dense)));
                     match la.event {
                         Some(kind) => {
                             self.h.handle(kind, &self.inputs);
-                            self.track(None);
+                            Self::track(&mut self.h, None);
                             events.push(Event {
                                 kind,
                                 t: la.t_valid,
@@ -470,7 +561,7 @@ impl Plant {
                     }
                 }
                 self.h.sync_tmv_body();
-                self.observe()?;
+                Self::observe_in(&mut self.h, &self.inputs)?;
                 continue;
             }
             if self.ctl.n_rhs > budget {
@@ -491,10 +582,16 @@ impl Plant {
                 self.ctl.n_rhs += 1;
                 fresh = false;
             }
-            let (p, mode, u) = (self.h.params.clone(), self.h.mode, self.inputs);
-            let mut f = |_t: f64, y: &State, dy: &mut State| {
-                rhs(&p, &mode, &u, y, dy);
-            };
+            // The right-hand side borrows the parameters in place (a fresh closure at each
+            // use, so that the plant's other fields stay free).
+            let (mode, u) = (self.h.mode, self.inputs);
+            macro_rules! f {
+                () => {
+                    &mut |_t: f64, y: &State, dy: &mut State| {
+                        rhs(&self.h.params, &mode, &u, y, dy);
+                    }
+                };
+            }
             // Natural steps, not cut at t_end: a step that runs past it is kept; but in a
             // closed loop (inputs new at every advance) the steps stop at t_end.
             let limit = if self.input_change_streak >= CLOSED_LOOP_STREAK {
@@ -503,14 +600,15 @@ impl Plant {
                 f64::INFINITY
             };
             let max_rhs = self.h.params.max_rhs_per_advance;
-            let mut st = step(
+            step_into(
                 &mut self.ctl,
-                &mut f,
+                f!(),
                 self.h.t,
                 &self.h.y,
                 &f0,
                 limit,
                 budget,
+                st,
             )
             .map_err(|e| match e {
                 IntegrationError::StepSizeUnderflow { .. } => PlantError::StepSizeCollapse {
@@ -526,10 +624,11 @@ impl Plant {
                 e => PlantError::Integration(e),
             })?;
             let mut dense = None;
-            let (t_valid, y_valid, event) = match self.locate_event(&mut st, &mut dense, &mut f) {
-                Some((kind, t_ev, y_ev)) => (t_ev, y_ev, Some(kind)),
-                None => (st.t1(), st.y1, None),
-            };
+            let (t_valid, y_valid, event) =
+                match Self::locate_event(&self.h, u, &mut self.ctl, st, &mut dense, f!()) {
+                    Some((kind, t_ev, y_ev)) => (t_ev, y_ev, Some(kind)),
+                    None => (st.t1(), st.y1, None),
+                };
             if t_valid <= t_end {
                 // Extrema inside the step need its end derivative and its dense output:
                 // evaluate them only then. A step that ends the advance leaves its end
@@ -542,19 +641,19 @@ impl Plant {
                 let candidate = match st.f1_if_known() {
                     Some(f1) => Some(*f1),
                     None if event.is_none() && t_valid == t_end => None,
-                    None => Some(st.f1(&mut self.ctl, &mut f)),
+                    None => Some(st.f1(&mut self.ctl, f!())),
                 };
                 let times = match candidate {
                     Some(f1) => {
                         let ends = StepEnds::new(st.t0, st.h, &st.y0, &f0, &st.y1, &f1);
-                        self.stationary(&ends, ta, t_valid)
+                        Self::stationary(&self.h, &ends, ta, t_valid)
                     }
                     None => {
                         let near = StepEnds::new(st.t0, st.h, &st.y0, &f0, &st.y1, st.last_stage());
-                        if self.stationary(&near, ta, t_valid).is_some() {
-                            let f1 = st.f1(&mut self.ctl, &mut f);
+                        if Self::stationary(&self.h, &near, ta, t_valid).is_some() {
+                            let f1 = st.f1(&mut self.ctl, f!());
                             let ends = StepEnds::new(st.t0, st.h, &st.y0, &f0, &st.y1, &f1);
-                            self.stationary(&ends, ta, t_valid)
+                            Self::stationary(&self.h, &ends, ta, t_valid)
                         } else {
                             None
                         }
@@ -563,34 +662,34 @@ impl Plant {
                 if let Some(times) = times {
                     let d = match dense.take() {
                         Some(d) => d,
-                        None => st.dense(&mut self.ctl, &mut f),
+                        None => st.dense(&mut self.ctl, f!()),
                     };
                     self.h.t = t_valid;
                     self.h.y = y_valid;
-                    self.track(Some((times, &d)));
+                    Self::track(&mut self.h, Some((times, &d)));
                 } else {
                     self.h.t = t_valid;
                     self.h.y = y_valid;
-                    self.track(None);
+                    Self::track(&mut self.h, None);
                 }
                 match event {
                     Some(kind) => {
                         self.h.handle(kind, &self.inputs);
-                        self.track(None);
+                        Self::track(&mut self.h, None);
                         events.push(Event { kind, t: t_valid });
                         fresh = true;
                     }
-                    None if t_valid < t_end => f0 = st.f1(&mut self.ctl, &mut f),
+                    None if t_valid < t_end => f0 = st.f1(&mut self.ctl, f!()),
                     None => {}
                 }
                 self.h.sync_tmv_body();
-                self.observe()?;
+                Self::observe_in(&mut self.h, &self.inputs)?;
             } else {
                 let dense = match dense {
                     Some(d) => d,
-                    None => st.dense(&mut self.ctl, &mut f),
+                    None => st.dense(&mut self.ctl, f!()),
                 };
-                let f1 = st.f1(&mut self.ctl, &mut f);
+                let f1 = st.f1(&mut self.ctl, f!());
                 let ends = StepEnds::new(st.t0, st.h, &st.y0, &f0, &st.y1, &f1);
                 self.lookahead = Some(Lookahead {
                     dense,
@@ -609,7 +708,9 @@ impl Plant {
 
     /// The earliest event inside the step, located on the dense output.
     fn locate_event<F>(
-        &mut self,
+        h: &Hybrid,
+        u: Inputs,
+        ctl: &mut Controller,
         st: &mut Step<N_STATE>,
         dense_out: &mut Option<Dense<N_STATE>>,
         f: &mut F,
@@ -617,14 +718,13 @@ impl Plant {
     where
         F: FnMut(f64, &State, &mut State),
     {
-        let (watches, n) = self.h.watches();
-        let u = self.inputs;
+        let (watches, n) = h.watches();
         let mut crossing = [false; MAX_WATCH];
         let mut any = false;
         let mut g0 = [0.0; MAX_WATCH];
         for (i, w) in watches.iter().take(n).enumerate() {
-            let a = self.h.event_value(w.kind, &u, &st.y0);
-            let b = self.h.event_value(w.kind, &u, &st.y1);
+            let a = h.event_value(w.kind, &u, &st.y0);
+            let b = h.event_value(w.kind, &u, &st.y1);
             g0[i] = a;
             let rising = a < 0.0 && b >= 0.0;
             let falling = a > 0.0 && b <= 0.0;
@@ -638,14 +738,14 @@ impl Plant {
         if !any {
             return None;
         }
-        let dense = dense_out.insert(st.dense(&mut self.ctl, f));
+        let dense = dense_out.insert(st.dense(ctl, f));
         let mut best: Option<(EventKind, f64)> = None;
         for i in 0..n {
             if !crossing[i] {
                 continue;
             }
             let kind = watches[i].kind;
-            let g = |t: f64| self.h.event_value(kind, &u, &dense.eval(t));
+            let g = |t: f64| h.event_value(kind, &u, &dense.eval(t));
             let t_root = illinois(g, st.t0, st.t1(), g0[i]);
             if best.is_none_or(|(_, tb)| t_root < tb) {
                 best = Some((kind, t_root));
@@ -653,7 +753,7 @@ impl Plant {
         }
         let (kind, t_root) = best?;
         let mut y = dense.eval(t_root);
-        self.h.project_onto_surface(kind, &mut y);
+        h.project_onto_surface(kind, &mut y);
         Some((kind, t_root, y))
     }
 
