@@ -470,9 +470,15 @@ impl<M: Model> Instance<M> {
         Ok(())
     }
 
+    /// fmi2Set*: all values are checked before any is applied, so a bad call changes
+    /// nothing.
+    pub fn set(&mut self, func: &str, ty: VarType, vrs: &[u32], values: &[f64]) -> Res<()> {
+        self.set_converted(func, ty, vrs, values, |v| v)
+    }
+
     /// [`set`](Self::set) from the master's values of their C type, each converted by
-    /// `conv`; up to 64 values go through a buffer on the stack, so a closed loop's
-    /// setReal allocates nothing.
+    /// `conv` where it is checked and where it is applied: no buffer, so a closed loop's
+    /// setReal allocates and copies nothing.
     pub fn set_converted<T: Copy>(
         &mut self,
         func: &str,
@@ -481,25 +487,10 @@ impl<M: Model> Instance<M> {
         values: &[T],
         conv: fn(T) -> f64,
     ) -> Res<()> {
-        const ON_STACK: usize = 64;
-        if values.len() <= ON_STACK {
-            let mut buf = [0.0; ON_STACK];
-            for (b, &v) in buf.iter_mut().zip(values) {
-                *b = conv(v);
-            }
-            self.set(func, ty, vrs, &buf[..values.len()])
-        } else {
-            let tmp: Vec<f64> = values.iter().map(|&v| conv(v)).collect();
-            self.set(func, ty, vrs, &tmp)
-        }
-    }
-
-    /// fmi2Set*: all values are checked before any is applied, so a bad call changes
-    /// nothing.
-    pub fn set(&mut self, func: &str, ty: VarType, vrs: &[u32], values: &[f64]) -> Res<()> {
         self.check(func, allowed::SET)?;
         let before_init = matches!(self.machine, S::Instantiated | S::InitializationMode);
-        for (&vr, &value) in vrs.iter().zip(values) {
+        for (&vr, &raw) in vrs.iter().zip(values) {
+            let value = conv(raw);
             if self.is_time(vr, ty) {
                 return Err(self.error(format!(
                     "{func}: `{TIME_NAME}` is the independent variable and cannot be set; nothing was set"
@@ -533,10 +524,10 @@ impl<M: Model> Instance<M> {
                 )));
             }
         }
-        for (&vr, &value) in vrs.iter().zip(values) {
+        for (&vr, &raw) in vrs.iter().zip(values) {
             let k = self.by_vr[vr as usize] as usize;
             if let Some(set) = &self.vars[k].set {
-                set(&mut self.model, value);
+                set(&mut self.model, conv(raw));
             }
         }
         if !vrs.is_empty() {

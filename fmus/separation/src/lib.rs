@@ -260,8 +260,17 @@ impl Separation {
         }
     }
 
+    /// Drop the cached report, which a new input or a step makes stale; nothing to do
+    /// when no output has been read since it was last dropped (a closed loop that sets
+    /// an input and steps reads none in between).
+    fn forget_report(&mut self) {
+        if self.report.get().is_some() {
+            self.report = OnceCell::new();
+        }
+    }
+
     fn edit_inputs(&mut self, f: impl FnOnce(&mut Inputs)) {
-        self.report = OnceCell::new();
+        self.forget_report();
         match &mut self.stage {
             Stage::Configuring { inputs, .. } => f(inputs),
             Stage::Running { plant, .. } => {
@@ -783,7 +792,7 @@ impl Separation {
         stop_at_event: bool,
         log: &Logger<'_>,
     ) -> Result<StepEnd, StepError> {
-        self.report = OnceCell::new();
+        self.forget_report();
         let Stage::Running { plant, .. } = &mut self.stage else {
             return Err(StepError::Error("no plant (initialization failed)".into()));
         };
@@ -795,7 +804,7 @@ impl Separation {
                 if new != 0 && log.enabled(fmi_export::logging::LOG_STATUS_WARNING) {
                     warn_validity(plant, new, log);
                 }
-                if log.enabled(LOG_EVENTS) {
+                if !self.events.is_empty() && log.enabled(LOG_EVENTS) {
                     for e in &self.events {
                         log.log(
                             LOG_EVENTS,
