@@ -46,6 +46,7 @@ def _sweep(a):
     t = r.timing
     print(
         f"{r.n_cases} cases: {r.skipped} already in {a.out}, {r.ran} run in {r.batches} batches of {t['batch']}"
+        + (f" (the last round in batches of {t['tail_batch']})" if "tail_batch" in t else "")
         + (f", {t['cases_per_min']:.0f} cases/min" if "cases_per_min" in t else "")
         + (f", Dask start-up {t['startup_s']:.2f} s" if t.get("startup_s") else "")
     )

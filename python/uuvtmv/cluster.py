@@ -8,6 +8,13 @@ failed, with the reason, and the sweep goes on. A LocalCluster's scheduler is ma
 and `worker-saturation` 1.0, so that a worker holds only the batch it runs and a death
 is held against that batch alone. An external scheduler applies its own settings
 (defaults: 3 reschedules, saturation 1.1) before the client's one retry.
+
+A LocalCluster is started in a background thread (`LocalStart`) while the client plans
+the sweep and prepares its folder, so that the workers' start-up (an interpreter and its
+imports each) overlaps that work. Its processes are told to skip the monitoring a batch
+sweep does not use: the statistical profiler of the workers (for the dashboard: on with
+--dashboard) and the event loops' 20-ms health tick (once a second instead), which cost
+a worker about 2 % and the client about 3 % of a core at rest.
 """
 
 from __future__ import annotations
@@ -19,7 +26,10 @@ import sys
 import threading
 import time
 from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
+
+import pyarrow as pa
 
 from .errors import SweepError
 from .plan import Plan
@@ -34,8 +44,27 @@ RUNNERS = ("compiled", "fmpy")
 PKG_PARENT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
+def cluster_config(dashboard: bool) -> dict[str, Any]:
+    """The Dask settings of a LocalCluster's scheduler and workers (see the module's doc)."""
+    return {
+        # a worker's death is reported at once (and retried here once), and a worker holds
+        # only the task it runs (saturation 1.0 with one thread): a death is held against
+        # that batch alone
+        "distributed.scheduler.allowed-failures": 0,
+        "distributed.scheduler.worker-saturation": 1.0,
+        # monitoring for the dashboard only: the profiler samples every worker's stack
+        # 100 times a second, the tick measures each event loop 50 times a second
+        "distributed.worker.profile.enabled": dashboard,
+        "distributed.admin.tick.interval": "20ms" if dashboard else "1s",
+    }
+
+
 def local_cluster(workers: int, dashboard: bool) -> Any:
-    """A LocalCluster of `workers` processes with one thread each, no memory limit."""
+    """A LocalCluster of `workers` processes with one thread each, no memory limit.
+
+    Ctrl-C is the client's: the workers start with SIGINT ignored (inherited) and are shut
+    down by the client, instead of each printing a KeyboardInterrupt traceback. Called
+    from another thread, the caller does that (see LocalStart)."""
     import logging
 
     import dask
@@ -45,16 +74,10 @@ def local_cluster(workers: int, dashboard: bool) -> Any:
     pp = os.environ.get("PYTHONPATH", "")
     if PKG_PARENT not in pp.split(os.pathsep):
         os.environ["PYTHONPATH"] = PKG_PARENT + (os.pathsep + pp if pp else "")
-    # Ctrl-C is the client's: the workers start with SIGINT ignored (inherited) and are
-    # shut down by the client, instead of each printing a KeyboardInterrupt traceback
     on_main = threading.current_thread() is threading.main_thread()
     old = signal.signal(signal.SIGINT, signal.SIG_IGN) if on_main else None
     try:
-        # a worker holds only the task it runs (worker-saturation 1.0 with one thread), so a
-        # worker's death is held against that batch alone, and reported at once
-        with dask.config.set(
-            {"distributed.scheduler.allowed-failures": 0, "distributed.scheduler.worker-saturation": 1.0}
-        ):
+        with dask.config.set(cluster_config(dashboard)):
             return LocalCluster(
                 n_workers=workers,
                 threads_per_worker=1,
@@ -66,6 +89,84 @@ def local_cluster(workers: int, dashboard: bool) -> Any:
     finally:
         if old is not None:
             signal.signal(signal.SIGINT, old)
+
+
+class LocalStart:
+    """A LocalCluster of `workers` and its Client, started in a background thread: `get()`
+    waits for it (and re-raises what its start raised), `close()` ends it.
+
+    The workers must start with SIGINT ignored (see local_cluster), and SIGINT is
+    process-wide: it stays ignored from `LocalStart()` until `get()` (or `close()`)
+    returns, the workers' start-up, which the main thread spends planning the sweep."""
+
+    def __init__(self, workers: int, dashboard: bool):
+        if workers < 1:
+            raise SweepError("--workers must be >= 1 (0 runs without Dask)")
+        self.workers = workers
+        self.dashboard = dashboard
+        self.t0 = time.perf_counter()
+        self.ready_s: float | None = None  # the start's own duration
+        self._cluster: Any = None
+        self._client: Any = None
+        self._error: BaseException | None = None
+        on_main = threading.current_thread() is threading.main_thread()
+        self._old_sigint = signal.signal(signal.SIGINT, signal.SIG_IGN) if on_main else None
+        self._thread = threading.Thread(target=self._start, name="uuvtmv-local-cluster", daemon=True)
+        self._thread.start()
+
+    def _start(self) -> None:
+        try:
+            from distributed import Client
+
+            self._cluster = local_cluster(self.workers, self.dashboard)
+            self._client = Client(self._cluster)
+            self._client.wait_for_workers(self.workers)
+        except BaseException as e:  # handed to get()
+            self._error = e
+        self.ready_s = time.perf_counter() - self.t0
+
+    def _join(self) -> None:
+        self._thread.join()
+        if self._old_sigint is not None:
+            signal.signal(signal.SIGINT, self._old_sigint)
+            self._old_sigint = None
+
+    def get(self) -> tuple[Any, Any]:
+        """(cluster, client), once the workers are up; the caller closes them from then on."""
+        self._join()
+        if self._error is not None:
+            self.close()
+            raise self._error
+        cluster, client = self._cluster, self._client
+        self._cluster = self._client = None
+        return cluster, client
+
+    def close(self) -> None:
+        """End the client and the cluster (waits for the start first), unless `get()`
+        handed them over."""
+        self._join()
+        close_quietly(self._client, self._cluster)
+        self._client = self._cluster = None
+
+
+def close_quietly(client: Any, cluster: Any) -> None:
+    """Close `client`, then `cluster` (either may be None); a failure to close is no error."""
+    for x in (client, cluster):
+        if x is not None:
+            try:
+                x.close()
+            except Exception:
+                pass
+
+
+@dataclass
+class DaskRun:
+    """What `run_dask` did: the cases written, the tables of the parts it wrote (path ->
+    table), and the thread closing the client and the cluster (join it before exiting)."""
+
+    ran: int
+    tables: dict[str, pa.Table] = field(default_factory=dict)
+    closing: threading.Thread | None = None
 
 
 def run_dask(
@@ -80,27 +181,31 @@ def run_dask(
     timing: dict[str, Any],
     failures: list[str],
     runner: str = "fmpy",
-) -> int:
+    started: LocalStart | None = None,
+) -> DaskRun:
     """Run `batches` (lists of case indices) with `runner` ("compiled" or "fmpy") on a
-    LocalCluster of `workers` or on the scheduler at `scheduler`, writing each finished
-    batch to DIR/parts. A batch that fails twice is written as failed cases and its reason
-    appended to `failures`. Records startup_s and run_s in `timing`; returns the number
-    of cases written."""
+    LocalCluster of `workers` (the one `started`, if given) or on the scheduler at
+    `scheduler`, writing each finished batch to DIR/parts. A batch that fails twice is
+    written as failed cases and its reason appended to `failures`. Records startup_s
+    (the cluster's start), startup_wait_s (what of it the sweep waited for) and run_s in
+    `timing`. When all went well the client and the cluster are closed in the background
+    (DaskRun.closing), else before returning."""
     from distributed import Client, as_completed
 
     ts = time.perf_counter()
     cluster = None
     if scheduler is None:
-        if workers < 1:
-            raise SweepError("--workers must be >= 1 (0 runs without Dask)")
-        cluster = local_cluster(workers, dashboard)
-        client = Client(cluster)
-        client.wait_for_workers(workers)
+        if started is None:
+            started = LocalStart(workers, dashboard)
+        cluster, client = started.get()
+        timing["startup_s"] = started.ready_s
     else:
         client = Client(scheduler)
-    ran = 0
-    try:
         timing["startup_s"] = time.perf_counter() - ts
+    timing["startup_wait_s"] = time.perf_counter() - ts
+    result = DaskRun(0)
+    ok = False
+    try:
         if dashboard and client.dashboard_link:
             print(f"sweep: dashboard at {client.dashboard_link}", file=sys.stderr)
         t_run = time.perf_counter()
@@ -164,13 +269,18 @@ def run_dask(
             finally:
                 fut.release()
             n = table.num_rows
-            write_part(out, table)
-            ran += n
+            result.tables[write_part(out, table)] = table
+            result.ran += n
             if progress:
                 progress(n)
         timing["run_s"] = time.perf_counter() - t_run
+        ok = True
     finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
-    return ran
+        if ok:  # nothing waits for the workers' shutdown: the results are in
+            result.closing = threading.Thread(
+                target=close_quietly, args=(client, cluster), name="uuvtmv-cluster-close", daemon=True
+            )
+            result.closing.start()
+        else:
+            close_quietly(client, cluster)
+    return result

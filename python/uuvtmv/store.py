@@ -16,6 +16,7 @@ import glob
 import json
 import os
 import sys
+import threading
 from typing import Any
 
 import numpy as np
@@ -136,24 +137,58 @@ def write_part(out: str, table: pa.Table) -> str:
     return path
 
 
-def combine(out: str, n: int) -> pa.Table:
+def combine(out: str, n: int, known: dict[str, pa.Table] | None = None, write: bool = True) -> pa.Table:
     """All parts -> results.parquet, each case exactly once (a repeat is dropped; they are
-    identical). Raises SweepError listing missing cases."""
-    tables = [pq.read_table(p) for p in part_files(out)]
+    identical). Raises SweepError listing missing cases. `known`: the tables of parts
+    this process wrote (path -> table), not read back. `write` False: only the table
+    (the caller writes it, e.g. with `ResultsWriter`)."""
+    known = known or {}
+    tables = [known[p] if p in known else pq.read_table(p) for p in part_files(out)]
     if not tables:
         raise SweepError(f"{out}: no results")
-    t = pa.concat_tables(tables).sort_by("case")
+    # the parts in name order are in the order of their first cases: batches of
+    # consecutive cases (the default order) come out sorted, with nothing to reorder
+    t = pa.concat_tables(tables)
     cases = t.column("case").to_numpy()
-    keep = np.ones(len(cases), dtype=bool)
-    keep[1:] = cases[1:] != cases[:-1]
-    if not keep.all():
-        t = t.filter(pa.array(keep))
-        cases = cases[keep]
+    if not (cases[1:] > cases[:-1]).all():
+        t = t.sort_by("case")
+        cases = t.column("case").to_numpy()
+        keep = np.ones(len(cases), dtype=bool)
+        keep[1:] = cases[1:] != cases[:-1]
+        if not keep.all():
+            t = t.filter(pa.array(keep))
+            cases = cases[keep]
     missing = np.setdiff1d(np.arange(n), cases)
     if missing.size:
         raise SweepError(
             f"{missing.size} of {n} cases have no result (first: {missing[:10].tolist()}); "
             "run the same command again to finish them"
         )
-    atomic_write_table(t, os.path.join(out, "results.parquet"))
+    if write:
+        atomic_write_table(t, os.path.join(out, "results.parquet"))
     return t
+
+
+class ResultsWriter:
+    """DIR/results.parquet written from `table` in a background thread (Parquet's encoding
+    runs without the GIL, beside the summary and the plots); `join()` waits for it and
+    re-raises what the write raised."""
+
+    def __init__(self, out: str, table: pa.Table):
+        self._error: BaseException | None = None
+        self._thread = threading.Thread(
+            target=self._write, args=(table, os.path.join(out, "results.parquet")), name="uuvtmv-results"
+        )
+        self._thread.start()
+
+    def _write(self, table: pa.Table, path: str) -> None:
+        try:
+            atomic_write_table(table, path)
+        except BaseException as e:  # handed to join()
+            self._error = e
+
+    def join(self) -> None:
+        """Wait for the file; raise what writing it raised."""
+        self._thread.join()
+        if self._error is not None:
+            raise self._error

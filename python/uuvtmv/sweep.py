@@ -24,13 +24,13 @@ from typing import Any
 
 import pyarrow as pa
 
-from .cluster import RUNNERS, run_dask
+from .cluster import RUNNERS, LocalStart, run_dask
 from .errors import SweepError
 from .plan import Plan, make_plan
 from .report import make_report
 from .runner import FmuSource, run_batch
 from .stats import summarize
-from .store import combine, prepare_dir, write_part
+from .store import ResultsWriter, combine, prepare_dir, write_part
 from .study import FmuInfo, Study, StudyError, load_study
 
 
@@ -65,8 +65,27 @@ MAX_BATCH = {"fmpy": 1000, "compiled": 20000}
 
 
 def default_batch(n: int, workers: int, runner: str = "fmpy") -> int:
-    """About 8 batches per worker, 20..MAX_BATCH[runner] cases each."""
-    return max(20, min(MAX_BATCH[runner], math.ceil(n / max(1, workers) / 8)))
+    """About 8 batches per worker, 20..MAX_BATCH[runner] cases each, and as many batches
+    for every worker (a multiple of `workers`), so that no worker runs a last batch alone."""
+    w = max(1, workers)
+    k = max(8 * w, math.ceil(n / MAX_BATCH[runner]))  # batches
+    return max(20, math.ceil(n / (math.ceil(k / w) * w)))
+
+
+#: The last round of default batches (one per worker) is cut in this many pieces each.
+TAIL_SPLIT = 4
+
+
+def make_batches(todo: Sequence[int], b: int, workers: int, split_tail: bool) -> list[list[int]]:
+    """`todo` in batches of `b` cases. With `split_tail` (and more than one worker), the
+    last `workers` batches are cut in TAIL_SPLIT pieces each: the worker that finishes
+    first takes the next piece, and the workers end within a small batch of each other."""
+    batches = [list(todo[k : k + b]) for k in range(0, len(todo), b)]
+    if split_tail and workers > 1 and len(batches) > workers:
+        tail = [c for bt in batches[-workers:] for c in bt]
+        s = max(1, math.ceil(b / TAIL_SPLIT))
+        batches = batches[:-workers] + [tail[k : k + s] for k in range(0, len(tail), s)]
+    return batches
 
 
 @dataclass
@@ -124,6 +143,7 @@ def sweep(
             raise SweepError(
                 "the compiled runner (uuvtmv_sweep_runner) is not installed: run scripts/setup.sh, or use --runner fmpy"
             )
+    t_start = time.perf_counter()
     if study is None:
         if study_path is None:
             raise SweepError("give a study file or a Study")
@@ -133,20 +153,72 @@ def sweep(
         except OSError as e:
             raise StudyError("study", f"cannot read {study_path}: {e.strerror}") from None
         study = load_study(study_text, FmuInfo.from_fmu(fmu), text=True)
+    # A fresh sweep on a LocalCluster: the cluster starts now, in the background, and the
+    # workers boot while this process plans the cases and prepares DIR (a resumed sweep
+    # may have nothing left to run: it starts one only if it needs one)
+    started = None
+    if scheduler is None and workers >= 1 and not os.path.exists(os.path.join(out, "manifest.json")):
+        started = LocalStart(workers, dashboard)
+    try:
+        return _sweep(
+            study,
+            study_text,
+            out,
+            workers=workers,
+            scheduler=scheduler,
+            fmu=fmu,
+            batch=batch,
+            dashboard=dashboard,
+            progress=progress,
+            stop_after=stop_after,
+            order=order,
+            report=report,
+            runner=runner,
+            started=started,
+            t_start=t_start,
+        )
+    finally:
+        if started is not None:
+            started.close()  # unless run_dask took it over (then this is a no-op)
+
+
+def _sweep(
+    study: Study,
+    study_text: str | None,
+    out: str,
+    *,
+    workers: int,
+    scheduler: str | None,
+    fmu: str,
+    batch: int | None,
+    dashboard: bool,
+    progress: bool,
+    stop_after: int | None,
+    order: Sequence[int] | None,
+    report: bool,
+    runner: str,
+    started: LocalStart | None,
+    t_start: float,
+) -> SweepResult:
+    """`sweep` once the study is loaded (and the LocalCluster, if any, `started`)."""
     plan = make_plan(study)
     src = FmuSource.of(fmu)
     done = prepare_dir(out, plan, src.sha256, study_text)
     order = list(range(plan.n)) if order is None else [int(i) for i in order]
     if sorted(order) != list(range(plan.n)):
         raise SweepError("order must be a permutation of the case indices")
-    todo = [i for i in order if i not in done]
+    todo = [i for i in order if i not in done] if done else order
     nw = workers if scheduler is None else max(1, workers)
     b = batch or default_batch(plan.n, nw, runner)
-    batches = [todo[k : k + b] for k in range(0, len(todo), b)]
+    on_dask = scheduler is not None or workers > 0
+    batches = make_batches(todo, b, nw, split_tail=batch is None and on_dask)
     if stop_after is not None:
         batches = batches[:stop_after]
     timing: dict[str, Any] = {"workers": workers if scheduler is None else "external", "batch": b, "runner": runner}
+    if batches and len(batches[-1]) < b and len(batches) > 1 and len(batches[-2]) < b:
+        timing["tail_batch"] = len(batches[-2])  # the last round, split
     t0 = time.perf_counter()
+    timing["prepare_s"] = t0 - t_start
     ran = 0
     bar = None
     if progress and batches:
@@ -162,6 +234,8 @@ def sweep(
             dynamic_ncols=True,
         )
     failures: list[str] = []
+    known: dict[str, pa.Table] = {}  # the parts written here: path -> table
+    closing = None
     try:
         if not batches:
             pass
@@ -169,13 +243,14 @@ def sweep(
             timing["startup_s"] = 0.0
             t_run = time.perf_counter()
             for cases in batches:
-                write_part(out, run_serial_batch(plan, src, cases, runner))
+                table = run_serial_batch(plan, src, cases, runner)
+                known[write_part(out, table)] = table
                 ran += len(cases)
                 if bar:
                     bar.update(len(cases))
             timing["run_s"] = time.perf_counter() - t_run
         else:
-            ran = run_dask(
+            r = run_dask(
                 plan,
                 src,
                 out,
@@ -187,29 +262,44 @@ def sweep(
                 timing,
                 failures,
                 runner,
+                started,
             )
+            ran, known, closing = r.ran, r.tables, r.closing
     finally:
         if bar:
             bar.close()
-    timing["total_s"] = time.perf_counter() - t0
-    if ran and "run_s" in timing:
-        timing["cases_per_min"] = 60.0 * ran / timing["run_s"]
-    left = plan.n - len(done) - ran
-    if failures:
-        print(
-            f"sweep: {len(failures)} batches failed twice, their cases recorded as failed ({failures[0]})",
-            file=sys.stderr,
-        )
-    result = SweepResult(out, plan.n, ran, len(done), len(batches), left == 0, None, None, timing)
-    if left == 0:
-        result.table = combine(out, plan.n)
-        with open(os.path.join(out, "manifest.json")) as f:
-            manifest = json.load(f)
-        extra: dict[str, Any] = {"timing": timing}
-        if report:
-            extra.update(make_report(out, result.table, manifest))
-        result.summary = summarize(out, result.table, manifest, extra)
-    return result
+    try:
+        timing["total_s"] = time.perf_counter() - t0
+        if ran and "run_s" in timing:
+            timing["cases_per_min"] = 60.0 * ran / timing["run_s"]
+        left = plan.n - len(done) - ran
+        if failures:
+            print(
+                f"sweep: {len(failures)} batches failed twice, their cases recorded as failed ({failures[0]})",
+                file=sys.stderr,
+            )
+        result = SweepResult(out, plan.n, ran, len(done), len(batches), left == 0, None, None, timing)
+        if left == 0:
+            t_c = time.perf_counter()
+            result.table = combine(out, plan.n, known, write=False)
+            known.clear()
+            writer = ResultsWriter(out, result.table)  # beside the summary and the plots
+            try:
+                timing["combine_s"] = time.perf_counter() - t_c
+                with open(os.path.join(out, "manifest.json")) as f:
+                    manifest = json.load(f)
+                extra: dict[str, Any] = {"timing": timing}
+                if report:
+                    t_r = time.perf_counter()
+                    extra.update(make_report(out, result.table, manifest))
+                    timing["report_s"] = time.perf_counter() - t_r
+                result.summary = summarize(out, result.table, manifest, extra)
+            finally:
+                writer.join()
+        return result
+    finally:
+        if closing is not None:
+            closing.join()
 
 
 def load_any(study_path: str, fmu: str) -> Study:
