@@ -7,6 +7,11 @@ pulse is a failed case, with the FMPy runner's message), the output arrays alloc
 once and handed to the extension to fill, and the columns with nulls for failed cases.
 A worker keeps one extension runner (one FMU instance) per thread, FMU and parameter
 layout for its life, as the FMPy runner keeps its instance.
+
+The columns go back as NumPy arrays (masked where a case failed), not Arrow arrays: the
+client builds the table (`Plan.table`), and a worker never imports pyarrow's pandas
+integration, which pyarrow loads on its first `pa.array` (about 0.3 s of a worker's
+first batch).
 """
 
 from __future__ import annotations
@@ -14,13 +19,14 @@ from __future__ import annotations
 import os
 import threading
 from collections.abc import Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pyarrow as pa
 
-from .plan import CaseArrays
 from .runner import FmuSource, crash_hook, unpacked
+
+if TYPE_CHECKING:
+    from .plan import CaseArrays
 
 try:
     import uuvtmv_sweep_runner as _ext
@@ -103,8 +109,8 @@ class CompiledRunner:
 
     def run(self, step: float, end: float, cases: CaseArrays) -> dict[str, Any]:
         """The batch's result columns: case, status, message, wall_time, T_trim,
-        M_elev_trim, the trajectory extrema and one per metric (pyarrow arrays, null where
-        a case failed)."""
+        M_elev_trim, the trajectory extrema and one per metric (NumPy masked arrays, masked
+        where a case failed)."""
         n = len(cases)
         force = cases.scenario["pulse_force"]
         start = cases.scenario["fire_time"]
@@ -149,20 +155,20 @@ class CompiledRunner:
             "status": np.where(okb, "ok", "error").tolist(),
             "message": messages.tolist(),
             "wall_time": wall,
-            "T_trim": pa.array(trim[:, 0], mask=null),
-            "M_elev_trim": pa.array(trim[:, 1], mask=null),
-            "traj_etad_min": pa.array(traj[:, 0], mask=null),
-            "traj_d_depth_max": pa.array(traj[:, 1], mask=null),
+            "T_trim": np.ma.MaskedArray(trim[:, 0], mask=null),
+            "M_elev_trim": np.ma.MaskedArray(trim[:, 1], mask=null),
+            "traj_etad_min": np.ma.MaskedArray(traj[:, 0], mask=null),
+            "traj_d_depth_max": np.ma.MaskedArray(traj[:, 1], mask=null),
         }
         outs = (m_real, m_int, m_bool)
         for (name, _), (kind, j) in zip(self.metric_vars, self.where):
             col = outs[kind][:, j]
             if kind == 1:
-                cols[name] = pa.array(col.astype(np.int64), mask=null)
+                cols[name] = np.ma.MaskedArray(col.astype(np.int64), mask=null)
             elif kind == 2:
-                cols[name] = pa.array(col != 0, mask=null)
+                cols[name] = np.ma.MaskedArray(col != 0, mask=null)
             else:
-                cols[name] = pa.array(col, mask=null)
+                cols[name] = np.ma.MaskedArray(np.ascontiguousarray(col), mask=null)
         return cols
 
 
