@@ -8,11 +8,12 @@ import json
 import math
 import os
 import re
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from typing import Any
 
 import numpy as np
 import pyarrow as pa
+import pyarrow.compute as pc
 
 from .store import atomic_write_text
 
@@ -77,12 +78,21 @@ def numeric(t: pa.Table, name: str) -> np.ndarray:
         col = col.cast(pa.int64())
     if not (pa.types.is_integer(col.type) or pa.types.is_floating(col.type)):
         raise TypeError(name)
-    return col.cast(pa.float64()).fill_null(float("nan")).to_numpy(zero_copy_only=False)
+    col = col.cast(pa.float64())
+    if col.null_count:
+        col = col.fill_null(float("nan"))
+    return col.to_numpy(zero_copy_only=False)
+
+
+def ok_mask(t: pa.Table) -> np.ndarray:
+    """Whether each case's status is "ok" (a bool array)."""
+    return pc.equal(t.column("status"), "ok").to_numpy(zero_copy_only=False).astype(bool)
 
 
 def ok_rows(t: pa.Table) -> pa.Table:
-    """The rows of the cases whose status is "ok"."""
-    return t.filter(pa.array([s == "ok" for s in t.column("status").to_pylist()]))
+    """The rows of the cases whose status is "ok" (`t` itself when every case is)."""
+    ok = pc.equal(t.column("status"), "ok")
+    return t if pc.all(ok).as_py() in (True, None) else t.filter(ok)
 
 
 def varies(x: np.ndarray) -> bool:
@@ -107,34 +117,74 @@ def numeric_factors(t: pa.Table, names: Iterable[str]) -> list[str]:
 def src(t: pa.Table, factors: Sequence[str], metric: str) -> tuple[dict[str, float], float] | None:
     """Standardised regression coefficients of `metric` on `factors` (finite rows), and R²:
     least squares of (y - ȳ)/s_y on (x_i - x̄_i)/s_i. None with too few rows or a constant y."""
-    y = numeric(t, metric)
-    X = np.column_stack([numeric(t, f) for f in factors]) if factors else np.empty((len(y), 0))
-    m = np.isfinite(y) & np.isfinite(X).all(axis=1)
-    X, y = X[m], y[m]
-    if len(y) < len(factors) + 2 or np.std(y) == 0:
-        return None
-    Xs = (X - X.mean(0)) / X.std(0)
-    ys = (y - y.mean()) / y.std()
-    beta, *_ = np.linalg.lstsq(Xs, ys, rcond=None)
-    r2 = 1.0 - np.sum((ys - Xs @ beta) ** 2) / np.sum(ys**2)
-    return {f: float(b) for f, b in zip(factors, beta)}, float(r2)
+    return src_all(t, factors, [metric])[metric]
+
+
+def src_all(
+    t: pa.Table,
+    factors: Sequence[str],
+    metrics: Iterable[str],
+    columns: Callable[[str], np.ndarray] | None = None,
+) -> dict[str, tuple[dict[str, float], float] | None]:
+    """`src` of each of `metrics`, with the factors' columns converted once and their
+    standardised matrix computed once for the metrics finite in every row (the same
+    numbers as metric by metric). `columns`: name -> `numeric(t, name)`, if at hand."""
+    col = columns or (lambda name: numeric(t, name))
+    X_all = np.column_stack([col(f) for f in factors]) if factors else np.empty((t.num_rows, 0))
+    x_finite = np.isfinite(X_all).all(axis=1)
+    Xs_all = None  # the standardised X of every row, when every row is finite
+    out: dict[str, tuple[dict[str, float], float] | None] = {}
+    for metric in metrics:
+        y = col(metric)
+        m = np.isfinite(y) & x_finite
+        if m.all():
+            X = X_all
+        else:
+            X, y = X_all[m], y[m]
+        sd = np.std(y) if len(y) >= len(factors) + 2 else 0.0
+        if sd == 0:
+            out[metric] = None
+            continue
+        if X is X_all:
+            if Xs_all is None:
+                Xs_all = (X - X.mean(0)) / X.std(0)
+            Xs = Xs_all
+        else:
+            Xs = (X - X.mean(0)) / X.std(0)
+        ys = (y - y.mean()) / sd
+        beta, *_ = np.linalg.lstsq(Xs, ys, rcond=None)
+        r2 = 1.0 - np.sum((ys - Xs @ beta) ** 2) / np.sum(ys**2)
+        out[metric] = {f: float(b) for f, b in zip(factors, beta)}, float(r2)
+    return out
 
 
 def summarize(out: str, t: pa.Table, manifest: dict[str, Any], extra: dict[str, Any] | None = None) -> dict[str, Any]:
     """The summary of results `t` (counts, error kinds, factor and metric statistics,
     exceedance), with `extra` merged in; written to DIR/summary.json and summary.txt."""
-    status = t.column("status").to_pylist()
-    ok_mask = np.array([s == "ok" for s in status])
-    ok = t.filter(pa.array(ok_mask))
+    s = summary_of(t, manifest, extra)
+    write_summary(out, s, manifest)
+    return s
+
+
+def write_summary(out: str, s: dict[str, Any], manifest: dict[str, Any]) -> None:
+    """Summary `s` to DIR/summary.json and DIR/summary.txt."""
+    atomic_write_text(json.dumps(json_safe(s), indent=1, allow_nan=False), os.path.join(out, "summary.json"))
+    atomic_write_text(summary_text(s, manifest), os.path.join(out, "summary.txt"))
+
+
+def summary_of(t: pa.Table, manifest: dict[str, Any], extra: dict[str, Any] | None = None) -> dict[str, Any]:
+    """`summarize`'s numbers, without writing them."""
+    okm = ok_mask(t)
+    ok = t if okm.all() else t.filter(pa.array(okm))
     errors: dict[str, int] = {}
-    for m in t.filter(pa.array(~ok_mask)).column("message").to_pylist():
+    for m in t.filter(pa.array(~okm)).column("message").to_pylist():
         # one line per kind of message: the numbers in it replaced by "#"
         key = re.sub(r"(?<![\w.])-?\d+(\.\d+)?([eE][-+]?\d+)?(?!\w)", "#", m.split(" | ")[-1])[:160]
         errors[key] = errors.get(key, 0) + 1
     s: dict[str, Any] = {
         "cases": t.num_rows,
-        "ok": int(ok_mask.sum()),
-        "failed": int((~ok_mask).sum()),
+        "ok": int(okm.sum()),
+        "failed": int((~okm).sum()),
         "errors": dict(sorted(errors.items(), key=lambda kv: -kv[1])[:20]),
         "wall_time_per_case_s": describe(numeric(t, "wall_time")),
         "factors": {},
@@ -156,8 +206,6 @@ def summarize(out: str, t: pa.Table, manifest: dict[str, Any], extra: dict[str, 
         s.update(extra)
     if manifest.get("kind") == "sobol" and "sobol" not in s:
         s["sobol"] = sobol_indices(t, manifest["factors"], names[2:])
-    atomic_write_text(json.dumps(json_safe(s), indent=1, allow_nan=False), os.path.join(out, "summary.json"))
-    atomic_write_text(summary_text(s, manifest), os.path.join(out, "summary.txt"))
     return s
 
 
@@ -246,7 +294,7 @@ def sobol_indices(
 
     k = len(factors)
     problem = {"num_vars": k, "names": list(factors), "bounds": [[0.0, 1.0]] * k}
-    ok = np.array([s == "ok" for s in t.column("status").to_pylist()])
+    ok = ok_mask(t)
     out: dict[str, Any] = {}
     for m in metrics:
         y = numeric(t, m)
