@@ -39,6 +39,8 @@ from .store import write_part
 if TYPE_CHECKING:
     from dask.typing import Key
 
+    from .report import Figure
+
 RUNNERS = ("compiled", "fmpy")
 
 PKG_PARENT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -161,12 +163,75 @@ def close_quietly(client: Any, cluster: Any) -> None:
 
 @dataclass
 class DaskRun:
-    """What `run_dask` did: the cases written, the tables of the parts it wrote (path ->
-    table), and the thread closing the client and the cluster (join it before exiting)."""
+    """What `run_dask` did: the cases written and the tables of the parts it wrote (path ->
+    table). With `keep_open`, the client and the LocalCluster stay up for drawing the
+    report on the workers (`drawing`) until `close()`, which ends them in the background;
+    `join()` waits for that (call it before exiting)."""
 
     ran: int
     tables: dict[str, pa.Table] = field(default_factory=dict)
+    client: Any = None
+    cluster: Any = None
     closing: threading.Thread | None = None
+    warm: list[Any] = field(default_factory=list)  # the workers' matplotlib imports, held until close
+
+    def drawing(self) -> Drawing | None:
+        """Figures drawn on the workers (None without a LocalCluster kept open)."""
+        if self.client is None or self.cluster is None:
+            return None
+        return Drawing(self.client)
+
+    def close(self) -> None:
+        """Close the client and the cluster in the background (once)."""
+        for f in self.warm:
+            f.release()
+        self.warm.clear()
+        if self.closing is None and (self.client is not None or self.cluster is not None):
+            self.closing = threading.Thread(
+                target=close_quietly, args=(self.client, self.cluster), name="uuvtmv-cluster-close", daemon=True
+            )
+            self.closing.start()
+        self.client = self.cluster = None
+
+    def join(self) -> None:
+        """Close, and wait for the client and the cluster to be closed."""
+        self.close()
+        if self.closing is not None:
+            self.closing.join()
+
+
+class Drawing:
+    """Figures drawn on a LocalCluster's workers, each handed out as soon as its numbers
+    are done (`add`); `result()` gives their PNGs in the order they were added, each
+    figure a worker failed to draw drawn here instead. The workers have the same
+    installation and fonts as this process, so a figure's PNG is the same wherever it is
+    drawn."""
+
+    def __init__(self, client: Any):
+        self.client = client
+        self.figs: list[Figure] = []
+        self.futures: list[Any] = []
+
+    def add(self, fig: Figure) -> None:
+        """Start drawing `fig`."""
+        from .report import draw
+
+        self.figs.append(fig)
+        self.futures.append(self.client.submit(draw, fig, pure=False))
+
+    def result(self) -> list[bytes]:
+        """The PNGs."""
+        from .report import draw
+
+        pngs = []
+        for fig, fut in zip(self.figs, self.futures):
+            try:
+                pngs.append(fut.result())
+            except Exception:  # the worker died or failed: the figure is drawn here
+                pngs.append(draw(fig))
+            finally:
+                fut.release()
+        return pngs
 
 
 def run_dask(
@@ -182,14 +247,17 @@ def run_dask(
     failures: list[str],
     runner: str = "fmpy",
     started: LocalStart | None = None,
+    keep_open: bool = False,
 ) -> DaskRun:
     """Run `batches` (lists of case indices) with `runner` ("compiled" or "fmpy") on a
     LocalCluster of `workers` (the one `started`, if given) or on the scheduler at
     `scheduler`, writing each finished batch to DIR/parts. A batch that fails twice is
     written as failed cases and its reason appended to `failures`. Records startup_s
     (the cluster's start), startup_wait_s (what of it the sweep waited for) and run_s in
-    `timing`. When all went well the client and the cluster are closed in the background
-    (DaskRun.closing), else before returning."""
+    `timing`. When all went well the client and the cluster are kept open (`keep_open`,
+    a LocalCluster only: the workers import matplotlib once the last batch is handed out,
+    and the report is drawn on them) or closed in the background (DaskRun.close), else
+    closed before returning."""
     from distributed import Client, as_completed
 
     ts = time.perf_counter()
@@ -249,12 +317,27 @@ def run_dask(
         # a bounded number of batches in flight: the client holds no more than that many
         # batches' cases (a million-case study does not sit in memory), the workers stay fed
         n_workers = max(1, len(client.scheduler_info().get("workers", {})))
+        keep_open = keep_open and cluster is not None
+        warm: list[Any] = []
+
+        def warm_up() -> None:
+            # once every batch is handed out: a task per worker that imports matplotlib,
+            # queued behind the batches (lower priority), for the report's figures
+            if keep_open and not warm:
+                from .report import warm_drawing
+
+                warm.extend(client.submit(warm_drawing, pure=False, priority=-1) for _ in range(n_workers))
+
         pending = iter(batches)
         ac = as_completed([submit(c) for c in itertools.islice(pending, 3 * n_workers + 1)])
+        if len(batches) <= 3 * n_workers + 1:
+            warm_up()
         for fut in ac:
             nxt = next(pending, None)
             if nxt is not None:
                 ac.add(submit(nxt))
+            else:
+                warm_up()
             cases, k = attempt.pop(fut.key)
             try:
                 cols = fut.result()
@@ -276,11 +359,10 @@ def run_dask(
         timing["run_s"] = time.perf_counter() - t_run
         ok = True
     finally:
-        if ok:  # nothing waits for the workers' shutdown: the results are in
-            result.closing = threading.Thread(
-                target=close_quietly, args=(client, cluster), name="uuvtmv-cluster-close", daemon=True
-            )
-            result.closing.start()
+        if ok:
+            result.client, result.cluster, result.warm = client, cluster, warm
+            if not keep_open:  # nothing waits for the workers' shutdown: the results are in
+                result.close()
         else:
             close_quietly(client, cluster)
     return result

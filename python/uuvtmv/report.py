@@ -7,24 +7,38 @@ they show come from stats.py.
     DIR/plots/sensitivity.png   standardised regression coefficients, factor x metric, with R²
     DIR/plots/sobol.png         first- and total-order Sobol indices with 95% intervals (sobol designs)
     DIR/sensitivity.json
+
+A report is made in two steps. `figures` computes everything a figure shows from every
+case — the histograms' counts, the exceedance curves and their Wilson bands, the SRC
+matrix, the Sobol indices, the response surface — into a `Figure` of small arrays, with
+no matplotlib; `draw` turns one `Figure` into PNG bytes. The drawing does not depend on
+the number of cases (at most MAX_DOTS cases are drawn as dots), and a sweep may draw its
+figures on its Dask workers, side by side, while the client writes the summary.
 """
 
 from __future__ import annotations
 
+import io
 import json
 import math
 import os
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 import pyarrow as pa
 
-from .stats import numeric, numeric_factors, ok_rows, sobol_indices, src, summarize, varies, wilson
+from .stats import numeric, numeric_factors, ok_rows, sobol_indices, src_all, summarize, varies, wilson
 from .store import combine, read_manifest
 
 DEG = {"rad": ("deg", 180.0 / math.pi), "rad/s": ("deg/s", 180.0 / math.pi)}
 # plotted when the study gives no limits: the magnitudes that matter for safety
 DEFAULT_EXCEEDANCE = ("d_eta", "traj_etad_min", "traj_d_depth_max")
+#: The response surface draws the cases over it as dots: the first MAX_DOTS cases (in case
+#: order, a sample of the design for lhs, mc and sobol; a grid's every level is drawn anyway).
+MAX_DOTS = 5000
+DPI = 90
 
 
 def _display(manifest: dict[str, Any], name: str) -> tuple[str, float]:
@@ -44,57 +58,74 @@ def _label(manifest: dict[str, Any], name: str) -> str:
     return f"{name} [{unit}]" if unit else name
 
 
-def _values(t: pa.Table, manifest: dict[str, Any], name: str) -> np.ndarray:
-    _, scale = _display(manifest, name)
-    return numeric(t, name) * scale
+@dataclass
+class Figure:
+    """One figure's numbers: `kind` names its drawing function, `file` its path under DIR."""
+
+    file: str
+    kind: str
+    data: dict[str, Any] = field(default_factory=dict)
 
 
-def make_report(out: str, t: pa.Table, manifest: dict[str, Any]) -> dict[str, Any]:
-    """The plots of results `t` in DIR/plots and DIR/sensitivity.json; returns the plots
-    written and the sensitivity ranking (for the summary)."""
-    import matplotlib
+class _Columns:
+    """The ok rows' columns as float64 arrays, each converted once."""
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    from matplotlib.colors import Normalize
+    def __init__(self, t: pa.Table):
+        self.t = t
+        self._cache: dict[str, np.ndarray] = {}
 
-    pdir = os.path.join(out, "plots")
-    os.makedirs(pdir, exist_ok=True)
+    def __call__(self, name: str) -> np.ndarray:
+        v = self._cache.get(name)
+        if v is None:
+            v = self._cache[name] = numeric(self.t, name)
+        return v
+
+
+def figures(
+    t: pa.Table, manifest: dict[str, Any], ready: Callable[[Figure], None] | None = None
+) -> tuple[list[Figure], dict[str, Any]]:
+    """The figures of results `t` (every case), and what the summary takes from them: the
+    sensitivity (SRC per metric), its ranking and, for a sobol design, the Sobol indices.
+    `ready(figure)` is called as each figure's numbers are done (the histograms and the
+    exceedance curves first: they need no regression), e.g. to start drawing it."""
+    figs: list[Figure] = []
+
+    def done(fig: Figure) -> None:
+        figs.append(fig)
+        if ready is not None:
+            ready(fig)
+
     ok = ok_rows(t)
-    metrics = (
-        [m for m in manifest["metrics"] + manifest["trajectory_metrics"] if varies(numeric(ok, m))]
-        if ok.num_rows
-        else []
-    )
-    written = []
+    col = _Columns(ok)
 
-    # histograms
+    def values(name: str) -> np.ndarray:
+        return col(name) * _display(manifest, name)[1]
+
+    metrics = [m for m in manifest["metrics"] + manifest["trajectory_metrics"] if varies(col(m))] if ok.num_rows else []
+
+    # histograms: the counts of every finite value
     if metrics:
-        nc = 3
-        nr = math.ceil(len(metrics) / nc)
-        fig, axs = plt.subplots(nr, nc, figsize=(4 * nc, 2.8 * nr), squeeze=False)
-        for a, m in zip(axs.flat, metrics):
-            v = _values(ok, manifest, m)
+        hists = []
+        for m in metrics:
+            v = values(m)
             v = v[np.isfinite(v)]
-            a.hist(v, bins=min(60, max(10, int(np.sqrt(v.size)))), color="tab:blue", alpha=0.8)
-            a.set_xlabel(_label(manifest, m))
-            a.set_ylabel("cases")
-            a.grid(True, lw=0.3)
-        for a in list(axs.flat)[len(metrics) :]:
-            a.axis("off")
-        fig.suptitle(f"{ok.num_rows} ok cases of {t.num_rows}")
-        fig.tight_layout()
-        fig.savefig(os.path.join(pdir, "histograms.png"), dpi=90)
-        plt.close(fig)
-        written.append("plots/histograms.png")
+            counts, edges = np.histogram(v, bins=min(60, max(10, int(np.sqrt(v.size)))))
+            hists.append((_label(manifest, m), counts, edges))
+        done(
+            Figure(
+                "plots/histograms.png",
+                "histograms",
+                {"hists": hists, "title": f"{ok.num_rows} ok cases of {t.num_rows}"},
+            )
+        )
 
     # exceedance curves, P(|x| > limit) or P(x beyond the study's limit)
     limits = manifest.get("limits") or {}
     ex_names = [m for m in (list(limits) or DEFAULT_EXCEEDANCE) if m in metrics]
     if ex_names:
-        fig, axs = plt.subplots(1, len(ex_names), figsize=(4.5 * len(ex_names), 3.4), squeeze=False)
-        for a, m in zip(axs.flat, ex_names):
-            v = _values(ok, manifest, m)
+        curves = []
+        for m in ex_names:
+            v = values(m)
             v = v[np.isfinite(v)]
             lim = limits.get(m)
             _, scale = _display(manifest, m)
@@ -110,34 +141,291 @@ def make_report(out: str, t: pa.Table, manifest: dict[str, Any]) -> dict[str, An
             k = n - np.searchsorted(xs, grid, side="right")
             band = np.array([wilson(int(kk), n) for kk in k])
             xg = grid * (sign if sign is not None else 1.0)
-            a.fill_between(xg, band[:, 0], band[:, 1], color="tab:orange", alpha=0.3, label="95% Wilson")
-            a.plot(xg, k / n, color="tab:red", label=what)
+            lines, title = [], None
             if lim:
                 for kk, lv in lim.items():
-                    a.axvline(lv * scale, color="k", ls="--", lw=0.8)
+                    lines.append(lv * scale)
                     lv_s = lv * scale * (sign if sign is not None else 1.0)
                     kx = int((x > lv_s).sum())
                     lo, hi = wilson(kx, n)
-                    a.set_title(f"limit {kk} {lv * scale:.4g}: p = {kx / n:.3g} [{lo:.3g}, {hi:.3g}]", fontsize=8)
-            a.set_yscale("log")
-            a.set_ylim(max(0.3 / n, 1e-6), 1.05)
-            a.set_xlabel(_label(manifest, m) if sign is not None else f"|{m}| [{_display(manifest, m)[0]}]")
-            a.set_ylabel("exceedance probability")
-            a.grid(True, which="both", lw=0.3)
-            a.legend(fontsize=7)
-        fig.tight_layout()
-        fig.savefig(os.path.join(pdir, "exceedance.png"), dpi=90)
-        plt.close(fig)
-        written.append("plots/exceedance.png")
+                    title = f"limit {kk} {lv * scale:.4g}: p = {kx / n:.3g} [{lo:.3g}, {hi:.3g}]"
+            xlabel = _label(manifest, m) if sign is not None else f"|{m}| [{_display(manifest, m)[0]}]"
+            curves.append(
+                {
+                    "xg": xg,
+                    "band": band,
+                    "p": k / n,
+                    "what": what,
+                    "lines": lines,
+                    "title": title,
+                    "ybottom": max(0.3 / n, 1e-6),
+                    "xlabel": xlabel,
+                }
+            )
+        done(Figure("plots/exceedance.png", "exceedance", {"curves": curves}))
 
     # sensitivity: SRC per metric
     factors = numeric_factors(ok, manifest["factors"]) if ok.num_rows else []
     sens: dict[str, dict[str, Any]] = {}  # metric -> {"src": factor -> SRC, "r2": R²}
-    for m in metrics:
-        r = src(ok, factors, m)
+    for m, r in src_all(ok, factors, metrics, columns=col).items():
         if r is not None:
             sens[m] = {"src": r[0], "r2": r[1]}
     ranking = {m: sorted(d["src"].items(), key=lambda kv: -abs(kv[1])) for m, d in sens.items()}
+    if sens and factors:
+        ms = list(sens)
+        M = np.array([[sens[m]["src"][f] for f in factors] for m in ms])
+        labels = [f"{m} (R²={sens[m]['r2']:.2f})" for m in ms]
+        done(Figure("plots/sensitivity.png", "sensitivity", {"M": M, "factors": factors, "labels": labels}))
+
+    # Sobol indices (a sobol design): every metric with indices, S1 and ST per factor
+    extra: dict[str, Any] = {"sensitivity": sens, "sensitivity_factors": factors, "sensitivity_ranking": ranking}
+    if manifest.get("kind") == "sobol":
+        sob = sobol_indices(t, manifest["factors"], manifest["metrics"] + manifest["trajectory_metrics"])
+        extra["sobol"] = sob
+        shown = [m for m, d in sob.items() if "S1" in d]
+        if shown:
+            fs = manifest["factors"]
+            bars = [(m, [[sob[m][key][f] for f in fs] for key in ("S1", "S1_conf", "ST", "ST_conf")]) for m in shown]
+            title = f"Sobol indices (Saltelli, {t.num_rows} cases; bars: 95% bootstrap intervals)"
+            done(Figure("plots/sobol.png", "sobol", {"factors": fs, "bars": bars, "title": title}))
+
+    # response surface of one metric over two factors
+    sm = manifest.get("surface") or ("d_eta" if "d_eta" in metrics else (metrics[0] if metrics else None))
+    if sm is not None and sm in metrics and len(factors) >= 2:
+        done(_surface(ok, manifest, sm, factors, sens, col, values))
+
+    return figs, extra
+
+
+def _surface(
+    ok: pa.Table,
+    manifest: dict[str, Any],
+    sm: str,
+    factors: list[str],
+    sens: dict[str, dict[str, Any]],
+    col: _Columns,
+    values: Callable[[str], np.ndarray],
+) -> Figure:
+    """The response surface of `sm` over the two factors it is most sensitive to."""
+    if sm in sens:
+        pair = [f for f, _ in sorted(sens[sm]["src"].items(), key=lambda kv: -abs(kv[1]))][:2]
+    else:
+        pair = factors[:2]
+    grid_kind = manifest.get("kind") == "grid"
+    if grid_kind:  # the two factors with the most levels
+        pair = sorted(factors, key=lambda f: -len(np.unique(col(f))))[:2]
+    fx, fy = pair
+    x_all, y_all, z_all = col(fx), col(fy), values(sm)
+    m = np.isfinite(z_all)
+    x, y, z = x_all[m], y_all[m], z_all[m]
+    others = [f for f in factors if f not in pair]
+    logx = bool(x_all.min() > 0 and x_all.max() / x_all.min() > 20)
+    logy = bool(y_all.min() > 0 and y_all.max() / y_all.min() > 20)
+    tx, ty = (np.log10(x) if logx else x), (np.log10(y) if logy else y)
+    d: dict[str, Any] = {"grid": grid_kind, "sm": sm}
+    title_extra = ""
+    if grid_kind:
+        # the grid's own values on its levels (mean over any further factors);
+        # cells with no finite value (e.g. the TMV still in the tube at `end`) marked
+        ux, uy = np.unique(x_all), np.unique(y_all)
+        Z = np.full((uy.size, ux.size), np.nan)
+        for j, yv in enumerate(uy):
+            for i, xv in enumerate(ux):
+                cell = z_all[(x_all == xv) & (y_all == yv)]
+                cell = cell[np.isfinite(cell)]
+                if cell.size:
+                    Z[j, i] = cell.mean()
+        d["PX"] = np.log10(ux) if logx else ux
+        d["PY"] = np.log10(uy) if logy else uy
+        d["Z"] = Z
+        if others:
+            title_extra = f" (mean over {', '.join(others)})"
+    else:
+        # a full quadratic response surface in all numeric factors, fitted by least
+        # squares, drawn over the pair with the other factors at their medians
+        F = np.column_stack([col(f)[m] for f in factors])
+        mu, sd = F.mean(0), F.std(0)
+
+        def basis(Z):
+            Z = (Z - mu) / sd
+            cols = [np.ones(len(Z))] + [Z[:, i] for i in range(Z.shape[1])]
+            cols += [Z[:, i] * Z[:, j] for i in range(Z.shape[1]) for j in range(i, Z.shape[1])]
+            return np.column_stack(cols)
+
+        B = basis(F)
+        coef, *_ = np.linalg.lstsq(B, z, rcond=None)
+        r2 = 1 - np.sum((z - B @ coef) ** 2) / np.sum((z - z.mean()) ** 2)
+        gx, gy = np.linspace(x.min(), x.max(), 60), np.linspace(y.min(), y.max(), 60)
+        GX, GY = np.meshgrid(gx, gy)
+        G = np.tile(np.median(F, axis=0), (GX.size, 1))
+        G[:, factors.index(fx)], G[:, factors.index(fy)] = GX.ravel(), GY.ravel()
+        d["Zg"] = (basis(G) @ coef).reshape(GX.shape)
+        d["PX"], d["PY"] = (np.log10(GX) if logx else GX), (np.log10(GY) if logy else GY)
+        title_extra = f" (quadratic fit, R² = {r2:.3f}" + (f"; {', '.join(others)} at median)" if others else ")")
+    d["dots"] = (tx[:MAX_DOTS], ty[:MAX_DOTS])
+    d["zlabel"] = _label(manifest, sm)
+    d["xlabel"] = ("log10 " if logx else "") + fx
+    d["ylabel"] = ("log10 " if logy else "") + fy
+    d["title"] = f"{_label(manifest, sm)} over {fx}, {fy}" + title_extra
+    return Figure("plots/surface.png", "surface", d)
+
+
+# ---------------------------------------------------------------- drawing
+
+
+def draw(fig: Figure) -> bytes:
+    """The PNG of `fig` (matplotlib's Agg canvas, no pyplot)."""
+    from matplotlib.figure import Figure as MplFigure
+
+    f = MplFigure()
+    DRAW[fig.kind](f, fig.data)
+    f.tight_layout()
+    buf = io.BytesIO()
+    f.savefig(buf, format="png", dpi=DPI)
+    return buf.getvalue()
+
+
+def draw_all(figs: Sequence[Figure]) -> list[bytes]:
+    """The PNGs of `figs`, in this process."""
+    return [draw(f) for f in figs]
+
+
+def _histograms(f: Any, d: dict[str, Any]) -> None:
+    hists = d["hists"]
+    nc = 3
+    nr = math.ceil(len(hists) / nc)
+    f.set_size_inches(4 * nc, 2.8 * nr)
+    axs = f.subplots(nr, nc, squeeze=False)
+    for a, (label, counts, edges) in zip(axs.flat, hists):
+        a.stairs(counts, edges, fill=True, color="tab:blue", alpha=0.8)
+        a.set_xlabel(label)
+        a.set_ylabel("cases")
+        a.grid(True, lw=0.3)
+    for a in list(axs.flat)[len(hists) :]:
+        a.axis("off")
+    f.suptitle(d["title"])
+
+
+def _exceedance(f: Any, d: dict[str, Any]) -> None:
+    curves = d["curves"]
+    f.set_size_inches(4.5 * len(curves), 3.4)
+    axs = f.subplots(1, len(curves), squeeze=False)
+    for a, c in zip(axs.flat, curves):
+        band = c["band"]
+        a.fill_between(c["xg"], band[:, 0], band[:, 1], color="tab:orange", alpha=0.3, label="95% Wilson")
+        a.plot(c["xg"], c["p"], color="tab:red", label=c["what"])
+        for lv in c["lines"]:
+            a.axvline(lv, color="k", ls="--", lw=0.8)
+        if c["title"] is not None:
+            a.set_title(c["title"], fontsize=8)
+        a.set_yscale("log")
+        a.set_ylim(c["ybottom"], 1.05)
+        a.set_xlabel(c["xlabel"])
+        a.set_ylabel("exceedance probability")
+        a.grid(True, which="both", lw=0.3)
+        a.legend(fontsize=7)
+
+
+def _sensitivity(f: Any, d: dict[str, Any]) -> None:
+    M, factors, labels = d["M"], d["factors"], d["labels"]
+    f.set_size_inches(1.6 + 1.3 * len(factors), 0.9 + 0.42 * len(labels))
+    a = f.subplots()
+    im = a.imshow(M, cmap="RdBu_r", vmin=-1, vmax=1, aspect="auto")
+    a.set_xticks(range(len(factors)), factors, rotation=20)
+    a.set_yticks(range(len(labels)), labels, fontsize=8)
+    for i in range(len(labels)):
+        for j in range(len(factors)):
+            a.text(j, i, f"{M[i, j]:+.2f}", ha="center", va="center", fontsize=7)
+    f.colorbar(im, ax=a, label="SRC")
+    a.set_title("sensitivity: standardised regression coefficients")
+
+
+def _sobol(f: Any, d: dict[str, Any]) -> None:
+    fs, bars = d["factors"], d["bars"]
+    nc = min(3, len(bars))
+    nr = math.ceil(len(bars) / nc)
+    f.set_size_inches(1.2 + 1.1 * len(fs) * nc, 2.9 * nr)
+    axs = f.subplots(nr, nc, squeeze=False)
+    xs = np.arange(len(fs))
+    for a, (m, (s1, s1c, st, stc)) in zip(axs.flat, bars):
+        a.bar(xs - 0.2, s1, 0.4, yerr=s1c, color="tab:blue", capsize=3, label="first order S1")
+        a.bar(xs + 0.2, st, 0.4, yerr=stc, color="tab:orange", capsize=3, label="total order ST")
+        a.set_xticks(xs, fs, rotation=20, fontsize=8)
+        a.set_title(m, fontsize=9)
+        a.set_ylim(min(0.0, a.get_ylim()[0]), max(1.05, a.get_ylim()[1]))
+        a.axhline(0, color="k", lw=0.5)
+        a.grid(True, axis="y", lw=0.3)
+    for a in list(axs.flat)[len(bars) :]:
+        a.axis("off")
+    axs.flat[0].legend(fontsize=7)
+    f.suptitle(d["title"], fontsize=9)
+
+
+def _surface_draw(f: Any, d: dict[str, Any]) -> None:
+    from matplotlib.colors import Normalize
+
+    f.set_size_inches(6.4, 4.8)
+    a = f.subplots()
+    PX, PY = d["PX"], d["PY"]
+    if d["grid"]:
+        Z = d["Z"]
+        Zm = np.ma.masked_invalid(Z)
+        cs = a.contourf(PX, PY, Zm, levels=14, cmap="viridis")
+        a.contour(PX, PY, Zm, levels=14, colors="k", linewidths=0.3)
+        gx, gy = np.meshgrid(PX, PY)
+        bad = ~np.isfinite(Z)
+        # every grid point in its colour: cells at the edge of a blank region show too
+        norm = cs.norm
+        assert isinstance(norm, Normalize)  # contourf's own (levels-based) Normalize
+        a.scatter(
+            gx[~bad],
+            gy[~bad],
+            c=Z[~bad],
+            cmap="viridis",
+            norm=norm,
+            s=28,
+            edgecolors="k",
+            linewidths=0.5,
+            zorder=3,
+            clip_on=False,
+        )
+        if bad.any():
+            a.plot(gx[bad], gy[bad], "rx", ms=6, clip_on=False, label=f"no finite {d['sm']}")
+            a.legend(fontsize=7, loc="best")
+    else:
+        Zg = d["Zg"]
+        cs = a.contourf(PX, PY, Zg, levels=14, cmap="viridis")
+        a.contour(PX, PY, Zg, levels=14, colors="k", linewidths=0.3)
+    f.colorbar(cs, ax=a, label=d["zlabel"])
+    tx, ty = d["dots"]
+    a.plot(tx, ty, "k.", ms=2, alpha=0.5)
+    a.set_xlabel(d["xlabel"])
+    a.set_ylabel(d["ylabel"])
+    a.set_title(d["title"], fontsize=9)
+
+
+def _warm(f: Any, d: dict[str, Any]) -> None:
+    f.set_size_inches(1, 1)
+    f.subplots().set_title("0.5")
+
+
+DRAW: dict[str, Callable[[Any, dict[str, Any]], None]] = {
+    "histograms": _histograms,
+    "exceedance": _exceedance,
+    "sensitivity": _sensitivity,
+    "sobol": _sobol,
+    "surface": _surface_draw,
+    "warm": _warm,
+}
+
+
+# ---------------------------------------------------------------- the report
+
+
+def write_sensitivity(out: str, extra: dict[str, Any]) -> None:
+    """DIR/sensitivity.json from what `figures` returned (it takes out the SRC numbers
+    and the factors they are over: the summary has their ranking)."""
+    sens, factors = extra.pop("sensitivity"), extra.pop("sensitivity_factors")
     with open(os.path.join(out, "sensitivity.json"), "w") as f:
         json.dump(
             {
@@ -148,162 +436,29 @@ def make_report(out: str, t: pa.Table, manifest: dict[str, Any]) -> dict[str, An
             f,
             indent=1,
         )
-    if sens and factors:
-        ms = list(sens)
-        M = np.array([[sens[m]["src"][f] for f in factors] for m in ms])
-        fig, a = plt.subplots(figsize=(1.6 + 1.3 * len(factors), 0.9 + 0.42 * len(ms)))
-        im = a.imshow(M, cmap="RdBu_r", vmin=-1, vmax=1, aspect="auto")
-        a.set_xticks(range(len(factors)), factors, rotation=20)
-        a.set_yticks(range(len(ms)), [f"{m} (R²={sens[m]['r2']:.2f})" for m in ms], fontsize=8)
-        for i in range(len(ms)):
-            for j in range(len(factors)):
-                a.text(j, i, f"{M[i, j]:+.2f}", ha="center", va="center", fontsize=7)
-        fig.colorbar(im, ax=a, label="SRC")
-        a.set_title("sensitivity: standardised regression coefficients")
-        fig.tight_layout()
-        fig.savefig(os.path.join(pdir, "sensitivity.png"), dpi=90)
-        plt.close(fig)
-        written.append("plots/sensitivity.png")
 
-    # Sobol indices (a sobol design): every metric with indices, S1 and ST per factor
-    extra: dict[str, Any] = {}
-    if manifest.get("kind") == "sobol":
-        sob = sobol_indices(t, manifest["factors"], manifest["metrics"] + manifest["trajectory_metrics"])
-        extra["sobol"] = sob
-        shown = [m for m, d in sob.items() if "S1" in d]
-        if shown:
-            fs = manifest["factors"]
-            nc = min(3, len(shown))
-            nr = math.ceil(len(shown) / nc)
-            fig, axs = plt.subplots(nr, nc, figsize=(1.2 + 1.1 * len(fs) * nc, 2.9 * nr), squeeze=False)
-            xs = np.arange(len(fs))
-            for a, m in zip(axs.flat, shown):
-                d = sob[m]
-                a.bar(
-                    xs - 0.2,
-                    [d["S1"][f] for f in fs],
-                    0.4,
-                    yerr=[d["S1_conf"][f] for f in fs],
-                    color="tab:blue",
-                    capsize=3,
-                    label="first order S1",
-                )
-                a.bar(
-                    xs + 0.2,
-                    [d["ST"][f] for f in fs],
-                    0.4,
-                    yerr=[d["ST_conf"][f] for f in fs],
-                    color="tab:orange",
-                    capsize=3,
-                    label="total order ST",
-                )
-                a.set_xticks(xs, fs, rotation=20, fontsize=8)
-                a.set_title(m, fontsize=9)
-                a.set_ylim(min(0.0, a.get_ylim()[0]), max(1.05, a.get_ylim()[1]))
-                a.axhline(0, color="k", lw=0.5)
-                a.grid(True, axis="y", lw=0.3)
-            for a in list(axs.flat)[len(shown) :]:
-                a.axis("off")
-            axs.flat[0].legend(fontsize=7)
-            fig.suptitle(f"Sobol indices (Saltelli, {t.num_rows} cases; bars: 95% bootstrap intervals)", fontsize=9)
-            fig.tight_layout()
-            fig.savefig(os.path.join(pdir, "sobol.png"), dpi=90)
-            plt.close(fig)
-            written.append("plots/sobol.png")
 
-    # response surface of one metric over two factors
-    sm = manifest.get("surface") or ("d_eta" if "d_eta" in metrics else (metrics[0] if metrics else None))
-    if sm is not None and sm in metrics and len(factors) >= 2:
-        if sm in sens:
-            pair = [f for f, _ in sorted(sens[sm]["src"].items(), key=lambda kv: -abs(kv[1]))][:2]
-        else:
-            pair = factors[:2]
-        if manifest.get("kind") == "grid":  # the two factors with the most levels
-            pair = sorted(factors, key=lambda f: -len(np.unique(numeric(ok, f))))[:2]
-        fx, fy = pair
-        x_all, y_all, z_all = numeric(ok, fx), numeric(ok, fy), _values(ok, manifest, sm)
-        m = np.isfinite(z_all)
-        x, y, z = x_all[m], y_all[m], z_all[m]
-        others = [f for f in factors if f not in pair]
-        fig, a = plt.subplots(figsize=(6.4, 4.8))
-        logx = x_all.min() > 0 and x_all.max() / x_all.min() > 20
-        logy = y_all.min() > 0 and y_all.max() / y_all.min() > 20
-        tx, ty = (np.log10(x) if logx else x), (np.log10(y) if logy else y)
-        title_extra = ""
-        if manifest.get("kind") == "grid":
-            # the grid's own values on its levels (mean over any further factors);
-            # cells with no finite value (e.g. the TMV still in the tube at `end`) marked
-            ux, uy = np.unique(x_all), np.unique(y_all)
-            Z = np.full((uy.size, ux.size), np.nan)
-            for j, yv in enumerate(uy):
-                for i, xv in enumerate(ux):
-                    cell = z_all[(x_all == xv) & (y_all == yv)]
-                    cell = cell[np.isfinite(cell)]
-                    if cell.size:
-                        Z[j, i] = cell.mean()
-            PX = np.log10(ux) if logx else ux
-            PY = np.log10(uy) if logy else uy
-            Zm = np.ma.masked_invalid(Z)
-            cs = a.contourf(PX, PY, Zm, levels=14, cmap="viridis")
-            a.contour(PX, PY, Zm, levels=14, colors="k", linewidths=0.3)
-            gx, gy = np.meshgrid(PX, PY)
-            bad = ~np.isfinite(Z)
-            # every grid point in its colour: cells at the edge of a blank region show too
-            norm = cs.norm
-            assert isinstance(norm, Normalize)  # contourf's own (levels-based) Normalize
-            a.scatter(
-                gx[~bad],
-                gy[~bad],
-                c=Z[~bad],
-                cmap="viridis",
-                norm=norm,
-                s=28,
-                edgecolors="k",
-                linewidths=0.5,
-                zorder=3,
-                clip_on=False,
-            )
-            if bad.any():
-                a.plot(gx[bad], gy[bad], "rx", ms=6, clip_on=False, label=f"no finite {sm}")
-                a.legend(fontsize=7, loc="best")
-            if others:
-                title_extra = f" (mean over {', '.join(others)})"
-        else:
-            # a full quadratic response surface in all numeric factors, fitted by least
-            # squares, drawn over the pair with the other factors at their medians
-            F = np.column_stack([numeric(ok, f)[m] for f in factors])
-            mu, sd = F.mean(0), F.std(0)
+def write_plots(out: str, figs: Sequence[Figure], pngs: Sequence[bytes]) -> None:
+    """The PNGs of `figs` to their files in DIR/plots."""
+    os.makedirs(os.path.join(out, "plots"), exist_ok=True)
+    for fig, png in zip(figs, pngs):
+        with open(os.path.join(out, fig.file), "wb") as f:
+            f.write(png)
 
-            def basis(Z):
-                Z = (Z - mu) / sd
-                cols = [np.ones(len(Z))] + [Z[:, i] for i in range(Z.shape[1])]
-                cols += [Z[:, i] * Z[:, j] for i in range(Z.shape[1]) for j in range(i, Z.shape[1])]
-                return np.column_stack(cols)
 
-            B = basis(F)
-            coef, *_ = np.linalg.lstsq(B, z, rcond=None)
-            r2 = 1 - np.sum((z - B @ coef) ** 2) / np.sum((z - z.mean()) ** 2)
-            gx, gy = np.linspace(x.min(), x.max(), 60), np.linspace(y.min(), y.max(), 60)
-            GX, GY = np.meshgrid(gx, gy)
-            G = np.tile(np.median(F, axis=0), (GX.size, 1))
-            G[:, factors.index(fx)], G[:, factors.index(fy)] = GX.ravel(), GY.ravel()
-            Zg = (basis(G) @ coef).reshape(GX.shape)
-            PX, PY = (np.log10(GX) if logx else GX), (np.log10(GY) if logy else GY)
-            cs = a.contourf(PX, PY, Zg, levels=14, cmap="viridis")
-            a.contour(PX, PY, Zg, levels=14, colors="k", linewidths=0.3)
-            title_extra = f" (quadratic fit, R² = {r2:.3f}" + (f"; {', '.join(others)} at median)" if others else ")")
-        fig.colorbar(cs, ax=a, label=_label(manifest, sm))
-        first = slice(0, 5000)  # the cases as dots: the first 5000 (a sample of the design) keep the plot cheap
-        a.plot(tx[first], ty[first], "k.", ms=2, alpha=0.5)
-        a.set_xlabel(("log10 " if logx else "") + fx)
-        a.set_ylabel(("log10 " if logy else "") + fy)
-        a.set_title(f"{_label(manifest, sm)} over {fx}, {fy}" + title_extra, fontsize=9)
-        fig.tight_layout()
-        fig.savefig(os.path.join(pdir, "surface.png"), dpi=90)
-        plt.close(fig)
-        written.append("plots/surface.png")
+def make_report(out: str, t: pa.Table, manifest: dict[str, Any]) -> dict[str, Any]:
+    """The plots of results `t` in DIR/plots and DIR/sensitivity.json, drawn in this
+    process; returns the plots written and the sensitivity ranking (for the summary)."""
+    figs, extra = figures(t, manifest)
+    write_sensitivity(out, extra)
+    write_plots(out, figs, draw_all(figs))
+    return {"plots": [fig.file for fig in figs], **extra}
 
-    return {"plots": written, "sensitivity_ranking": ranking, **extra}
+
+def warm_drawing() -> None:
+    """Import matplotlib and load its font, as the first `draw` of a process would: a
+    sweep's workers do it while the client computes the figures."""
+    draw(Figure("", "warm"))
 
 
 def report_dir(out: str) -> dict[str, Any]:

@@ -24,12 +24,12 @@ from typing import Any
 
 import pyarrow as pa
 
-from .cluster import RUNNERS, LocalStart, run_dask
+from .cluster import RUNNERS, DaskRun, LocalStart, run_dask
 from .errors import SweepError
 from .plan import Plan, make_plan
-from .report import make_report
+from .report import draw_all, figures, write_plots, write_sensitivity
 from .runner import FmuSource, run_batch
-from .stats import summarize
+from .stats import summary_of, write_summary
 from .store import ResultsWriter, combine, prepare_dir, write_part
 from .study import FmuInfo, Study, StudyError, load_study
 
@@ -235,40 +235,43 @@ def _sweep(
         )
     failures: list[str] = []
     known: dict[str, pa.Table] = {}  # the parts written here: path -> table
-    closing = None
+    dask_run: DaskRun | None = None
     try:
-        if not batches:
-            pass
-        elif workers == 0 and scheduler is None:
-            timing["startup_s"] = 0.0
-            t_run = time.perf_counter()
-            for cases in batches:
-                table = run_serial_batch(plan, src, cases, runner)
-                known[write_part(out, table)] = table
-                ran += len(cases)
-                if bar:
-                    bar.update(len(cases))
-            timing["run_s"] = time.perf_counter() - t_run
-        else:
-            r = run_dask(
-                plan,
-                src,
-                out,
-                batches,
-                workers,
-                scheduler,
-                dashboard,
-                bar.update if bar else None,
-                timing,
-                failures,
-                runner,
-                started,
-            )
-            ran, known, closing = r.ran, r.tables, r.closing
-    finally:
-        if bar:
-            bar.close()
-    try:
+        try:
+            if not batches:
+                pass
+            elif workers == 0 and scheduler is None:
+                timing["startup_s"] = 0.0
+                t_run = time.perf_counter()
+                for cases in batches:
+                    table = run_serial_batch(plan, src, cases, runner)
+                    known[write_part(out, table)] = table
+                    ran += len(cases)
+                    if bar:
+                        bar.update(len(cases))
+                timing["run_s"] = time.perf_counter() - t_run
+            else:
+                # a complete sweep's report is drawn on the LocalCluster's workers
+                complete = stop_after is None
+                dask_run = run_dask(
+                    plan,
+                    src,
+                    out,
+                    batches,
+                    workers,
+                    scheduler,
+                    dashboard,
+                    bar.update if bar else None,
+                    timing,
+                    failures,
+                    runner,
+                    started,
+                    keep_open=report and complete,
+                )
+                ran, known = dask_run.ran, dask_run.tables
+        finally:
+            if bar:
+                bar.close()
         timing["total_s"] = time.perf_counter() - t0
         if ran and "run_s" in timing:
             timing["cases_per_min"] = 60.0 * ran / timing["run_s"]
@@ -280,26 +283,47 @@ def _sweep(
             )
         result = SweepResult(out, plan.n, ran, len(done), len(batches), left == 0, None, None, timing)
         if left == 0:
-            t_c = time.perf_counter()
-            result.table = combine(out, plan.n, known, write=False)
-            known.clear()
-            writer = ResultsWriter(out, result.table)  # beside the summary and the plots
-            try:
-                timing["combine_s"] = time.perf_counter() - t_c
-                with open(os.path.join(out, "manifest.json")) as f:
-                    manifest = json.load(f)
-                extra: dict[str, Any] = {"timing": timing}
-                if report:
-                    t_r = time.perf_counter()
-                    extra.update(make_report(out, result.table, manifest))
-                    timing["report_s"] = time.perf_counter() - t_r
-                result.summary = summarize(out, result.table, manifest, extra)
-            finally:
-                writer.join()
+            result.table, result.summary = _finish(out, plan.n, known, timing, report, dask_run)
         return result
     finally:
-        if closing is not None:
-            closing.join()
+        if dask_run is not None:
+            dask_run.join()
+
+
+def _finish(
+    out: str, n: int, known: dict[str, pa.Table], timing: dict[str, Any], report: bool, dask_run: DaskRun | None
+) -> tuple[pa.Table, dict[str, Any]]:
+    """A complete sweep's results.parquet, report and summary: the file is written in a
+    thread, the figures' numbers are computed here while the workers (if any) import
+    matplotlib, then drawn on them while the summary's numbers are computed here."""
+    t_c = time.perf_counter()
+    table = combine(out, n, known, write=False)
+    known.clear()
+    writer = ResultsWriter(out, table)  # beside the summary and the plots
+    try:
+        timing["combine_s"] = time.perf_counter() - t_c
+        with open(os.path.join(out, "manifest.json")) as f:
+            manifest = json.load(f)
+        extra: dict[str, Any] = {"timing": timing}
+        if report:
+            t_r = time.perf_counter()
+            drawing = dask_run.drawing() if dask_run is not None else None
+            figs, rep = figures(table, manifest, drawing.add if drawing is not None else None)
+            write_sensitivity(out, rep)
+            extra.update({"plots": [f.file for f in figs], **rep})
+        if dask_run is not None and not report:
+            dask_run.close()
+        s = summary_of(table, manifest, extra)
+        if report:
+            pngs = drawing.result() if drawing is not None else draw_all(figs)
+            if dask_run is not None:
+                dask_run.close()  # in the background, while the files are written
+            write_plots(out, figs, pngs)
+            timing["report_s"] = time.perf_counter() - t_r
+        write_summary(out, s, manifest)  # s["timing"] is `timing`
+    finally:
+        writer.join()
+    return table, s
 
 
 def load_any(study_path: str, fmu: str) -> Study:
