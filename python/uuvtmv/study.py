@@ -532,13 +532,13 @@ class Study:
         out = {}
         if self.kind == "sobol":
             u = self.sobol_unit_sample()
-            return {f.name: _column(list(f.ppf(u[:, j]))) for j, f in enumerate(self.factors)}
+            return {f.name: _column_of(f.ppf(u[:, j])) for j, f in enumerate(self.factors)}
         for f in self.factors:
             if self.kind == "mc":
                 u = rng.random(n)
             else:  # lhs: one point in each of the n strata, strata in random order
                 u = (rng.permutation(n) + rng.random(n)) / n
-            out[f.name] = _column(list(f.ppf(u)))
+            out[f.name] = _column_of(f.ppf(u))
         return out
 
     def sampled_cases(self) -> int:
@@ -569,6 +569,20 @@ class Study:
         return saltelli.sample(
             self.sobol_problem(), self.sampled_cases(), calc_second_order=False, scramble=True, seed=self.seed
         )
+
+
+def _column_of(arr):
+    """`_column(list(arr))` of an array: a bool, integer or float array's values as they
+    are, without the loop over Python objects."""
+    arr = np.asarray(arr)
+    if arr.size:
+        if arr.dtype == bool:
+            return arr.astype(bool)
+        if arr.dtype.kind in "iu":
+            return arr.astype(np.int64)
+        if arr.dtype.kind == "f":
+            return arr.astype(np.float64)
+    return _column(list(arr))
 
 
 def _column(vals):
