@@ -10,9 +10,10 @@ ways in one run, side by side, and the ratios the sweeps are held to (docs/sweep
 3. the compiled case runner (`--runner compiled`, sweep-runner/) in this process, every case;
 4. the native plant on every case, in-process Rust with no FMI layer
    (`cargo build --release -p uuv-tmv-fmu --example native_cases`);
-5. `uuvtmv sweep STUDY --workers 1` and `--workers 2` as a user runs them: the command's
-   wall time from start to exit, with the interpreter's start-up, the Dask LocalCluster,
-   the Parquet parts, results.parquet, the summary and the plots;
+5. `uuvtmv sweep STUDY --workers 1` and `--workers 2` as a user runs them (this checkout's
+   package): the command's wall time from start to exit, with the interpreter's start-up,
+   the Dask LocalCluster, the Parquet parts, results.parquet, the summary and the plots;
+   the CPU time of all its processes; and where the wall time went (its summary's timing);
 6. the compiled runner at a 1-s step on 2000 cases: the same metrics as at --step.
 
 Prints cases/min, CPU µs per case, the ratios against their targets, and the load average
@@ -22,6 +23,7 @@ at the start and the end. A figure, not a test: the machine's other load shows i
 import argparse
 import json
 import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -146,22 +148,47 @@ def native(plan, fmu):
     return float(dt), float(cpu), float(total)
 
 
+def children_cpu():
+    """CPU seconds (user + system) of this process's finished children and theirs."""
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
 def cli(study_path, fmu, workers, out):
-    """`uuvtmv sweep` as a user types it: wall time from the command's start to its exit."""
+    """`uuvtmv sweep` as a user types it (this checkout's package): wall time from the
+    command's start to its exit, and the CPU time of all its processes (the client, the
+    scheduler in it, the workers)."""
     exe = os.path.join(os.path.dirname(sys.executable), "uuvtmv")
+    pp = os.environ.get("PYTHONPATH", "")
+    env = dict(os.environ, PYTHONPATH=os.path.join(ROOT, "python") + (os.pathsep + pp if pp else ""))
+    c = children_cpu()
     t = time.perf_counter()
     r = subprocess.run(
         [exe, "sweep", study_path, "--workers", str(workers), "--out", out, "--fmu", fmu, "--quiet"],
         capture_output=True,
         text=True,
+        env=env,
     )
     dt = time.perf_counter() - t
+    cpu = children_cpu() - c
     if r.returncode != 0:
         raise SystemExit(f"uuvtmv sweep failed: {r.stderr}")
     with open(os.path.join(out, "summary.json")) as f:
         timing = json.load(f)["timing"]
     d_eta = pq.read_table(os.path.join(out, "results.parquet"), columns=["d_eta"]).column("d_eta")
-    return dt, timing, d_eta.to_numpy(zero_copy_only=False)
+    return dt, cpu, timing, d_eta.to_numpy(zero_copy_only=False)
+
+
+def phases(dt, timing):
+    """Where the command's wall time `dt` went, from its summary's timing (seconds)."""
+    known = ("prepare_s", "startup_wait_s", "run_s", "combine_s", "report_s")
+    rest = dt - sum(timing.get(k, 0.0) for k in known)
+    return (
+        f"interpreter, imports, study and exit {rest:.2f}, plan and DIR {timing['prepare_s']:.2f} "
+        f"(LocalCluster start {timing['startup_s']:.2f} beside it, then waited {timing['startup_wait_s']:.2f}), "
+        f"cases {timing['run_s']:.2f}, results {timing.get('combine_s', 0.0):.2f}, "
+        f"figures and summary {timing.get('report_s', 0.0):.2f}"
+    )
 
 
 def memory(plan, text, study, src, fmu, workers=2):
@@ -285,14 +312,16 @@ def main():
             f.write(text)
         runs = {}
         for w in (1, 2):
-            dt, timing, d = cli(sp, a.fmu, w, os.path.join(tmp, f"w{w}"))
-            runs[w] = (dt, timing)
+            dt, cpu, timing, d = cli(sp, a.fmu, w, os.path.join(tmp, f"w{w}"))
+            runs[w] = (dt, timing, cpu)
+            tail = f", the last round of {timing['tail_batch']}" if "tail_batch" in timing else ""
             print(
-                f"{f'uuvtmv sweep --workers {w} ({n})':<40}{60 * n / dt:>11.0f}{'':>13}  wall {dt:.2f} s "
-                f"(Dask start-up {timing['startup_s']:.2f} s, cases {timing['run_s']:.2f} s = "
-                f"{timing['cases_per_min']:.0f} cases/min, batches of {timing['batch']}); "
+                f"{f'uuvtmv sweep --workers {w} ({n})':<40}{60 * n / dt:>11.0f}{1e6 * cpu / n:>13.0f}  "
+                f"wall {dt:.2f} s, CPU {cpu:.2f} s in all processes; cases {timing['run_s']:.2f} s = "
+                f"{timing['cases_per_min']:.0f} cases/min in batches of {timing['batch']}{tail}; "
                 f"same d_eta bits as in process: {same(d, d_c)}"
             )
+            print(f"{'':<42}{phases(dt, timing)}")
     # results independent of the step
     m = min(2000, n)
     t1 = load_study(with_settings(text, step=1.0), study.info, text=True)
@@ -321,6 +350,12 @@ def main():
         f"uuvtmv sweep --workers 2 / --workers 1 = {runs[1][0] / runs[2][0]:.2f}x end to end, "
         f"{runs[1][1]['run_s'] / runs[2][1]['run_s']:.2f}x the cases' phase (target >= 1.8x)"
     )
+    for w in (1, 2):
+        dt, timing, cpu = runs[w]
+        print(
+            f"  --workers {w}: fixed costs (wall - cases) {dt - timing['run_s']:.2f} s; "
+            f"{1e6 * cpu / n:.1f} µs of CPU a case in all processes"
+        )
     print(f"results at a 1-s step vs {a.step:g} s ({m} cases): {'; '.join(indep)}")
     print(f"load average {load1[0]:.2f} {load1[1]:.2f} {load1[2]:.2f} at the end")
 
