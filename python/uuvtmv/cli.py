@@ -14,6 +14,7 @@ import argparse
 import json
 import os
 import sys
+from typing import NoReturn
 
 
 def _sweep(a):
@@ -180,7 +181,32 @@ def main(argv=None) -> int:
         ap.error("bench: --out DIR is required (unless --check)")
     if getattr(a, "batch", None) is not None and a.batch < 1:
         ap.error("--batch must be >= 1")
-    return a.fn(a)
+    rc = a.fn(a)
+    if argv is None and a.cmd == "sweep":  # the command itself, not a caller in Python
+        exit_now(rc)
+    return rc
+
+
+def exit_now(rc: int) -> NoReturn:
+    """End the `uuvtmv sweep` process with status `rc`: the other threads are joined, the
+    atexit handlers run and the output is flushed as at any exit, and then the process
+    ends (os._exit) without the interpreter's teardown of the ~1000 modules a sweep loads
+    (pyarrow, Dask, NumPy), which takes 0.3-0.5 s and leaves nothing behind."""
+    import atexit
+    import threading
+
+    try:
+        for t in threading.enumerate():
+            if t is not threading.current_thread() and not t.daemon:
+                t.join()
+        atexit._run_exitfuncs()
+    finally:
+        for f in (sys.stdout, sys.stderr):
+            try:
+                f.flush()
+            except Exception:
+                pass
+        os._exit(rc)
 
 
 if __name__ == "__main__":
