@@ -13,8 +13,10 @@ A LocalCluster is started in a background thread (`LocalStart`) while the client
 the sweep and prepares its folder, so that the workers' start-up (an interpreter and its
 imports each) overlaps that work. Its processes are told to skip the monitoring a batch
 sweep does not use: the statistical profiler of the workers (for the dashboard: on with
---dashboard) and the event loops' 20-ms health tick (once a second instead), which cost
-a worker about 2 % and the client about 3 % of a core at rest.
+--dashboard), the event loops' 20-ms health tick (once a second instead), the system
+monitor's samples (every 2 s) and work stealing (the tasks wait on the scheduler), which
+cost each worker about 3 % and the client about 4 % of a core at rest (0.4 % and 1 %
+without them), taken from the cases on 2 cores.
 """
 
 from __future__ import annotations
@@ -55,9 +57,14 @@ def cluster_config(dashboard: bool) -> dict[str, Any]:
         "distributed.scheduler.allowed-failures": 0,
         "distributed.scheduler.worker-saturation": 1.0,
         # monitoring for the dashboard only: the profiler samples every worker's stack
-        # 100 times a second, the tick measures each event loop 50 times a second
+        # 100 times a second, the tick measures each event loop 50 times a second, the
+        # system monitor samples each process twice a second
         "distributed.worker.profile.enabled": dashboard,
         "distributed.admin.tick.interval": "20ms" if dashboard else "1s",
+        "distributed.admin.system-monitor.interval": "500ms" if dashboard else "2s",
+        # the tasks wait on the scheduler until a worker is free (saturation 1.0): there
+        # is nothing to steal, and the balancing runs 10 times a second
+        "distributed.scheduler.work-stealing": False,
     }
 
 

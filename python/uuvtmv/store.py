@@ -21,6 +21,7 @@ from typing import Any
 
 import numpy as np
 import pyarrow as pa
+import pyarrow.compute as pc
 import pyarrow.parquet as pq
 
 from .errors import SweepError
@@ -28,10 +29,11 @@ from .plan import Plan
 from .study import TRAJECTORY_METRICS, Study
 
 
-def atomic_write_table(table: pa.Table, path: str) -> None:
-    """Write `table` to `path` as Parquet through a temporary file and a rename."""
+def atomic_write_table(table: pa.Table, path: str, **options: Any) -> None:
+    """Write `table` to `path` as Parquet (pyarrow's `write_table` `options`) through a
+    temporary file and a rename."""
     tmp = f"{path}.{os.getpid()}.tmp"
-    pq.write_table(table, tmp)
+    pq.write_table(table, tmp, **options)
     os.replace(tmp, path)
 
 
@@ -129,11 +131,18 @@ def done_cases(out: str) -> set[int]:
     return done
 
 
+#: A part's Parquet encoding: a dictionary for the status and message strings only (the
+#: metrics' floats are nearly all distinct: trying a dictionary for them cost the client
+#: two thirds of a part's writing, 20 of 30 ms a 20 000-case batch, for a larger file).
+PART_OPTIONS: dict[str, Any] = {"use_dictionary": ["status", "message"]}
+
+
 def write_part(out: str, table: pa.Table) -> str:
     """One finished batch -> DIR/parts/part-FIRST-LAST.parquet; returns its path."""
-    c = table.column("case").to_pylist()
-    path = os.path.join(out, "parts", f"part-{min(c):08d}-{max(c):08d}.parquet")
-    atomic_write_table(table, path)
+    c = table.column("case")
+    first, last = pc.min_max(c).values()
+    path = os.path.join(out, "parts", f"part-{first.as_py():08d}-{last.as_py():08d}.parquet")
+    atomic_write_table(table, path, **PART_OPTIONS)
     return path
 
 
