@@ -307,7 +307,7 @@ def run_bench(bench: Bench, workers: int = 1) -> list[ScenarioResult]:
         return [run_scenario(bench, sc) for sc in bench.scenarios]
     from distributed import Client
 
-    from .cluster import local_cluster
+    from .localcluster import local_cluster
 
     # The sweeps' local cluster: one thread per worker process, logs quiet.
     with (

@@ -20,9 +20,25 @@ from typing import NoReturn
 def _sweep(a):
     from .errors import SweepError
     from .study import StudyError
-    from .sweep import sweep
 
+    started = None
     try:
+        # a fresh sweep's LocalCluster starts as soon as the study is known to be good,
+        # before the rest (pyarrow, the plan, the report) is loaded: the workers boot
+        # meanwhile (sweep() starts it itself otherwise)
+        study = text = None
+        from .driver import DEFAULT_FMU
+
+        fmu = os.path.abspath(a.fmu or DEFAULT_FMU)
+        if os.path.exists(fmu) and not a.dashboard:
+            from .localcluster import LocalStart, wants_local_cluster
+            from .study import read_study
+
+            study, text = read_study(a.study, fmu)
+            if wants_local_cluster(a.out, a.workers, a.scheduler):
+                started = LocalStart(a.workers, a.dashboard)
+        from .sweep import sweep
+
         r = sweep(
             a.study,
             a.out,
@@ -34,7 +50,11 @@ def _sweep(a):
             progress=not a.quiet,
             report=not a.no_report,
             runner=a.runner,
+            study=study,
+            study_text=text,
+            started=started,
         )
+        started = None  # sweep() ended it
     except (StudyError, SweepError) as e:
         print(f"uuvtmv: {e}", file=sys.stderr)
         return 2
@@ -44,6 +64,9 @@ def _sweep(a):
             file=sys.stderr,
         )
         return 130
+    finally:
+        if started is not None:  # not handed to sweep()
+            started.close()
     t = r.timing
     print(
         f"{r.n_cases} cases: {r.skipped} already in {a.out}, {r.ran} run in {r.batches} batches of {t['batch']}"

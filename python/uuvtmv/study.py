@@ -610,6 +610,17 @@ def with_settings(text: str, **settings) -> str:
     return text
 
 
+def read_study(path: str, fmu: str) -> tuple[Study, str]:
+    """The study file at `path` checked against the FMU file `fmu`, and its text; raises
+    StudyError."""
+    try:
+        with open(path, "rb") as f:
+            text = f.read().decode()
+    except OSError as e:
+        raise StudyError("study", f"cannot read {path}: {e.strerror}") from None
+    return load_study(text, FmuInfo.from_fmu(fmu), text=True), text
+
+
 def load_study(path_or_text: str, info: FmuInfo, extra_components=(), text: bool = False) -> Study:
     """Read and check a study file (or its text) against the FMU; raises StudyError."""
     if text:

@@ -24,14 +24,15 @@ from typing import Any
 
 import pyarrow as pa
 
-from .cluster import RUNNERS, DaskRun, LocalStart, run_dask
+from .cluster import RUNNERS, DaskRun, run_dask
 from .errors import SweepError
+from .localcluster import LocalStart, wants_local_cluster
 from .plan import Plan, make_plan
 from .report import draw_all, figures, write_plots, write_sensitivity
 from .runner import FmuSource, run_batch
 from .stats import summary_of, write_summary
 from .store import ResultsWriter, combine, prepare_dir, write_part
-from .study import FmuInfo, Study, StudyError, load_study
+from .study import FmuInfo, Study, load_study, read_study
 
 
 def serial_results(plan: Plan, src: FmuSource, order: Sequence[int] | None = None) -> pa.Table:
@@ -118,11 +119,56 @@ def sweep(
     study: Study | None = None,
     study_text: str | None = None,
     runner: str | None = None,
+    started: LocalStart | None = None,
 ) -> SweepResult:
     """Run (or resume) a sweep into `out`. `workers` = 0 runs in this process without Dask.
     `stop_after` batches: stop early (an interruption, for tests). `order`: the order
     cases are handed out (a permutation of 0..n-1). `runner`: "compiled" or "fmpy"
-    (default: compiled when installed); both give the same results."""
+    (default: compiled when installed); both give the same results. `started`: the
+    LocalCluster of `workers` for this sweep, already starting (`uuvtmv sweep` starts it
+    before it loads this module); the sweep ends it."""
+    try:
+        return _checked(
+            study_path,
+            out,
+            workers=workers,
+            scheduler=scheduler,
+            fmu=fmu,
+            batch=batch,
+            dashboard=dashboard,
+            progress=progress,
+            stop_after=stop_after,
+            order=order,
+            report=report,
+            study=study,
+            study_text=study_text,
+            runner=runner,
+            started=started,
+        )
+    finally:
+        if started is not None:
+            started.close()  # unless run_dask took it over (then this is a no-op)
+
+
+def _checked(
+    study_path: str | None,
+    out: str,
+    *,
+    workers: int,
+    scheduler: str | None,
+    fmu: str | None,
+    batch: int | None,
+    dashboard: bool,
+    progress: bool,
+    stop_after: int | None,
+    order: Sequence[int] | None,
+    report: bool,
+    study: Study | None,
+    study_text: str | None,
+    runner: str | None,
+    started: LocalStart | None,
+) -> SweepResult:
+    """`sweep`: its arguments checked, the study loaded, the LocalCluster (if any) started."""
     from .driver import DEFAULT_FMU
 
     fmu = os.path.abspath(fmu or DEFAULT_FMU)
@@ -147,17 +193,10 @@ def sweep(
     if study is None:
         if study_path is None:
             raise SweepError("give a study file or a Study")
-        try:
-            with open(study_path, "rb") as f:
-                study_text = f.read().decode()
-        except OSError as e:
-            raise StudyError("study", f"cannot read {study_path}: {e.strerror}") from None
-        study = load_study(study_text, FmuInfo.from_fmu(fmu), text=True)
-    # A fresh sweep on a LocalCluster: the cluster starts now, in the background, and the
-    # workers boot while this process plans the cases and prepares DIR (a resumed sweep
-    # may have nothing left to run: it starts one only if it needs one)
-    started = None
-    if scheduler is None and workers >= 1 and not os.path.exists(os.path.join(out, "manifest.json")):
+        study, study_text = read_study(study_path, fmu)
+    # A fresh sweep on a LocalCluster: the cluster starts now (if it has not yet), in the
+    # background, and the workers boot while this process plans the cases and prepares DIR
+    if started is None and wants_local_cluster(out, workers, scheduler):
         started = LocalStart(workers, dashboard)
     try:
         return _sweep(
