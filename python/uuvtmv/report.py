@@ -178,7 +178,12 @@ def figures(
         done(Figure("plots/sensitivity.png", "sensitivity", {"M": M, "factors": factors, "labels": labels}))
 
     # Sobol indices (a sobol design): every metric with indices, S1 and ST per factor
-    extra: dict[str, Any] = {"sensitivity": sens, "sensitivity_factors": factors, "sensitivity_ranking": ranking}
+    extra: dict[str, Any] = {
+        "sensitivity": sens,
+        "sensitivity_factors": factors,
+        "ok_columns": col,
+        "sensitivity_ranking": ranking,
+    }
     if manifest.get("kind") == "sobol":
         sob = sobol_indices(t, manifest["factors"], manifest["metrics"] + manifest["trajectory_metrics"])
         extra["sobol"] = sob
@@ -424,8 +429,10 @@ DRAW: dict[str, Callable[[Any, dict[str, Any]], None]] = {
 
 def write_sensitivity(out: str, extra: dict[str, Any]) -> None:
     """DIR/sensitivity.json from what `figures` returned (it takes out the SRC numbers
-    and the factors they are over: the summary has their ranking)."""
+    and the factors they are over: the summary has their ranking; and the ok rows'
+    columns, for `summary_of`)."""
     sens, factors = extra.pop("sensitivity"), extra.pop("sensitivity_factors")
+    extra.pop("ok_columns", None)
     with open(os.path.join(out, "sensitivity.json"), "w") as f:
         json.dump(
             {

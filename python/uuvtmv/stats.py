@@ -35,7 +35,7 @@ def wilson(k: int, n: int, z: float = 1.959963984540054) -> tuple[float, float]:
 
 def exceedance(values: np.ndarray, lim: dict[str, float]) -> dict[str, Any]:
     """Cases beyond a limit (value > max or value < min) among those with a finite value."""
-    v = values[np.isfinite(values)]
+    v = finite(values)
     bad = np.zeros(v.shape, dtype=bool)
     if "max" in lim:
         bad |= v > lim["max"]
@@ -53,9 +53,15 @@ def exceedance(values: np.ndarray, lim: dict[str, float]) -> dict[str, Any]:
     }
 
 
+def finite(x: np.ndarray) -> np.ndarray:
+    """The finite values of x (x itself when they all are)."""
+    m = np.isfinite(x)
+    return x if m.all() else x[m]
+
+
 def describe(x: np.ndarray) -> dict[str, Any]:
     """Count, mean, sample sd, min, max and the PCTS percentiles of the finite values of x."""
-    f = x[np.isfinite(x)]
+    f = finite(x)
     if f.size == 0:
         return {"n": 0, "not_finite": int(x.size)}
     d = {
@@ -97,7 +103,7 @@ def ok_rows(t: pa.Table) -> pa.Table:
 
 def varies(x: np.ndarray) -> bool:
     """Whether the finite values of x take more than one value (beyond rounding)."""
-    f = x[np.isfinite(x)]
+    f = finite(x)
     return bool(f.size > 1 and np.ptp(f) > 1e-12 * max(1.0, float(np.abs(f).max())))
 
 
@@ -172,10 +178,17 @@ def write_summary(out: str, s: dict[str, Any], manifest: dict[str, Any]) -> None
     atomic_write_text(summary_text(s, manifest), os.path.join(out, "summary.txt"))
 
 
-def summary_of(t: pa.Table, manifest: dict[str, Any], extra: dict[str, Any] | None = None) -> dict[str, Any]:
-    """`summarize`'s numbers, without writing them."""
+def summary_of(
+    t: pa.Table,
+    manifest: dict[str, Any],
+    extra: dict[str, Any] | None = None,
+    ok_columns: Callable[[str], np.ndarray] | None = None,
+) -> dict[str, Any]:
+    """`summarize`'s numbers, without writing them. `ok_columns`: name -> `numeric` of
+    the ok rows' column, if at hand (the report's, converted once)."""
     okm = ok_mask(t)
     ok = t if okm.all() else t.filter(pa.array(okm))
+    ok_col = ok_columns or (lambda name: numeric(ok, name))
     errors: dict[str, int] = {}
     for m in t.filter(pa.array(~okm)).column("message").to_pylist():
         # one line per kind of message: the numbers in it replaced by "#"
@@ -199,9 +212,9 @@ def summary_of(t: pa.Table, manifest: dict[str, Any], extra: dict[str, Any] | No
             s["factors"][name] = {str(v): vals.count(v) for v in sorted(set(vals), key=str)}
     names = ["T_trim", "M_elev_trim"] + manifest["metrics"] + manifest["trajectory_metrics"]
     for name in names:
-        s["metrics"][name] = describe(numeric(ok, name))
+        s["metrics"][name] = describe(ok_col(name))
     for name, lim in manifest.get("limits", {}).items():
-        s["exceedance"][name] = exceedance(numeric(ok, name), lim)
+        s["exceedance"][name] = exceedance(ok_col(name), lim)
     if extra:
         s.update(extra)
     if manifest.get("kind") == "sobol" and "sobol" not in s:

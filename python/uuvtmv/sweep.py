@@ -344,15 +344,17 @@ def _finish(
         with open(os.path.join(out, "manifest.json")) as f:
             manifest = json.load(f)
         extra: dict[str, Any] = {"timing": timing}
+        ok_columns = None
         if report:
             t_r = time.perf_counter()
             drawing = dask_run.drawing() if dask_run is not None else None
             figs, rep = figures(table, manifest, drawing.add if drawing is not None else None)
+            ok_columns = rep["ok_columns"]
             write_sensitivity(out, rep)
             extra.update({"plots": [f.file for f in figs], **rep})
         if dask_run is not None and not report:
             dask_run.close()
-        s = summary_of(table, manifest, extra)
+        s = summary_of(table, manifest, extra, ok_columns)
         if report:
             pngs = drawing.result() if drawing is not None else draw_all(figs)
             if dask_run is not None:
