@@ -181,13 +181,14 @@ def cli(study_path, fmu, workers, out):
 
 def phases(dt, timing):
     """Where the command's wall time `dt` went, from its summary's timing (seconds)."""
-    known = ("prepare_s", "startup_wait_s", "run_s", "combine_s", "report_s")
+    known = ("prepare_s", "startup_wait_s", "run_s", "combine_s", "report_s", "close_wait_s")
     rest = dt - sum(timing.get(k, 0.0) for k in known)
     return (
         f"interpreter, imports, study and exit {rest:.2f}, plan and DIR {timing['prepare_s']:.2f} "
         f"(LocalCluster start {timing['startup_s']:.2f} beside it, then waited {timing['startup_wait_s']:.2f}), "
         f"cases {timing['run_s']:.2f}, results {timing.get('combine_s', 0.0):.2f}, "
-        f"figures and summary {timing.get('report_s', 0.0):.2f}"
+        f"figures and summary {timing.get('report_s', 0.0):.2f}, the workers' shutdown "
+        f"{timing.get('close_wait_s', 0.0):.2f}"
     )
 
 

@@ -361,6 +361,10 @@ def _finish(
                 dask_run.close()  # in the background, while the files are written
             write_plots(out, figs, pngs)
             timing["report_s"] = time.perf_counter() - t_r
+        if dask_run is not None:  # the workers' shutdown, if it has not ended yet
+            t_x = time.perf_counter()
+            dask_run.join()
+            timing["close_wait_s"] = time.perf_counter() - t_x
         write_summary(out, s, manifest)  # s["timing"] is `timing`
     finally:
         writer.join()
