@@ -131,17 +131,24 @@ def src_all(
     factors: Sequence[str],
     metrics: Iterable[str],
     columns: Callable[[str], np.ndarray] | None = None,
+    threads: int | None = None,
 ) -> dict[str, tuple[dict[str, float], float] | None]:
     """`src` of each of `metrics`, with the factors' columns converted once and their
-    standardised matrix computed once for the metrics finite in every row (the same
-    numbers as metric by metric). `columns`: name -> `numeric(t, name)`, if at hand."""
+    standardised matrix computed once for the metrics finite in every row: the same
+    numbers as metric by metric. `columns`: name -> `numeric(t, name)`, if at hand.
+    The metrics' regressions run side by side on `threads` threads (default: one per
+    core, at most 4): NumPy's array operations and LAPACK's least squares release the
+    GIL, and each metric's numbers are computed as they would be alone."""
     col = columns or (lambda name: numeric(t, name))
+    metrics = list(metrics)
     X_all = np.column_stack([col(f) for f in factors]) if factors else np.empty((t.num_rows, 0))
     x_finite = np.isfinite(X_all).all(axis=1)
-    Xs_all = None  # the standardised X of every row, when every row is finite
-    out: dict[str, tuple[dict[str, float], float] | None] = {}
-    for metric in metrics:
-        y = col(metric)
+    ys_all = {metric: col(metric) for metric in metrics}  # converted here, not in the threads
+    # the standardised X of every row, for the metrics finite in every row
+    Xs_all = (X_all - X_all.mean(0)) / X_all.std(0) if x_finite.all() and len(X_all) else None
+
+    def one(metric: str) -> tuple[dict[str, float], float] | None:
+        y = ys_all[metric]
         m = np.isfinite(y) & x_finite
         if m.all():
             X = X_all
@@ -149,19 +156,20 @@ def src_all(
             X, y = X_all[m], y[m]
         sd = np.std(y) if len(y) >= len(factors) + 2 else 0.0
         if sd == 0:
-            out[metric] = None
-            continue
-        if X is X_all:
-            if Xs_all is None:
-                Xs_all = (X - X.mean(0)) / X.std(0)
-            Xs = Xs_all
-        else:
-            Xs = (X - X.mean(0)) / X.std(0)
+            return None
+        Xs = Xs_all if X is X_all and Xs_all is not None else (X - X.mean(0)) / X.std(0)
         ys = (y - y.mean()) / sd
         beta, *_ = np.linalg.lstsq(Xs, ys, rcond=None)
         r2 = 1.0 - np.sum((ys - Xs @ beta) ** 2) / np.sum(ys**2)
-        out[metric] = {f: float(b) for f, b in zip(factors, beta)}, float(r2)
-    return out
+        return {f: float(b) for f, b in zip(factors, beta)}, float(r2)
+
+    n = threads if threads is not None else min(4, os.cpu_count() or 1)
+    if n <= 1 or len(metrics) <= 1:
+        return {metric: one(metric) for metric in metrics}
+    from concurrent.futures import ThreadPoolExecutor
+
+    with ThreadPoolExecutor(max_workers=min(n, len(metrics)), thread_name_prefix="uuvtmv-src") as pool:
+        return dict(zip(metrics, pool.map(one, metrics)))
 
 
 def summarize(out: str, t: pa.Table, manifest: dict[str, Any], extra: dict[str, Any] | None = None) -> dict[str, Any]:
