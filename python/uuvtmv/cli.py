@@ -14,14 +14,31 @@ import argparse
 import json
 import os
 import sys
+from typing import NoReturn
 
 
 def _sweep(a):
     from .errors import SweepError
     from .study import StudyError
-    from .sweep import sweep
 
+    started = None
     try:
+        # a fresh sweep's LocalCluster starts as soon as the study is known to be good,
+        # before the rest (pyarrow, the plan, the report) is loaded: the workers boot
+        # meanwhile (sweep() starts it itself otherwise)
+        study = text = None
+        from .driver import DEFAULT_FMU
+
+        fmu = os.path.abspath(a.fmu or DEFAULT_FMU)
+        if os.path.exists(fmu) and not a.dashboard:
+            from .localcluster import LocalStart, wants_local_cluster
+            from .study import read_study
+
+            study, text = read_study(a.study, fmu)
+            if wants_local_cluster(a.out, a.workers, a.scheduler):
+                started = LocalStart(a.workers, a.dashboard)
+        from .sweep import sweep
+
         r = sweep(
             a.study,
             a.out,
@@ -33,7 +50,11 @@ def _sweep(a):
             progress=not a.quiet,
             report=not a.no_report,
             runner=a.runner,
+            study=study,
+            study_text=text,
+            started=started,
         )
+        started = None  # sweep() ended it
     except (StudyError, SweepError) as e:
         print(f"uuvtmv: {e}", file=sys.stderr)
         return 2
@@ -43,9 +64,13 @@ def _sweep(a):
             file=sys.stderr,
         )
         return 130
+    finally:
+        if started is not None:  # not handed to sweep()
+            started.close()
     t = r.timing
     print(
         f"{r.n_cases} cases: {r.skipped} already in {a.out}, {r.ran} run in {r.batches} batches of {t['batch']}"
+        + (f" (the last round in batches of {t['tail_batch']})" if "tail_batch" in t else "")
         + (f", {t['cases_per_min']:.0f} cases/min" if "cases_per_min" in t else "")
         + (f", Dask start-up {t['startup_s']:.2f} s" if t.get("startup_s") else "")
     )
@@ -179,7 +204,32 @@ def main(argv=None) -> int:
         ap.error("bench: --out DIR is required (unless --check)")
     if getattr(a, "batch", None) is not None and a.batch < 1:
         ap.error("--batch must be >= 1")
-    return a.fn(a)
+    rc = a.fn(a)
+    if argv is None and a.cmd == "sweep":  # the command itself, not a caller in Python
+        exit_now(rc)
+    return rc
+
+
+def exit_now(rc: int) -> NoReturn:
+    """End the `uuvtmv sweep` process with status `rc`: the other threads are joined, the
+    atexit handlers run and the output is flushed as at any exit, and then the process
+    ends (os._exit) without the interpreter's teardown of the ~1000 modules a sweep loads
+    (pyarrow, Dask, NumPy), which takes 0.3-0.5 s and leaves nothing behind."""
+    import atexit
+    import threading
+
+    try:
+        for t in threading.enumerate():
+            if t is not threading.current_thread() and not t.daemon:
+                t.join()
+        atexit._run_exitfuncs()
+    finally:
+        for f in (sys.stdout, sys.stderr):
+            try:
+                f.flush()
+            except Exception:
+                pass
+        os._exit(rc)
 
 
 if __name__ == "__main__":

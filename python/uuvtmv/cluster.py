@@ -8,20 +8,24 @@ failed, with the reason, and the sweep goes on. A LocalCluster's scheduler is ma
 and `worker-saturation` 1.0, so that a worker holds only the batch it runs and a death
 is held against that batch alone. An external scheduler applies its own settings
 (defaults: 3 reschedules, saturation 1.1) before the client's one retry.
+
+The LocalCluster itself (started in the background while the client plans) is
+localcluster.py's.
 """
 
 from __future__ import annotations
 
 import itertools
-import os
-import signal
 import sys
 import threading
 import time
 from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
-from .errors import SweepError
+import pyarrow as pa
+
+from .localcluster import LocalStart, close_quietly
 from .plan import Plan
 from .runner import Cases, FmuSource, run_batch
 from .store import write_part
@@ -29,43 +33,82 @@ from .store import write_part
 if TYPE_CHECKING:
     from dask.typing import Key
 
+    from .report import Figure
+
 RUNNERS = ("compiled", "fmpy")
 
-PKG_PARENT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
+@dataclass
+class DaskRun:
+    """What `run_dask` did: the cases written and the tables of the parts it wrote (path ->
+    table). With `keep_open`, the client and the LocalCluster stay up for drawing the
+    report on the workers (`drawing`) until `close()`, which ends them in the background;
+    `join()` waits for that (call it before exiting)."""
 
-def local_cluster(workers: int, dashboard: bool) -> Any:
-    """A LocalCluster of `workers` processes with one thread each, no memory limit."""
-    import logging
+    ran: int
+    tables: dict[str, pa.Table] = field(default_factory=dict)
+    client: Any = None
+    cluster: Any = None
+    closing: threading.Thread | None = None
+    warm: list[Any] = field(default_factory=list)  # the workers' matplotlib imports, held until close
 
-    import dask
-    from distributed import LocalCluster
+    def drawing(self) -> Drawing | None:
+        """Figures drawn on the workers (None without a LocalCluster kept open)."""
+        if self.client is None or self.cluster is None:
+            return None
+        return Drawing(self.client)
 
-    # spawned workers import uuvtmv too: make sure they find it even when not installed
-    pp = os.environ.get("PYTHONPATH", "")
-    if PKG_PARENT not in pp.split(os.pathsep):
-        os.environ["PYTHONPATH"] = PKG_PARENT + (os.pathsep + pp if pp else "")
-    # Ctrl-C is the client's: the workers start with SIGINT ignored (inherited) and are
-    # shut down by the client, instead of each printing a KeyboardInterrupt traceback
-    on_main = threading.current_thread() is threading.main_thread()
-    old = signal.signal(signal.SIGINT, signal.SIG_IGN) if on_main else None
-    try:
-        # a worker holds only the task it runs (worker-saturation 1.0 with one thread), so a
-        # worker's death is held against that batch alone, and reported at once
-        with dask.config.set(
-            {"distributed.scheduler.allowed-failures": 0, "distributed.scheduler.worker-saturation": 1.0}
-        ):
-            return LocalCluster(
-                n_workers=workers,
-                threads_per_worker=1,
-                processes=True,
-                dashboard_address=":8787" if dashboard else None,
-                silence_logs=logging.ERROR,
-                memory_limit=0,
+    def close(self) -> None:
+        """Close the client and the cluster in the background (once)."""
+        for f in self.warm:
+            f.release()
+        self.warm.clear()
+        if self.closing is None and (self.client is not None or self.cluster is not None):
+            self.closing = threading.Thread(
+                target=close_quietly, args=(self.client, self.cluster), name="uuvtmv-cluster-close", daemon=True
             )
-    finally:
-        if old is not None:
-            signal.signal(signal.SIGINT, old)
+            self.closing.start()
+        self.client = self.cluster = None
+
+    def join(self) -> None:
+        """Close, and wait for the client and the cluster to be closed."""
+        self.close()
+        if self.closing is not None:
+            self.closing.join()
+
+
+class Drawing:
+    """Figures drawn on a LocalCluster's workers, each handed out as soon as its numbers
+    are done (`add`); `result()` gives their PNGs in the order they were added, each
+    figure a worker failed to draw drawn here instead. The workers have the same
+    installation and fonts as this process, so a figure's PNG is the same wherever it is
+    drawn."""
+
+    def __init__(self, client: Any):
+        self.client = client
+        self.figs: list[Figure] = []
+        self.futures: list[Any] = []
+
+    def add(self, fig: Figure) -> None:
+        """Start drawing `fig`."""
+        from .report import draw
+
+        self.figs.append(fig)
+        self.futures.append(self.client.submit(draw, fig, pure=False))
+
+    def result(self) -> list[bytes]:
+        """The PNGs."""
+        from .report import draw
+
+        pngs = []
+        for fig, fut in zip(self.figs, self.futures):
+            try:
+                pngs.append(fut.result())
+            except Exception:  # the worker died or failed: the figure is drawn here
+                pngs.append(draw(fig))
+            finally:
+                fut.release()
+        return pngs
 
 
 def run_dask(
@@ -80,27 +123,34 @@ def run_dask(
     timing: dict[str, Any],
     failures: list[str],
     runner: str = "fmpy",
-) -> int:
+    started: LocalStart | None = None,
+    keep_open: bool = False,
+) -> DaskRun:
     """Run `batches` (lists of case indices) with `runner` ("compiled" or "fmpy") on a
-    LocalCluster of `workers` or on the scheduler at `scheduler`, writing each finished
-    batch to DIR/parts. A batch that fails twice is written as failed cases and its reason
-    appended to `failures`. Records startup_s and run_s in `timing`; returns the number
-    of cases written."""
+    LocalCluster of `workers` (the one `started`, if given) or on the scheduler at
+    `scheduler`, writing each finished batch to DIR/parts. A batch that fails twice is
+    written as failed cases and its reason appended to `failures`. Records startup_s
+    (the cluster's start), startup_wait_s (what of it the sweep waited for) and run_s in
+    `timing`. When all went well the client and the cluster are kept open (`keep_open`,
+    a LocalCluster only: the workers import matplotlib once the last batch is handed out,
+    and the report is drawn on them) or closed in the background (DaskRun.close), else
+    closed before returning."""
     from distributed import Client, as_completed
 
     ts = time.perf_counter()
     cluster = None
     if scheduler is None:
-        if workers < 1:
-            raise SweepError("--workers must be >= 1 (0 runs without Dask)")
-        cluster = local_cluster(workers, dashboard)
-        client = Client(cluster)
-        client.wait_for_workers(workers)
+        if started is None:
+            started = LocalStart(workers, dashboard)
+        cluster, client = started.get()
+        timing["startup_s"] = started.ready_s
     else:
         client = Client(scheduler)
-    ran = 0
-    try:
         timing["startup_s"] = time.perf_counter() - ts
+    timing["startup_wait_s"] = time.perf_counter() - ts
+    result = DaskRun(0)
+    ok = False
+    try:
         if dashboard and client.dashboard_link:
             print(f"sweep: dashboard at {client.dashboard_link}", file=sys.stderr)
         t_run = time.perf_counter()
@@ -144,12 +194,27 @@ def run_dask(
         # a bounded number of batches in flight: the client holds no more than that many
         # batches' cases (a million-case study does not sit in memory), the workers stay fed
         n_workers = max(1, len(client.scheduler_info().get("workers", {})))
+        keep_open = keep_open and cluster is not None
+        warm: list[Any] = []
+
+        def warm_up() -> None:
+            # once every batch is handed out: a task per worker that imports matplotlib,
+            # queued behind the batches (lower priority), for the report's figures
+            if keep_open and not warm:
+                from .report import warm_drawing
+
+                warm.extend(client.submit(warm_drawing, pure=False, priority=-1) for _ in range(n_workers))
+
         pending = iter(batches)
         ac = as_completed([submit(c) for c in itertools.islice(pending, 3 * n_workers + 1)])
+        if len(batches) <= 3 * n_workers + 1:
+            warm_up()
         for fut in ac:
             nxt = next(pending, None)
             if nxt is not None:
                 ac.add(submit(nxt))
+            else:
+                warm_up()
             cases, k = attempt.pop(fut.key)
             try:
                 cols = fut.result()
@@ -164,13 +229,17 @@ def run_dask(
             finally:
                 fut.release()
             n = table.num_rows
-            write_part(out, table)
-            ran += n
+            result.tables[write_part(out, table)] = table
+            result.ran += n
             if progress:
                 progress(n)
         timing["run_s"] = time.perf_counter() - t_run
+        ok = True
     finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
-    return ran
+        if ok:
+            result.client, result.cluster, result.warm = client, cluster, warm
+            if not keep_open:  # nothing waits for the workers' shutdown: the results are in
+                result.close()
+        else:
+            close_quietly(client, cluster)
+    return result

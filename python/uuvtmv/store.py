@@ -16,10 +16,12 @@ import glob
 import json
 import os
 import sys
+import threading
 from typing import Any
 
 import numpy as np
 import pyarrow as pa
+import pyarrow.compute as pc
 import pyarrow.parquet as pq
 
 from .errors import SweepError
@@ -27,10 +29,11 @@ from .plan import Plan
 from .study import TRAJECTORY_METRICS, Study
 
 
-def atomic_write_table(table: pa.Table, path: str) -> None:
-    """Write `table` to `path` as Parquet through a temporary file and a rename."""
+def atomic_write_table(table: pa.Table, path: str, **options: Any) -> None:
+    """Write `table` to `path` as Parquet (pyarrow's `write_table` `options`) through a
+    temporary file and a rename."""
     tmp = f"{path}.{os.getpid()}.tmp"
-    pq.write_table(table, tmp)
+    pq.write_table(table, tmp, **options)
     os.replace(tmp, path)
 
 
@@ -128,32 +131,73 @@ def done_cases(out: str) -> set[int]:
     return done
 
 
+#: A part's Parquet encoding: a dictionary for the status and message strings only (the
+#: metrics' floats are nearly all distinct: trying a dictionary for them cost the client
+#: two thirds of a part's writing, 20 of 30 ms a 20 000-case batch, for a larger file).
+PART_OPTIONS: dict[str, Any] = {"use_dictionary": ["status", "message"]}
+
+
 def write_part(out: str, table: pa.Table) -> str:
     """One finished batch -> DIR/parts/part-FIRST-LAST.parquet; returns its path."""
-    c = table.column("case").to_pylist()
-    path = os.path.join(out, "parts", f"part-{min(c):08d}-{max(c):08d}.parquet")
-    atomic_write_table(table, path)
+    c = table.column("case")
+    first, last = pc.min_max(c).values()
+    path = os.path.join(out, "parts", f"part-{first.as_py():08d}-{last.as_py():08d}.parquet")
+    atomic_write_table(table, path, **PART_OPTIONS)
     return path
 
 
-def combine(out: str, n: int) -> pa.Table:
+def combine(out: str, n: int, known: dict[str, pa.Table] | None = None, write: bool = True) -> pa.Table:
     """All parts -> results.parquet, each case exactly once (a repeat is dropped; they are
-    identical). Raises SweepError listing missing cases."""
-    tables = [pq.read_table(p) for p in part_files(out)]
+    identical). Raises SweepError listing missing cases. `known`: the tables of parts
+    this process wrote (path -> table), not read back. `write` False: only the table
+    (the caller writes it, e.g. with `ResultsWriter`)."""
+    known = known or {}
+    tables = [known[p] if p in known else pq.read_table(p) for p in part_files(out)]
     if not tables:
         raise SweepError(f"{out}: no results")
-    t = pa.concat_tables(tables).sort_by("case")
+    # the parts in name order are in the order of their first cases: batches of
+    # consecutive cases (the default order) come out sorted, with nothing to reorder
+    t = pa.concat_tables(tables)
     cases = t.column("case").to_numpy()
-    keep = np.ones(len(cases), dtype=bool)
-    keep[1:] = cases[1:] != cases[:-1]
-    if not keep.all():
-        t = t.filter(pa.array(keep))
-        cases = cases[keep]
+    if not (cases[1:] > cases[:-1]).all():
+        t = t.sort_by("case")
+        cases = t.column("case").to_numpy()
+        keep = np.ones(len(cases), dtype=bool)
+        keep[1:] = cases[1:] != cases[:-1]
+        if not keep.all():
+            t = t.filter(pa.array(keep))
+            cases = cases[keep]
     missing = np.setdiff1d(np.arange(n), cases)
     if missing.size:
         raise SweepError(
             f"{missing.size} of {n} cases have no result (first: {missing[:10].tolist()}); "
             "run the same command again to finish them"
         )
-    atomic_write_table(t, os.path.join(out, "results.parquet"))
+    if write:
+        atomic_write_table(t, os.path.join(out, "results.parquet"))
     return t
+
+
+class ResultsWriter:
+    """DIR/results.parquet written from `table` in a background thread (Parquet's encoding
+    runs without the GIL, beside the summary and the plots); `join()` waits for it and
+    re-raises what the write raised."""
+
+    def __init__(self, out: str, table: pa.Table):
+        self._error: BaseException | None = None
+        self._thread = threading.Thread(
+            target=self._write, args=(table, os.path.join(out, "results.parquet")), name="uuvtmv-results"
+        )
+        self._thread.start()
+
+    def _write(self, table: pa.Table, path: str) -> None:
+        try:
+            atomic_write_table(table, path)
+        except BaseException as e:  # handed to join()
+            self._error = e
+
+    def join(self) -> None:
+        """Wait for the file; raise what writing it raised."""
+        self._thread.join()
+        if self._error is not None:
+            raise self._error

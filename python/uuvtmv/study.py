@@ -532,13 +532,13 @@ class Study:
         out = {}
         if self.kind == "sobol":
             u = self.sobol_unit_sample()
-            return {f.name: _column(list(f.ppf(u[:, j]))) for j, f in enumerate(self.factors)}
+            return {f.name: _column_of(f.ppf(u[:, j])) for j, f in enumerate(self.factors)}
         for f in self.factors:
             if self.kind == "mc":
                 u = rng.random(n)
             else:  # lhs: one point in each of the n strata, strata in random order
                 u = (rng.permutation(n) + rng.random(n)) / n
-            out[f.name] = _column(list(f.ppf(u)))
+            out[f.name] = _column_of(f.ppf(u))
         return out
 
     def sampled_cases(self) -> int:
@@ -571,6 +571,20 @@ class Study:
         )
 
 
+def _column_of(arr):
+    """`_column(list(arr))` of an array: a bool, integer or float array's values as they
+    are, without the loop over Python objects."""
+    arr = np.asarray(arr)
+    if arr.size:
+        if arr.dtype == bool:
+            return arr.astype(bool)
+        if arr.dtype.kind in "iu":
+            return arr.astype(np.int64)
+        if arr.dtype.kind == "f":
+            return arr.astype(np.float64)
+    return _column(list(arr))
+
+
 def _column(vals):
     if all(isinstance(v, (bool, np.bool_)) for v in vals):
         return np.array(vals, dtype=bool)
@@ -594,6 +608,17 @@ def with_settings(text: str, **settings) -> str:
             raise StudyError(key, "must appear exactly once to be replaced")
         text = pattern.sub(f"{key} = {value!r}", text)
     return text
+
+
+def read_study(path: str, fmu: str) -> tuple[Study, str]:
+    """The study file at `path` checked against the FMU file `fmu`, and its text; raises
+    StudyError."""
+    try:
+        with open(path, "rb") as f:
+            text = f.read().decode()
+    except OSError as e:
+        raise StudyError("study", f"cannot read {path}: {e.strerror}") from None
+    return load_study(text, FmuInfo.from_fmu(fmu), text=True), text
 
 
 def load_study(path_or_text: str, info: FmuInfo, extra_components=(), text: bool = False) -> Study:
