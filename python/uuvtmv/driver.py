@@ -101,29 +101,31 @@ class Plant:
         """The plant's separation phase (its Integer output `phase`)."""
         return self.fmu.getInteger([self.vr["phase"]])[0]
 
+    # The FMPy method that reads and the one that writes each type (FMI 2.0: an
+    # enumeration is an Integer); `Plant3` has the FMI 3.0 ones.
+    ACCESSORS = {
+        "Real": ("getReal", "setReal", float),
+        "Integer": ("getInteger", "setInteger", int),
+        "Enumeration": ("getInteger", "setInteger", int),
+        "Boolean": ("getBoolean", "setBoolean", bool),
+    }
+
+    def _accessor(self, name: str):
+        typ = self.types[name]
+        if typ not in self.ACCESSORS:
+            raise ValueError(f"{name}: type {typ} is not exchanged by the master")
+        return self.ACCESSORS[typ]
+
     def value(self, name: str):
-        """One variable by name, read with the getter of its type (Real, Integer or
-        Enumeration, Boolean)."""
-        vr, typ = self.vr[name], self.types[name]
-        if typ == "Real":
-            return self.fmu.getReal([vr])[0]
-        if typ in ("Integer", "Enumeration"):
-            return self.fmu.getInteger([vr])[0]
-        if typ == "Boolean":
-            return bool(self.fmu.getBoolean([vr])[0])
-        raise ValueError(f"{name}: type {typ} is not exchanged by the master")
+        """One variable by name, read with the getter of its type (`ACCESSORS`)."""
+        get, _, conv = self._accessor(name)
+        v = getattr(self.fmu, get)([self.vr[name]])[0]
+        return bool(v) if conv is bool else v
 
     def set_value(self, name: str, value) -> None:
-        """One variable by name, written with the setter of its type."""
-        vr, typ = self.vr[name], self.types[name]
-        if typ == "Real":
-            self.fmu.setReal([vr], [float(value)])
-        elif typ in ("Integer", "Enumeration"):
-            self.fmu.setInteger([vr], [int(value)])
-        elif typ == "Boolean":
-            self.fmu.setBoolean([vr], [bool(value)])
-        else:
-            raise ValueError(f"{name}: type {typ} is not exchanged by the master")
+        """One variable by name, written with the setter of its type (`ACCESSORS`)."""
+        _, put, conv = self._accessor(name)
+        getattr(self.fmu, put)([self.vr[name]], [conv(value)])
 
     def do_step(self, t: float, h: float) -> float:
         """fmi2DoStep over [t, t + h); the time reached, t + h."""
@@ -160,6 +162,13 @@ class Plant3(Plant):
     early at one; `event_pending` then says the FMU asked for event handling
     (eventHandlingNeeded), which the master does with `enter_event_mode`,
     `update_discrete_states` and `enter_step_mode`."""
+
+    ACCESSORS = {
+        "Real": ("getFloat64", "setFloat64", float),
+        "Integer": ("getInt32", "setInt32", int),
+        "Enumeration": ("getInt64", "setInt64", int),
+        "Boolean": ("getBoolean", "setBoolean", bool),
+    }
 
     def __init__(
         self,
@@ -199,33 +208,6 @@ class Plant3(Plant):
     def phase(self):
         """The plant's separation phase (its Int32 output `phase`)."""
         return self.fmu.getInt32([self.vr["phase"]])[0]
-
-    def value(self, name: str):
-        """One variable by name, read with the getter of its type."""
-        vr, typ = self.vr[name], self.types[name]
-        if typ == "Real":
-            return self.fmu.getFloat64([vr])[0]
-        if typ == "Integer":
-            return self.fmu.getInt32([vr])[0]
-        if typ == "Enumeration":
-            return self.fmu.getInt64([vr])[0]
-        if typ == "Boolean":
-            return bool(self.fmu.getBoolean([vr])[0])
-        raise ValueError(f"{name}: type {typ} is not exchanged by the master")
-
-    def set_value(self, name: str, value) -> None:
-        """One variable by name, written with the setter of its type."""
-        vr, typ = self.vr[name], self.types[name]
-        if typ == "Real":
-            self.fmu.setFloat64([vr], [float(value)])
-        elif typ == "Integer":
-            self.fmu.setInt32([vr], [int(value)])
-        elif typ == "Enumeration":
-            self.fmu.setInt64([vr], [int(value)])
-        elif typ == "Boolean":
-            self.fmu.setBoolean([vr], [bool(value)])
-        else:
-            raise ValueError(f"{name}: type {typ} is not exchanged by the master")
 
     def initialize(self, start_time: float = 0.0, **params):
         """Set `params` by name, enter and exit initialization mode at `start_time`; with
