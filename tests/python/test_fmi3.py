@@ -211,27 +211,18 @@ class Fmu3:
             assert self.fmu.updateDiscreteStates()[0] is False
             self.fmu.enterStepMode()
 
+    def _method(self, n, which):
+        """The FMPy getter (0) or setter (1) of variable n's FMI 3.0 type."""
+        from uuvtmv.driver import FMI3_TYPES, Plant3
+
+        return getattr(self.fmu, Plant3.ACCESSORS[FMI3_TYPES[self.ty[n]]][which])
+
     def get(self, *names):
-        out = []
-        for n in names:
-            f = {
-                "Float64": self.fmu.getFloat64,
-                "Int32": self.fmu.getInt32,
-                "Enumeration": self.fmu.getInt64,
-                "Boolean": self.fmu.getBoolean,
-            }[self.ty[n]]
-            out.append(f([self.vr[n]])[0])
-        return out
+        return [self._method(n, 0)([self.vr[n]])[0] for n in names]
 
     def set(self, **values):
         for n, v in values.items():
-            f = {
-                "Float64": self.fmu.setFloat64,
-                "Int32": self.fmu.setInt32,
-                "Enumeration": self.fmu.setInt64,
-                "Boolean": self.fmu.setBoolean,
-            }[self.ty[n]]
-            f([self.vr[n]], [v])
+            self._method(n, 1)([self.vr[n]], [v])
 
     def expect_error(self, fragment, call, *args):
         self.log.clear()
