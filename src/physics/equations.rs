@@ -119,7 +119,12 @@ pub struct Tank {
 impl Tank {
     /// The tank at the state `y`.
     pub fn new(p: &Params, y: &State) -> Self {
-        let (se, ce) = y[ix::ETA].sin_cos();
+        Self::at_pitch(p, y, y[ix::ETA].sin_cos())
+    }
+
+    /// The tank at the state `y` whose pitch's (sin η, cos η) is `eta_sc`.
+    pub fn at_pitch(p: &Params, y: &State, eta_sc: (f64, f64)) -> Self {
+        let (se, ce) = eta_sc;
         let r_b = [ce * p.tank_x - se * p.tank_y, se * p.tank_x + ce * p.tank_y];
         let w = omega_cross(y[ix::ETAD], r_b);
         Self {
@@ -169,6 +174,41 @@ impl Tank {
     }
 }
 
+/// The tube's kinematics at (q, q̇): what the TMV's body states follow while it rides
+/// the tube ([`super::hybrid::Hybrid::sync_tmv_body`]) and [`Coupled`] starts from.
+#[derive(Debug, Clone, Copy)]
+pub struct TubeKinematics {
+    /// (sin η, cos η).
+    pub eta_sc: (f64, f64),
+    /// ρ, TMV CoM relative to UUV CoM, A components, m.
+    pub rho: Vec2,
+    /// Tube axis e = (cos(η+σ), sin(η+σ)) in A.
+    pub e: Vec2,
+    /// TMV CoM velocity in A, m/s.
+    pub v_t: Vec2,
+}
+
+impl TubeKinematics {
+    /// ρ = R(η)(x_sp + s cos σ, y_sp + s sin σ), e = R(η)(cos σ, sin σ) and
+    /// v_t = ṙ_u + η̇ b3 × ρ + ṡ e at the state `y`.
+    pub fn new(p: &Params, y: &State) -> Self {
+        let (eta, s) = (y[ix::ETA], y[ix::S]);
+        let (ss, cs) = p.sigma_sin_cos();
+        let (se, ce) = eta.sin_cos();
+        let rot = |v: Vec2| [ce * v[0] - se * v[1], se * v[0] + ce * v[1]];
+        let rho = rot([p.x_sp + s * cs, p.y_sp + s * ss]);
+        let e = rot([cs, ss]);
+        let w = omega_cross(y[ix::ETAD], rho);
+        let sd = y[ix::SD];
+        Self {
+            eta_sc: (se, ce),
+            rho,
+            e,
+            v_t: [y[ix::VX] + w[0] + sd * e[0], y[ix::VY] + w[1] + sd * e[1]],
+        }
+    }
+}
+
 /// Kinematic quantities of the coupled configuration at (q, q̇).
 #[derive(Debug, Clone, Copy)]
 pub struct Coupled {
@@ -196,23 +236,23 @@ impl Coupled {
     /// Evaluate the kinematics at the state `y`: ρ = R(η)(x_sp + s cos σ, y_sp + s sin σ),
     /// e = R(η)(cos σ, sin σ), and the TMV CoM velocity v_t = ṙ_u + η̇ b3 × ρ + ṡ e.
     pub fn new(p: &Params, y: &State) -> Self {
-        let (eta, s) = (y[ix::ETA], y[ix::S]);
-        let (ss, cs) = p.sigma.sin_cos();
-        let (se, ce) = eta.sin_cos();
-        let rot = |v: Vec2| [ce * v[0] - se * v[1], se * v[0] + ce * v[1]];
-        let rho = rot([p.x_sp + s * cs, p.y_sp + s * ss]);
-        let e = rot([cs, ss]);
-        let w = omega_cross(y[ix::ETAD], rho);
-        let sd = y[ix::SD];
-        Self {
-            eta_sc: (se, ce),
+        let s = y[ix::S];
+        let (ss, cs) = p.sigma_sin_cos();
+        let TubeKinematics {
+            eta_sc,
             rho,
             e,
-            phi: eta + p.sigma,
+            v_t,
+        } = TubeKinematics::new(p, y);
+        Self {
+            eta_sc,
+            rho,
+            e,
+            phi: y[ix::ETA] + p.sigma,
             k: p.x_sp * ss - p.y_sp * cs,
             c: s + p.x_sp * cs + p.y_sp * ss,
-            v_t: [y[ix::VX] + w[0] + sd * e[0], y[ix::VY] + w[1] + sd * e[1]],
-            tank: Tank::new(p, y),
+            v_t,
+            tank: Tank::at_pitch(p, y, eta_sc),
             exited: {
                 let ell = ExitedPart::new(p, s).length;
                 let out = s + p.tmv_nose() - p.tube_length > 0.0;
@@ -481,6 +521,8 @@ pub struct SeparatedLoads {
     pub uuv: Wrench,
     /// Free-TMV water load (buoyancy and drag; weight excluded), A, about the TMV CoM.
     pub tmv_water: Wrench,
+    /// (sin η, cos η) of the UUV's pitch and (sin φ, cos φ) of the TMV's, as evaluated.
+    pub pitch_sc: [(f64, f64); 2],
 }
 
 /// The loads of the separated phase at the state `y`: the UUV's as in the coupled
@@ -498,12 +540,13 @@ pub fn separated_loads(p: &Params, y: &State, u: &Inputs) -> SeparatedLoads {
     let v_rel = [y[ix::VX] - cur[0], y[ix::VY] - cur[1]];
     let uuv = uuv_load(p, eta_sc, &hydro, u)
         + AddedMass::of(p).velocity_wrench(eta_sc, v_rel, y[ix::ETAD]);
-    let tmv_water =
-        free_tmv_water_load(p, y[ix::PITCH_T], y[ix::QT], [y[ix::VXT], y[ix::VYT]], cur);
+    let tmv_sc = y[ix::PITCH_T].sin_cos();
+    let tmv_water = free_tmv_water_load(p, tmv_sc, y[ix::QT], [y[ix::VXT], y[ix::VYT]], cur);
     SeparatedLoads {
         hydro,
         uuv,
         tmv_water,
+        pitch_sc: [eta_sc, tmv_sc],
     }
 }
 
@@ -519,7 +562,7 @@ pub fn separated_rhs(p: &Params, y: &State, u: &Inputs, tmv_free: bool, dy: &mut
     dy[ix::ETA] = y[ix::ETAD];
     dy[ix::MB] = u.q_ballast;
     let added = AddedMass::of(p);
-    let tank = Tank::new(p, y);
+    let tank = Tank::at_pitch(p, y, l.pitch_sc[0]);
     let with_tank = tank.active(u.q_ballast);
     if with_tank {
         let vt = tank.velocity_terms(y[ix::ETAD]);
@@ -532,7 +575,7 @@ pub fn separated_rhs(p: &Params, y: &State, u: &Inputs, tmv_free: bool, dy: &mut
         dy[ix::VY] = l.uuv.force[1] / p.m_u;
         dy[ix::ETAD] = l.uuv.moment / p.J_u;
     } else {
-        let a = added.matrix_a(y[ix::ETA].sin_cos());
+        let a = added.matrix_a(l.pitch_sc[0]);
         let mut mm = Matrix3::from_fn(|i, j| {
             a[i][j]
                 + if i == j {
@@ -564,7 +607,7 @@ pub fn separated_rhs(p: &Params, y: &State, u: &Inputs, tmv_free: bool, dy: &mut
         } else {
             // (diag(m_t, m_t, J_t) + A_t(φ)) q̈_t = F_water + m_t g + Kirchhoff's velocity
             // wrench of the TMV's added mass.
-            let sc = y[ix::PITCH_T].sin_cos();
+            let sc = l.pitch_sc[1];
             let cur = u.current();
             let v_rel = [y[ix::VXT] - cur[0], y[ix::VYT] - cur[1]];
             let a = added_t.matrix_a(sc);

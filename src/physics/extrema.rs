@@ -21,8 +21,11 @@ use serde::{Deserialize, Serialize};
 use super::equations::{ix, State};
 
 /// The tracked quantities at both ends of one integration step [t0, t0 + h]: the pitch
-/// rate η̇ (slope η̈) and the height y_u (slope vy_u).
+/// rate η̇ (slope η̈) and the height y_u (slope vy_u), with the stationary times of
+/// their interpolants inside the step, found once when the ends are known (a look-ahead
+/// step answers many communication points, [`StepEnds::stationary`] only filters them).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(from = "EndValues", into = "EndValues")]
 pub struct StepEnds {
     /// Start of the step, s.
     pub t0: f64,
@@ -32,18 +35,55 @@ pub struct StepEnds {
     pub etad: [[f64; 2]; 2],
     /// (value, slope) of y_u at t0 and at t0 + h: m, m/s.
     pub y: [[f64; 2]; 2],
+    /// The stationary times inside (t0, t0 + h) of η̇ (two) and of y_u (two), s.
+    times: [Option<f64>; 4],
+}
+
+/// What [`StepEnds`] is made of, and is serialized as (the times follow from it).
+#[derive(Clone, Copy, Serialize, Deserialize)]
+struct EndValues {
+    t0: f64,
+    h: f64,
+    etad: [[f64; 2]; 2],
+    y: [[f64; 2]; 2],
+}
+
+impl From<EndValues> for StepEnds {
+    fn from(v: EndValues) -> Self {
+        let all = |ends| stationary_times(v.t0, v.h, ends, f64::NEG_INFINITY, f64::INFINITY);
+        let ([a, b], [c, d]) = (all(v.etad), all(v.y));
+        Self {
+            t0: v.t0,
+            h: v.h,
+            etad: v.etad,
+            y: v.y,
+            times: [a, b, c, d],
+        }
+    }
+}
+
+impl From<StepEnds> for EndValues {
+    fn from(e: StepEnds) -> Self {
+        Self {
+            t0: e.t0,
+            h: e.h,
+            etad: e.etad,
+            y: e.y,
+        }
+    }
 }
 
 impl StepEnds {
     /// From a step's states and derivatives at its two ends.
     pub fn new(t0: f64, h: f64, y0: &State, f0: &State, y1: &State, f1: &State) -> Self {
         let pair = |i: usize, v: usize| [[y0[i], f0[v]], [y1[i], f1[v]]];
-        Self {
+        EndValues {
             t0,
             h,
             etad: pair(ix::ETAD, ix::ETAD),
             y: pair(ix::Y, ix::Y),
         }
+        .into()
     }
 }
 
@@ -99,11 +139,13 @@ pub fn stationary_times(
 }
 
 impl StepEnds {
-    /// The stationary times inside (ta, tb) of η̇ and of y_u, in that order.
+    /// The stationary times inside (ta, tb) of η̇ and of y_u, in that order: those of
+    /// [`stationary_times`] for each.
     pub fn stationary(&self, ta: f64, tb: f64) -> [Option<f64>; 4] {
-        let [a, b] = stationary_times(self.t0, self.h, self.etad, ta, tb);
-        let [c, d] = stationary_times(self.t0, self.h, self.y, ta, tb);
-        [a, b, c, d]
+        if !(tb > ta) {
+            return [None; 4];
+        }
+        self.times.map(|t| t.filter(|t| *t > ta && *t < tb))
     }
 }
 
@@ -132,6 +174,34 @@ mod tests {
         // a monotone step: none
         let monotone = [[0.0, 1.0], [1.0, 1.0]];
         assert_eq!(stationary_times(0.0, 1.0, monotone, 0.0, 1.0), [None, None]);
+    }
+
+    /// The times kept with the ends, filtered, are [`stationary_times`]' for any part of
+    /// the step, and survive serialization.
+    #[test]
+    fn kept_times_filtered_equal_the_direct_search() {
+        let (t0, h) = (0.25, 0.5);
+        let mut y0 = [0.0; crate::physics::equations::N_STATE];
+        let (mut f0, mut y1, mut f1) = (y0, y0, y0);
+        (y0[ix::ETAD], f0[ix::ETAD], y1[ix::ETAD], f1[ix::ETAD]) = (0.1, -2.0, 0.05, 1.5);
+        (y0[ix::Y], f0[ix::Y], y1[ix::Y], f1[ix::Y]) = (-10.0, 0.3, -9.9, -0.4);
+        let ends = StepEnds::new(t0, h, &y0, &f0, &y1, &f1);
+        let mut found = 0;
+        for i in 0..=20 {
+            for j in 0..=20 {
+                let (ta, tb) = (
+                    t0 + h * (i as f64 - 2.0) / 16.0,
+                    t0 + h * (j as f64 - 2.0) / 16.0,
+                );
+                let [a, b] = stationary_times(t0, h, ends.etad, ta, tb);
+                let [c, d] = stationary_times(t0, h, ends.y, ta, tb);
+                assert_eq!(ends.stationary(ta, tb), [a, b, c, d], "{ta} {tb}");
+                found += [a, b, c, d].iter().flatten().count();
+            }
+        }
+        assert!(found > 0);
+        let back: StepEnds = serde_json::from_str(&serde_json::to_string(&ends).unwrap()).unwrap();
+        assert_eq!(back, ends);
     }
 
     #[test]

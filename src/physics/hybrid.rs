@@ -13,7 +13,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::equations::{coupled_rhs, ix, separated_rhs, Coupled, Slide, State, N_STATE};
+use super::equations::{
+    coupled_rhs, ix, separated_rhs, Coupled, Slide, State, TubeKinematics, N_STATE,
+};
 use super::frames::{dot, omega_cross, rotate};
 use super::loads::{AddedMass, Inputs};
 use super::params::Params;
@@ -192,11 +194,10 @@ impl Hybrid {
         if self.mode.phase == Phase::Separated {
             return;
         }
-        let kin = Coupled::new(&self.params, &self.y);
-        let r_t = kin.r_t(&self.y);
-        self.y[ix::XT] = r_t[0];
-        self.y[ix::YT] = r_t[1];
-        self.y[ix::PITCH_T] = kin.phi;
+        let kin = TubeKinematics::new(&self.params, &self.y);
+        self.y[ix::XT] = self.y[ix::X] + kin.rho[0];
+        self.y[ix::YT] = self.y[ix::Y] + kin.rho[1];
+        self.y[ix::PITCH_T] = self.y[ix::ETA] + self.params.sigma;
         self.y[ix::VXT] = kin.v_t[0];
         self.y[ix::VYT] = kin.v_t[1];
         self.y[ix::QT] = self.y[ix::ETAD];

@@ -716,7 +716,7 @@ where
     if ctl.bs3_skip > 0 {
         ctl.bs3_skip -= 1;
     } else if fits(ctl, &BS3) {
-        if pair_step(ctl, f, t, y, f0, t_end, Method::Bs3, &BS3, out) {
+        if pair_step::<N, 3, F>(ctl, f, t, y, f0, t_end, Method::Bs3, &BS3, out) {
             ctl.n_bs3 += 1;
             ctl.bs3_failures = 0;
             return true;
@@ -726,7 +726,7 @@ where
         ctl.bs3_failures = (ctl.bs3_failures + 1).min(BS3_MAX_BACKOFF + 1);
     }
     if fits(ctl, &DP5) {
-        if pair_step(ctl, f, t, y, f0, t_end, Method::Dp5, &DP5, out) {
+        if pair_step::<N, 6, F>(ctl, f, t, y, f0, t_end, Method::Dp5, &DP5, out) {
             ctl.n_dp5 += 1;
             return true;
         }
@@ -739,8 +739,9 @@ where
 /// true with the accepted step in `out` (counted in `n_accepted`), false when its error
 /// is above tolerance or not finite (`out` then unspecified). Counts its evaluations in `ctl.n_rhs`; `h_next` is left
 /// alone.
+/// `S` is `pair.stages`, a constant so that the stage loops unroll.
 #[allow(clippy::too_many_arguments)]
-fn pair_step<const N: usize, F>(
+fn pair_step<const N: usize, const S: usize, F>(
     ctl: &mut Controller,
     f: &mut F,
     t: f64,
@@ -754,9 +755,10 @@ fn pair_step<const N: usize, F>(
 where
     F: FnMut(f64, &[f64; N], &mut [f64; N]),
 {
+    debug_assert_eq!(pair.stages, S);
     let h = t_end - t;
-    let s = pair.stages;
-    out.k = [[0.0; N]; 16];
+    let s = S;
+    // Only k_0 … k_{s−1} and k_12 are written and read (the rest of `out.k` is stale).
     let k = &mut out.k;
     k[0] = *f0;
     for i in 1..s {

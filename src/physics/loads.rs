@@ -315,8 +315,15 @@ pub fn crossflow_integrals(a: f64, b: f64, xi1: f64, xi2: f64) -> (f64, f64) {
 /// (its weight is added by the equations of motion): buoyancy ρ g V_t at the geometric centre, axial drag at the CoM and
 /// cross-flow drag −½ρ C_Nt d_t ∫ |u_n(ξ)| u_n(ξ) dξ over the whole length,
 /// u_n(ξ) = u_n(0) + ξ ω (ξ from the CoM along the axis, tail −cg to nose b).
-pub fn free_tmv_water_load(p: &Params, pitch: f64, omega: f64, v_t: Vec2, current: Vec2) -> Wrench {
-    let (sphi, cphi) = pitch.sin_cos();
+/// `pitch_sc` is (sin φ, cos φ) of the TMV's pitch φ.
+pub fn free_tmv_water_load(
+    p: &Params,
+    pitch_sc: (f64, f64),
+    omega: f64,
+    v_t: Vec2,
+    current: Vec2,
+) -> Wrench {
+    let (sphi, cphi) = pitch_sc;
     let e = [cphi, sphi];
     let n = [-sphi, cphi];
     let mut w = Wrench::default();
@@ -551,7 +558,7 @@ impl StripAddedMass {
         if a == 0.0 || (ell == 0.0 && d_ell == 0.0) {
             return None;
         }
-        let (ss, cs) = p.sigma.sin_cos();
+        let (ss, cs) = p.sigma_sin_cos();
         let cm = p.x_sp * cs + p.y_sp * ss + p.tube_length;
         let n = [-e[1], e[0]];
         let i0 = ell;

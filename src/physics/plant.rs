@@ -226,8 +226,8 @@ impl Plant {
     /// [`Self::observe`] on the hybrid state alone (the plant's other fields stay free).
     fn observe_in(h: &mut Hybrid, u: &Inputs) -> Result<(), PlantError> {
         let (p, y) = (&h.params, &h.y);
-        let f = validity::flags(p, &h.metrics, y, u);
-        let new = f & !h.validity.ever;
+        // The log is sticky: a flag raised before need not be tested again.
+        let new = validity::flags_among(!h.validity.ever & validity::ALL, p, &h.metrics, y, u);
         if new == 0 {
             return Ok(());
         }

@@ -66,6 +66,12 @@ pub fn alpha(y: &State, u: &Inputs) -> f64 {
 const BOUND_MARGIN: f64 = 1e-9;
 
 /// The flags of one state (bits of [`SURFACE_PROXIMITY`] …).
+pub fn flags(p: &Params, metrics: &Metrics, y: &State, u: &Inputs) -> u32 {
+    flags_among(ALL, p, metrics, y, u)
+}
+
+/// The flags of one state among the bits of `wanted` (the others are not tested and
+/// come out 0): the plant, which keeps only the flags not raised before, asks for those.
 ///
 /// The plant samples them at every step and communication point, so the two that need
 /// trigonometry are first tried on bounds that need none, and computed exactly only
@@ -73,19 +79,22 @@ const BOUND_MARGIN: f64 = 1e-9;
 /// hull_top ≤ y_u + √((l_ref/2)² + (D/2)²) (Cauchy–Schwarz on l_ref/2 |sin η| + D/2 |cos η|),
 /// and, for a forward relative velocity (v_x > 0), |α| ≤ |η| + |v_y|/v_x
 /// (|atan z| ≤ |z|, and no wrap below π).
-pub fn flags(p: &Params, metrics: &Metrics, y: &State, u: &Inputs) -> u32 {
+pub fn flags_among(wanted: u32, p: &Params, metrics: &Metrics, y: &State, u: &Inputs) -> u32 {
     let mut f = 0;
-    let (d, half) = (p.hull_diameter, p.hull_half_length());
-    let reach = (half * half + 0.25 * d * d).sqrt();
+    let d = p.hull_diameter;
     let y_u = y[ix::Y];
-    let far_below = y_u + reach + BOUND_MARGIN * (1.0 + y_u.abs() + reach) < -d;
-    if !far_below && hull_top(p, y) > -d {
-        f |= SURFACE_PROXIMITY;
+    if wanted & SURFACE_PROXIMITY != 0 {
+        let half = p.hull_half_length();
+        let reach = (half * half + 0.25 * d * d).sqrt();
+        let far_below = y_u + reach + BOUND_MARGIN * (1.0 + y_u.abs() + reach) < -d;
+        if !far_below && hull_top(p, y) > -d {
+            f |= SURFACE_PROXIMITY;
+        }
     }
     if y_u > 0.0 {
         f |= SURFACE_BREACH;
     }
-    if p.hydrodynamics_enabled {
+    if p.hydrodynamics_enabled && wanted & ALPHA_OUT_OF_RANGE != 0 {
         let (vx, vy) = (y[ix::VX] - u.current_x, y[ix::VY] - u.current_y);
         let bound = y[ix::ETA].abs() + vy.abs() / vx;
         let inside = vx > 0.0
@@ -98,7 +107,7 @@ pub fn flags(p: &Params, metrics: &Metrics, y: &State, u: &Inputs) -> u32 {
     if metrics.t_broach.is_finite() {
         f |= TMV_BROACHED;
     }
-    f
+    f & wanted
 }
 
 /// What a flag means, with its threshold (for the FMU's warning).
@@ -212,7 +221,8 @@ mod tests {
 
     /// The bounds only skip work: on 200 000 states around both thresholds (depths near
     /// one hull diameter, angles of attack near alpha_fit_max, velocities of both signs)
-    /// the flags equal the exact tests', and every flag is seen both raised and not.
+    /// the flags equal the exact tests', and every flag is seen both raised and not;
+    /// asked for some flags only, the answer is those bits of all the flags.
     #[test]
     fn the_bounds_never_change_a_flag() {
         let p = Params::default();
@@ -238,6 +248,9 @@ mod tests {
             y[ix::VY] = (rand() - 0.5) * 4.0 * y[ix::VX].abs() * p.alpha_fit_max;
             let f = flags(&p, &m, &y, &u);
             assert_eq!(f, exact(&p, &m, &y, &u), "{y:?}");
+            for wanted in 0..=ALL {
+                assert_eq!(flags_among(wanted, &p, &m, &y, &u), f & wanted);
+            }
             seen[0] |= f;
             seen[1] |= !f;
         }

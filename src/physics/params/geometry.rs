@@ -38,9 +38,31 @@ impl Params {
         x.abs() <= self.hull_half_length() + slack && y.abs() <= 0.5 * self.hull_diameter + slack
     }
 
+    /// (sin σ, cos σ) of the tube angle σ: the tube axis in B. Every evaluation of the
+    /// coupled kinematics needs it; the last angle's pair is kept per thread, so a
+    /// plant pays σ's sincos once, not at every right-hand side (the same bits as
+    /// `sigma.sin_cos()`).
+    pub fn sigma_sin_cos(&self) -> (f64, f64) {
+        thread_local! {
+            /// (σ's bits, sin σ, cos σ) of the last call.
+            static LAST: std::cell::Cell<(u64, f64, f64)> =
+                const { std::cell::Cell::new((0, 0.0, 1.0)) };
+        }
+        let bits = self.sigma.to_bits();
+        LAST.with(|last| {
+            let (b, s, c) = last.get();
+            if b == bits {
+                return (s, c);
+            }
+            let (s, c) = self.sigma.sin_cos();
+            last.set((bits, s, c));
+            (s, c)
+        })
+    }
+
     /// The tube mouth o_C + tube_length (cos σ, sin σ) in B, m.
     pub fn tube_mouth(&self) -> [f64; 2] {
-        let (ss, cs) = self.sigma.sin_cos();
+        let (ss, cs) = self.sigma_sin_cos();
         [
             self.x_sp + self.tube_length * cs,
             self.y_sp + self.tube_length * ss,
