@@ -142,9 +142,6 @@ impl StepEnds {
     /// The stationary times inside (ta, tb) of η̇ and of y_u, in that order: those of
     /// [`stationary_times`] for each.
     pub fn stationary(&self, ta: f64, tb: f64) -> [Option<f64>; 4] {
-        if !(tb > ta) {
-            return [None; 4];
-        }
         self.times.map(|t| t.filter(|t| *t > ta && *t < tb))
     }
 }
