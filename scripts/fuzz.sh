@@ -4,6 +4,8 @@
 # out-of-memory, and on any reproducer under fuzz/regressions/<target>/ that still fails.
 #
 #   scripts/fuzz.sh [SECONDS] [TARGET...]     # SECONDS per target, default 25; all targets
+#   scripts/fuzz.sh --build [TARGET...]       # only build them (scripts/test.sh does this
+#                                             # in the background, then fuzzes)
 #
 # Environment: FUZZ_TIMEOUT (s per input, default 10), FUZZ_RSS_MB (default 2048).
 # One process per target, one after the other (2-core machines).
@@ -17,8 +19,15 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-secs=${1:-25}
-shift || true
+build_only=0
+if [ "${1:-}" = "--build" ]; then
+  build_only=1
+  shift
+  secs=0
+else
+  secs=${1:-25}
+  shift || true
+fi
 timeout_s=${FUZZ_TIMEOUT:-10}
 rss_mb=${FUZZ_RSS_MB:-2048}
 triple=$(rustc -vV | sed -n 's/^host: //p')
@@ -42,6 +51,7 @@ RUSTC_BOOTSTRAP=1 RUSTFLAGS="$flags${RUSTFLAGS:+ $RUSTFLAGS}" \
   --release --config 'profile.release.debug="line-tables-only"' \
   $(for t in $targets; do printf -- '--bin %s ' "$t"; done)
 echo "fuzz: build took $(( $(date +%s) - t0 )) s"
+[ "$build_only" -eq 1 ] && exit 0
 bindir=fuzz/target/$triple/release
 
 export ASAN_OPTIONS="detect_odr_violation=0${ASAN_OPTIONS:+:$ASAN_OPTIONS}"

@@ -5,6 +5,16 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
+# The fuzz targets' build (ASan + coverage, its own target directory fuzz/target) starts
+# now in the background at the lowest priority: it takes the cycles the steps below leave
+# idle (single-threaded link-time optimisation, the Python suites), and the reliability
+# jobs at the end wait for it. Its output is shown if it fails.
+fuzz_log="$(mktemp)"
+set -m # the build gets its own process group, so that an early exit stops all of it
+nice -n 19 scripts/fuzz.sh --build >"$fuzz_log" 2>&1 &
+fuzz_build=$!
+set +m
+trap 'kill -- -"$fuzz_build" 2>/dev/null || true; rm -f "$fuzz_log"' EXIT
 cargo fmt --all -- --check
 cargo clippy --workspace --all-targets -q -- -D warnings
 .venv/bin/ruff check .
@@ -17,6 +27,12 @@ cargo run -q --release -p fmu-build -- --osp
 cargo build -q --release -p fmu-check -p hydro-fit -p uuv-tmv --bins
 cargo test --workspace --profile release-test
 .venv/bin/python -m pytest -q tests/python
+if ! wait "$fuzz_build"; then
+  cat "$fuzz_log" >&2
+  echo "test: building the fuzz targets failed" >&2
+  exit 1
+fi
+sed -n 's/^/test: /p' "$fuzz_log"
 # The short, bounded reliability jobs: memcheck (C host under valgrind, load/unload
 # cycles), every fuzz target for 10 s, a 10^5-step soak (docs/reliability.md).
 FMU=target/fmu/UuvTmvSeparation.fmu RELIABILITY_FUZZ_SECONDS=10 scripts/reliability.sh
