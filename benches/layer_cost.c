@@ -35,7 +35,11 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#if __has_include(<valgrind/callgrind.h>)
 #include <valgrind/callgrind.h>
+#else /* built without valgrind's headers: timing only */
+#define CALLGRIND_TOGGLE_COLLECT
+#endif
 
 /* The best (least) time of one repeat's step loop, ns; printed per step. */
 static double best_ns = 1e300;

@@ -14,6 +14,11 @@ over the paper's 830-step scenario at 1 ms; each figure is the best of the repea
 * triple: setReal(f_sep) + doStep + getReal(the continuous outputs), inputs constant
   but for the pulse (the trivial FMU reads as many values).
 
+Then FMI 3.0 beside FMI 2.0 (issue #15): the same binary's fmi3DoStep and fmi2DoStep
+through FMPy and through the bare ctypes functions, interleaved; and in a C host
+(benches/layer_cost.c, built here with gcc: the FMU's whole step path with no Python
+around it), the two ABIs' processes alternating, each the best of its repeats.
+
 Then the native figures of `target/release/examples/step_cost` (the plant's advance
 without FMI, per step and in RHS evaluations), if it is built
 (`cargo build --release --example step_cost`).
@@ -126,7 +131,42 @@ def main():
             p, t = results[mode]
             print(f"  {label:<40} plant {p:7.2f} µs   trivial {t:7.2f} µs   ratio {p / t:5.2f}  {targets[mode]}")
         fmi3_beside_fmi2(plant, pvr, T, M, n, k0, k1, args.repeat)
+        c_host_fmi3_beside_fmi2(d, args.repeat)
     native()
+
+
+def c_host_fmi3_beside_fmi2(out_dir, repeat, rounds=5):
+    """fmi3DoStep beside fmi2DoStep in a C host (benches/layer_cost.c): the plant FMU's
+    binary from DEFAULT_FMU, plain (doStep alone) and closed loop (setFloat64/setReal of
+    M_elev + doStep), FMI 3.0 without event mode; the two ABIs' processes alternate
+    `rounds` times, each runs the 830-step scenario `repeat` times and reports its best
+    loop; the best of the rounds is printed."""
+    host = os.path.join(out_dir, "layer_cost")
+    subprocess.run(["gcc", "-O2", "-o", host, os.path.join(ROOT, "benches", "layer_cost.c"), "-ldl"], check=True)
+    d = extract(DEFAULT_FMU)
+    lib = os.path.join(d, "binaries", "linux64", "UuvTmvSeparation.so")
+    md = {
+        2: os.path.join(d, "modelDescription.xml"),
+        3: os.path.join(ROOT, "modelDescription", "fmi3", "UuvTmvSeparation.xml"),
+    }
+    best = {}
+    for _ in range(rounds):
+        for mode in ("plain", "closed"):
+            for abi in (2, 3):
+                name = mode + ("3" if abi == 3 else "")
+                out = subprocess.run(
+                    [host, lib, md[abi], name, str(repeat), os.path.join(d, "resources")],
+                    check=True,
+                    capture_output=True,
+                    text=True,
+                ).stdout
+                ns = float(out.split("best ")[1].split(" ns")[0])
+                best[name] = min(best.get(name, ns), ns)
+    print(f"  in a C host (benches/layer_cost.c, best of {rounds} x {repeat} runs; {load()}):")
+    for mode in ("plain", "closed"):
+        a, b = best[mode], best[mode + "3"]
+        label = "doStep" if mode == "plain" else "setReal/setFloat64(M_elev) + doStep"
+        print(f"    {label:<36} fmi2 {a / 1000:6.3f} µs   fmi3 {b / 1000:6.3f} µs   ratio {b / a:5.2f} (target <= 1)")
 
 
 def fmi3_beside_fmi2(plant2, pvr, T, M, n, k0, k1, repeat):

@@ -514,7 +514,10 @@ fn closed_loop_short_steps_are_low_order_and_events_stay_accurate() {
     let (reference, (t_ref, _, _)) = run(p.rtol * 1e-3);
     let c = closed.controller();
     let per_step = c.n_rhs as f64 / 830.0;
-    assert!(per_step < 5.5, "{per_step} RHS evaluations per step");
+    // Bogacki–Shampine's 3 evaluations per step (and Dormand–Prince 5(4)'s 6 where it
+    // is rejected, the events): the restart's derivative at the new M_elev is the last
+    // step's end derivative plus the moment's response, not an evaluation (4.91 with one).
+    assert!(per_step < 4.2, "{per_step} RHS evaluations per step");
     assert!(
         c.n_bs3 + c.n_dp5 >= 820,
         "{} + {} low-order steps",
@@ -535,6 +538,75 @@ fn closed_loop_short_steps_are_low_order_and_events_stay_accurate() {
             (a - b).abs() <= 1e-9 * b.abs() + 1e-12,
             "{name}: {a} vs {b}"
         );
+    }
+}
+
+/// The elevator moment enters the right-hand side linearly: rhs with M_elev + ΔM equals
+/// rhs with M_elev plus `moment_response`, to rounding, in every phase the closed loop
+/// passes through (stowed and locked, sliding in the tube, separated), with the default
+/// plant (no added mass, as in the paper) and with added mass on both bodies, the tank
+/// taking water from 0.4 s on. The closed loop's restart relies on it (`Plant`'s kept
+/// end derivative).
+#[test]
+fn the_elevator_moments_response_is_the_difference_of_two_evaluations() {
+    use uuv_tmv::physics::hybrid::{moment_response, rhs};
+    let added = Params {
+        X_udot: -40.0,
+        Z_wdot: -350.0,
+        Z_qdot: 12.0,
+        M_qdot: -60.0,
+        tmv_added_mass: true,
+        ..Params::default()
+    };
+    for p in [Params::default(), added] {
+        let base = trim_at(&p, p.eta0).unwrap().inputs();
+        let mut plant = Plant::new(p.clone()).unwrap();
+        let mut phases = Vec::new();
+        for k in 0..830u32 {
+            let u = Inputs {
+                f_sep: if (300..360).contains(&k) {
+                    145_600.0
+                } else {
+                    0.0
+                },
+                M_elev: base.M_elev + if k % 2 == 0 { 5.0 } else { -5.0 },
+                q_ballast: if k > 400 { 2.0 } else { 0.0 },
+                ..base
+            };
+            plant.set_inputs(u).unwrap();
+            plant.advance(f64::from(k + 1) * 1e-3).unwrap();
+            let (mode, y) = (plant.mode(), *plant.state());
+            if !phases.contains(&mode.phase) {
+                phases.push(mode.phase);
+            }
+            for dm in [7.5, -300.0, 1e4] {
+                let (mut f, mut g) = ([0.0; N_STATE], [0.0; N_STATE]);
+                rhs(&p, &mode, &u, &y, &mut f);
+                let v = Inputs {
+                    M_elev: u.M_elev + dm,
+                    ..u
+                };
+                rhs(&p, &mode, &v, &y, &mut g);
+                let d = moment_response(&p, &mode, &u, &y, dm);
+                for i in 0..N_STATE {
+                    let want = g[i] - f[i];
+                    let got = match i {
+                        ix::VX => d[0],
+                        ix::VY => d[1],
+                        ix::ETAD => d[2],
+                        ix::SD => d[3],
+                        _ => 0.0,
+                    };
+                    let scale = 1e-12 * (1.0 + f[i].abs() + g[i].abs());
+                    assert!(
+                        (got - want).abs() <= scale,
+                        "k {k}, {:?}, component {i}: {got} vs {want}",
+                        mode.phase
+                    );
+                }
+            }
+        }
+        assert_eq!(phases.len(), 3, "{phases:?}");
     }
 }
 

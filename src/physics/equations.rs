@@ -570,30 +570,12 @@ pub fn separated_rhs(p: &Params, y: &State, u: &Inputs, tmv_free: bool, dy: &mut
         l.uuv.force[0] += vt[0];
         l.uuv.force[1] += vt[1];
     }
-    if added.is_zero() && !with_tank {
-        dy[ix::VX] = l.uuv.force[0] / p.m_u;
-        dy[ix::VY] = l.uuv.force[1] / p.m_u;
-        dy[ix::ETAD] = l.uuv.moment / p.J_u;
-    } else {
-        let a = added.matrix_a(l.pitch_sc[0]);
-        let mut mm = Matrix3::from_fn(|i, j| {
-            a[i][j]
-                + if i == j {
-                    [p.m_u, p.m_u, p.J_u][i]
-                } else {
-                    0.0
-                }
-        });
-        tank.add_mass(&mut mm);
-        let f = Vector3::new(l.uuv.force[0], l.uuv.force[1], l.uuv.moment);
-        let qdd = mm
-            .try_inverse()
-            .map(|inv| inv * f)
-            .unwrap_or_else(|| Vector3::repeat(f64::NAN));
-        dy[ix::VX] = qdd[0];
-        dy[ix::VY] = qdd[1];
-        dy[ix::ETAD] = qdd[2];
-    }
+    let with = with_tank.then_some(&tank);
+    let load = [l.uuv.force[0], l.uuv.force[1], l.uuv.moment];
+    let qdd = uuv_alone_accelerations(p, &added, l.pitch_sc[0], with, load);
+    dy[ix::VX] = qdd[0];
+    dy[ix::VY] = qdd[1];
+    dy[ix::ETAD] = qdd[2];
     if tmv_free {
         let g = if p.hydrostatics_enabled { p.g } else { 0.0 };
         dy[ix::XT] = y[ix::VXT];
@@ -634,6 +616,39 @@ pub fn separated_rhs(p: &Params, y: &State, u: &Inputs, tmv_free: bool, dy: &mut
             dy[ix::QT] = qdd[2];
         }
     }
+}
+
+/// The separated UUV's accelerations (ẍ, ÿ, η̈) under the load (F_x, F_y, M) (N, N, N m;
+/// A, about its CoM, velocity terms included): (diag(m_u, m_u, J_u) + A(η) + the tank's
+/// block) q̈_u = load, with (sin η, cos η) = `eta_sc` and the tank when it takes part
+/// (`tank`); without added mass or tank, the diagonal divides. A singular matrix yields NaN.
+pub fn uuv_alone_accelerations(
+    p: &Params,
+    added: &AddedMass,
+    eta_sc: (f64, f64),
+    tank: Option<&Tank>,
+    load: [f64; 3],
+) -> [f64; 3] {
+    if added.is_zero() && tank.is_none() {
+        return [load[0] / p.m_u, load[1] / p.m_u, load[2] / p.J_u];
+    }
+    let a = added.matrix_a(eta_sc);
+    let mut mm = Matrix3::from_fn(|i, j| {
+        a[i][j]
+            + if i == j {
+                [p.m_u, p.m_u, p.J_u][i]
+            } else {
+                0.0
+            }
+    });
+    if let Some(tank) = tank {
+        tank.add_mass(&mut mm);
+    }
+    let qdd = mm
+        .try_inverse()
+        .map(|inv| inv * Vector3::from(load))
+        .unwrap_or_else(|| Vector3::repeat(f64::NAN));
+    [qdd[0], qdd[1], qdd[2]]
 }
 
 /// Total kinetic energy of the two bodies and the tank's water in the coupled

@@ -11,10 +11,12 @@
 //! clip the flow, so the right-hand side is smooth between events. The driver that
 //! integrates between events and locates them is [`super::plant`].
 
+use nalgebra::Vector4;
 use serde::{Deserialize, Serialize};
 
 use super::equations::{
-    coupled_rhs, ix, separated_rhs, Coupled, Slide, State, TubeKinematics, N_STATE,
+    coupled_accelerations, coupled_rhs, ix, separated_rhs, uuv_alone_accelerations, Coupled, Slide,
+    State, Tank, TubeKinematics, N_STATE,
 };
 use super::frames::{dot, omega_cross, rotate};
 use super::loads::{AddedMass, Inputs};
@@ -130,6 +132,31 @@ pub fn rhs(p: &Params, mode: &Mode, u: &Inputs, y: &State, dy: &mut State) -> f6
             0.0
         }
         _ => coupled_rhs(p, y, mode.slide(), u, dy),
+    }
+}
+
+/// How dy/dt at the state `y` changes when only the elevator moment changes, by `dm`
+/// (N m): (Δẍ, Δÿ, Δη̈, Δs̈) in m/s², m/s², rad/s², m/s², the other components unchanged.
+/// The moment is a generalised force on η alone and nothing else in the right-hand side
+/// depends on it, so Δq̈ = M(q)⁻¹ (0, 0, ΔM, 0) with the mode's mass matrix: the coupled
+/// M(q) (locked: rows x, y, η, s̈ = 0; [`coupled_accelerations`]), or the separated UUV's
+/// own with its added mass and tank ([`uuv_alone_accelerations`]). So
+/// `rhs(u with M_elev + dm) = rhs(u) + this` up to rounding.
+pub fn moment_response(p: &Params, mode: &Mode, u: &Inputs, y: &State, dm: f64) -> [f64; 4] {
+    match mode.phase {
+        Phase::Separated => {
+            let eta_sc = y[ix::ETA].sin_cos();
+            let tank = Tank::at_pitch(p, y, eta_sc);
+            let with = tank.active(mode.ballast_flow(p, u)).then_some(&tank);
+            let [a, b, c] =
+                uuv_alone_accelerations(p, &AddedMass::of(p), eta_sc, with, [0.0, 0.0, dm]);
+            [a, b, c, 0.0]
+        }
+        _ => {
+            let kin = Coupled::new(p, y);
+            let dq = Vector4::new(0.0, 0.0, dm, 0.0);
+            coupled_accelerations(p, &kin, &dq, mode.slide()).qdd
+        }
     }
 }
 

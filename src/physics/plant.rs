@@ -11,7 +11,9 @@ use thiserror::Error;
 
 use super::equations::{ix, State, Tank, N_STATE};
 use super::extrema::StepEnds;
-use super::hybrid::{rhs, Event, EventKind, Hybrid, Metrics, Mode, Phase, MAX_WATCH};
+use super::hybrid::{
+    moment_response, rhs, Event, EventKind, Hybrid, Metrics, Mode, Phase, MAX_WATCH,
+};
 use super::integrator::{step_into, Controller, Dense, IntegrationError, Step};
 use super::loads::Inputs;
 use super::params::{ParamError, Params, ValidityAction};
@@ -99,6 +101,44 @@ struct Lookahead {
     ends: StepEnds,
 }
 
+/// f(t, y) at the plant's present time and state with the inputs and mode it was
+/// evaluated at: the end derivative of the last advance's last step, which a low-order
+/// step has evaluated anyway ([`Step::f1_if_known`]). When the next advance brings inputs
+/// that differ from these in the elevator moment alone (a pitch controller in the loop),
+/// its first derivative is this one plus the moment's response
+/// ([`moment_response`]: the moment enters the right-hand side linearly), and the restart
+/// evaluates no loads.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+struct EndDerivative {
+    t: f64,
+    mode: Mode,
+    inputs: Inputs,
+    f: State,
+}
+
+impl EndDerivative {
+    /// f(t, y) with the inputs `u` into `f`, if this derivative serves it (same time and
+    /// mode, inputs that differ at most in the elevator moment); whether it did.
+    fn serve(&self, p: &Params, t: f64, mode: &Mode, y: &State, u: &Inputs, f: &mut State) -> bool {
+        let same_but_moment = Inputs {
+            M_elev: u.M_elev,
+            ..self.inputs
+        } == *u;
+        if self.t != t || self.mode != *mode || !same_but_moment {
+            return false;
+        }
+        *f = self.f;
+        let dm = u.M_elev - self.inputs.M_elev;
+        if dm != 0.0 {
+            let d = moment_response(p, mode, u, y, dm);
+            for (i, di) in [ix::VX, ix::VY, ix::ETAD, ix::SD].into_iter().zip(d) {
+                f[i] += di;
+            }
+        }
+        true
+    }
+}
+
 /// What an advance may change, kept to put the plant back when it fails: all of it but
 /// the parameters and the inputs, which an advance does not change.
 struct Undo {
@@ -139,6 +179,8 @@ pub struct Plant {
     last_inputs: Option<Inputs>,
     /// How many advances in a row began with inputs that differ from the last advance's.
     input_change_streak: u32,
+    /// f(t, y) at the present (t, y), when the last advance's last step left it.
+    end_derivative: Option<EndDerivative>,
     /// Storage for the integrator's step, reused by every advance: not part of the
     /// plant's state (not compared, copied or serialized).
     #[serde(skip)]
@@ -176,9 +218,11 @@ impl std::fmt::Debug for StepBuf {
 /// stop at the communication point instead of running past it: the look-ahead step and
 /// its dense output would be thrown away at the next change. Such a step is far shorter
 /// than the natural one and is taken by a low-order pair where its error allows
-/// ([`super::integrator`]): the fresh derivative at the new inputs and 3 evaluations for
-/// Bogacki–Shampine 3(2), 6 for Dormand–Prince 5(4), or 11 for Dormand–Prince 8(5,3),
-/// whose end derivative is then left unevaluated (see [`Step::f1`]). One change (a pulse edge)
+/// ([`super::integrator`]): 3 evaluations for Bogacki–Shampine 3(2), 6 for
+/// Dormand–Prince 5(4), or 11 for Dormand–Prince 8(5,3), whose end derivative is then
+/// left unevaluated (see [`Step::f1`]), after the derivative at the new inputs: the last
+/// step's end derivative plus the moment's response when only M_elev changed
+/// ([`EndDerivative`]), else one evaluation. One change (a pulse edge)
 /// or two in a row (both edges of a pulse shorter than a communication interval) keep
 /// the natural steps.
 pub const CLOSED_LOOP_STREAK: u32 = 3;
@@ -196,6 +240,7 @@ impl Plant {
             lookahead: None,
             last_inputs: None,
             input_change_streak: 0,
+            end_derivative: None,
             step_buf: StepBuf::default(),
         };
         plant.observe_start();
@@ -206,6 +251,7 @@ impl Plant {
     pub fn set_time(&mut self, t0: f64) {
         self.h.t = t0;
         self.lookahead = None;
+        self.end_derivative = None;
         self.observe_start();
     }
 
@@ -433,6 +479,7 @@ impl Plant {
                 }
                 self.last_inputs = Some(self.inputs);
                 self.input_change_streak = 0;
+                self.end_derivative = None;
                 return Ok(false);
             }
         }
@@ -527,6 +574,8 @@ impl Plant {
         }
         let mut f0 = [0.0; N_STATE];
         let mut fresh = true;
+        // The end derivative this advance leaves (set only by a step that ends it).
+        let mut end: Option<State> = None;
         // The step's storage, kept in the plant (a `Step` is about 2 KB).
         let st = &mut self.step_buf.0;
         while self.h.t < t_end && !(stop_at_event && events.len() > at_start) {
@@ -572,14 +621,17 @@ impl Plant {
                 });
             }
             if fresh {
-                rhs(
-                    &self.h.params,
-                    &self.h.mode,
-                    &self.inputs,
-                    &self.h.y,
-                    &mut f0,
-                );
-                self.ctl.n_rhs += 1;
+                // The last advance's end derivative, where it serves (at the advance's
+                // start, new elevator moment only); else an evaluation.
+                let (p, mode, y, u) = (&self.h.params, &self.h.mode, &self.h.y, &self.inputs);
+                let served = self
+                    .end_derivative
+                    .as_ref()
+                    .is_some_and(|d| d.serve(p, self.h.t, mode, y, u, &mut f0));
+                if !served {
+                    rhs(p, mode, u, y, &mut f0);
+                    self.ctl.n_rhs += 1;
+                }
                 fresh = false;
             }
             // The right-hand side borrows the parameters in place (a fresh closure at each
@@ -638,12 +690,15 @@ impl Plant {
                 // f(t1, y1) and its dense output (the interpolant of what it computed)
                 // for nothing.
                 let ta = self.h.t;
+                let released = self.h.metrics.t_release.is_finite();
                 let candidate = match st.f1_if_known() {
                     Some(f1) => Some(*f1),
                     None if event.is_none() && t_valid == t_end => None,
                     None => Some(st.f1(&mut self.ctl, f!())),
                 };
+                // (Extrema are tracked from the release on: before it, no ends are built.)
                 let times = match candidate {
+                    _ if !released => None,
                     Some(f1) => {
                         let ends = StepEnds::new(st.t0, st.h, &st.y0, &f0, &st.y1, &f1);
                         Self::stationary(&self.h, &ends, ta, t_valid)
@@ -680,7 +735,11 @@ impl Plant {
                         fresh = true;
                     }
                     None if t_valid < t_end => f0 = st.f1(&mut self.ctl, f!()),
-                    None => {}
+                    None => {
+                        // The advance ends here: keep the end derivative if the step
+                        // has it, for the next advance.
+                        end = st.f1_if_known().copied();
+                    }
                 }
                 self.h.sync_tmv_body();
                 Self::observe_in(&mut self.h, &self.inputs)?;
@@ -703,6 +762,14 @@ impl Plant {
                 });
             }
         }
+        // Only a successful advance gets here: a failed one leaves the kept derivative as
+        // it was, valid for the state the plant is put back to.
+        self.end_derivative = end.map(|f| EndDerivative {
+            t: self.h.t,
+            mode: self.h.mode,
+            inputs: self.inputs,
+            f,
+        });
         Ok(())
     }
 
@@ -826,6 +893,18 @@ impl Plant {
                 && la.mode == self.h.mode;
             if !fine {
                 return Err("the look-ahead step is not consistent with the state".into());
+            }
+        }
+        if let Some(d) = &self.end_derivative {
+            let inputs_ok = Inputs::FIELDS
+                .iter()
+                .all(|f| f.check((f.get)(&d.inputs)).is_ok());
+            if !(d.t == self.h.t
+                && d.mode == self.h.mode
+                && inputs_ok
+                && d.f.iter().all(|v| ok(*v)))
+            {
+                return Err("the kept end derivative is not consistent with the state".into());
             }
         }
         Ok(())

@@ -833,7 +833,7 @@ impl Separation {
 
 impl Model for Separation {
     type State = Stage;
-    const STATE_VERSION: u32 = 7;
+    const STATE_VERSION: u32 = 8;
 
     fn info() -> ModelInfo {
         ModelInfo {
