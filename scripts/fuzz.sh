@@ -7,8 +7,8 @@
 #   scripts/fuzz.sh --build [TARGET...]       # only build them (scripts/test.sh does this
 #                                             # in the background, then fuzzes)
 #
-# Environment: FUZZ_TIMEOUT (s per input, default 10), FUZZ_RSS_MB (default 2048).
-# One process per target, one after the other (2-core machines).
+# Environment: FUZZ_TIMEOUT (s per input, default 10), FUZZ_RSS_MB (default 2048),
+# FUZZ_JOBS (targets fuzzed at a time, default the number of cores).
 #
 # The build is what `cargo fuzz build` does (cargo-fuzz 0.13.2 defaults: ASan, sancov
 # inline-8bit-counters + pc-table + trace-compares, debug assertions, --cfg fuzzing,
@@ -55,20 +55,21 @@ echo "fuzz: build took $(( $(date +%s) - t0 )) s"
 bindir=fuzz/target/$triple/release
 
 export ASAN_OPTIONS="detect_odr_violation=0${ASAN_OPTIONS:+:$ASAN_OPTIONS}"
-passed=0
-failed=0
 mkdir -p fuzz/work fuzz/artifacts
-for t in $targets; do
-  bin=$bindir/$t
-  log=fuzz/work/$t.log
+
+# fuzz_one TARGET: replay its reproducers, then fuzz it; prints its lines, returns 1 on
+# a failure.
+fuzz_one() {
+  local t=$1
+  local bin=$bindir/$t
+  local log=fuzz/work/$t.log
   # 1. Known reproducers: each input once. They stay failing until the library is fixed.
   if compgen -G "fuzz/regressions/$t/*" >/dev/null; then
     if ! "$bin" -runs=1 -timeout="$timeout_s" -rss_limit_mb="$rss_mb" fuzz/regressions/"$t"/* \
         >"$log.regressions" 2>&1; then
       echo "fuzz: $t: FAILED on a reproducer in fuzz/regressions/$t/ (log: $log.regressions)"
       grep -m3 -E "panicked at|ERROR: libFuzzer|Running: " "$log.regressions" | sed 's/^/    /' || true
-      failed=$((failed + 1))
-      continue
+      return 1
     fi
   fi
   # 2. Fuzz from the committed seeds (read-only) into a scratch corpus.
@@ -78,13 +79,36 @@ for t in $targets; do
       fuzz/work/"$t" fuzz/corpus/"$t" >"$log" 2>&1; then
     stats=$(grep -E '^#[0-9]+[[:space:]]+DONE' "$log" | tail -1 | sed 's/^#\([0-9]*\)[[:space:]]*DONE/\1 runs,/')
     echo "fuzz: $t: ok in ${secs}s: $stats"
-    passed=$((passed + 1))
   else
     echo "fuzz: $t: FAILED (log: $log)"
     grep -m5 -E "panicked at|ERROR: |SUMMARY: |Test unit written to" "$log" | sed 's/^/    /' || true
     echo "    reproduce: $bin <artifact>; minimise: $bin -minimize_crash=1 -runs=10000 <artifact>"
+    return 1
+  fi
+}
+
+# FUZZ_JOBS targets at a time (default: the number of cores; libFuzzer runs one thread
+# per process), each with its own SECONDS; their lines are printed in target order.
+jobs_max=${FUZZ_JOBS:-$(nproc)}
+pids=()
+for t in $targets; do
+  while [ "$(jobs -rp | wc -l)" -ge "$jobs_max" ]; do
+    wait -n || true
+  done
+  fuzz_one "$t" >fuzz/work/"$t".result 2>&1 &
+  pids+=("$!")
+done
+passed=0
+failed=0
+i=0
+for t in $targets; do
+  if wait "${pids[$i]}"; then
+    passed=$((passed + 1))
+  else
     failed=$((failed + 1))
   fi
+  cat fuzz/work/"$t".result
+  i=$((i + 1))
 done
 echo "fuzz: $passed passed, $failed failed"
 [ "$failed" -eq 0 ]
