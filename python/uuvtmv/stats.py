@@ -300,12 +300,14 @@ def summary_text(s: dict[str, Any], manifest: dict[str, Any]) -> str:
 
 
 def sobol_indices(
-    t: pa.Table, factors: Sequence[str], metrics: Iterable[str], resamples: int = 1000, seed: int = 0
+    t: pa.Table, factors: Sequence[str], metrics: Iterable[str], resamples: int = 1000, seed: int = 1
 ) -> dict[str, Any]:
     """First- and total-order Sobol indices of each metric over `factors`, from results `t`
     of a sobol design (rows in case order, Saltelli's layout: N (k + 2) rows), by SALib's
     estimators (Saltelli 2010 for S1, Jansen for ST), with 95% confidence half-widths from
-    `resamples` bootstrap resamples (1.96 times the bootstrap standard deviation).
+    `resamples` bootstrap resamples (1.96 times the bootstrap standard deviation), drawn
+    from `seed`, so the same results give the same intervals. SALib seeds only a nonzero
+    seed (0 leaves the resamples to numpy's global generator), so 0 is refused.
 
     S1_i = Var(E[Y | X_i]) / Var(Y),  ST_i = E[Var(Y | X_~i)] / Var(Y).
 
@@ -313,6 +315,8 @@ def sobol_indices(
     no indices (the estimators need every row): its entry says why."""
     from SALib.analyze import sobol
 
+    if seed == 0:
+        raise ValueError("sobol_indices: seed 0 would leave SALib's bootstrap unseeded; use a nonzero seed")
     k = len(factors)
     problem = {"num_vars": k, "names": list(factors), "bounds": [[0.0, 1.0]] * k}
     ok = ok_mask(t)

@@ -94,6 +94,24 @@ def test_ishigami_indices_match_the_analytic_ones(tmp_path):
     assert json.loads((tmp_path / "summary.json").read_text())["sobol"]["y"]["ST"]["x1"] == got["ST"]["x1"]
 
 
+def test_the_confidence_intervals_are_reproducible():
+    """The bootstrap is seeded: the same results give the same intervals, call after call
+    and whatever numpy's global generator did in between (SALib seeds only a nonzero seed)."""
+    from uuvtmv.stats import sobol_indices
+
+    plan = make_plan(load_study(ISHIGAMI.format(n=256), ishigami_info(), text=True))
+    x1, x2, x3 = (plan.design[k] for k in ("x1", "x2", "x3"))
+    t = table_of(plan, np.sin(x1) + 7.0 * np.sin(x2) ** 2 + 0.1 * x3**4 * np.sin(x1))
+    a = sobol_indices(t, ["x1", "x2", "x3"], ["y"], resamples=200)
+    np.random.seed(12345)
+    np.random.random(1000)
+    b = sobol_indices(t, ["x1", "x2", "x3"], ["y"], resamples=200)
+    assert a == b
+    assert a["y"]["S1_conf"]["x2"] > 0
+    with pytest.raises(ValueError, match="seed 0"):
+        sobol_indices(t, ["x1", "x2", "x3"], ["y"], seed=0)
+
+
 def test_a_sobol_design_needs_a_power_of_two():
     with pytest.raises(StudyError, match="design.cases: a sobol design needs a power of 2"):
         load_study(ISHIGAMI.format(n=100), ishigami_info(), text=True)
