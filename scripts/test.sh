@@ -14,7 +14,7 @@ set -m # the build gets its own process group, so that an early exit stops all o
 nice -n 19 scripts/fuzz.sh --build >"$fuzz_log" 2>&1 &
 fuzz_build=$!
 set +m
-trap 'kill -- -"$fuzz_build" 2>/dev/null || true; rm -f "$fuzz_log"' EXIT
+trap '[ -n "$fuzz_build" ] && kill -- -"$fuzz_build" 2>/dev/null; rm -f "$fuzz_log"' EXIT
 cargo fmt --all -- --check
 cargo clippy --workspace --all-targets -q -- -D warnings
 .venv/bin/ruff check .
@@ -28,10 +28,12 @@ cargo build -q --release -p fmu-check -p hydro-fit -p uuv-tmv --bins
 cargo test --workspace --profile release-test
 .venv/bin/python -m pytest -q tests/python
 if ! wait "$fuzz_build"; then
+  fuzz_build=""
   cat "$fuzz_log" >&2
   echo "test: building the fuzz targets failed" >&2
   exit 1
 fi
+fuzz_build="" # done: nothing left for the exit trap to stop
 sed -n 's/^/test: /p' "$fuzz_log"
 # The short, bounded reliability jobs: memcheck (C host under valgrind, load/unload
 # cycles), every fuzz target for 10 s, a 10^5-step soak (docs/reliability.md).
