@@ -128,77 +128,38 @@ def sweep(
     LocalCluster of `workers` for this sweep, already starting (`uuvtmv sweep` starts it
     before it loads this module); the sweep ends it."""
     try:
-        return _checked(
-            study_path,
-            out,
-            workers=workers,
-            scheduler=scheduler,
-            fmu=fmu,
-            batch=batch,
-            dashboard=dashboard,
-            progress=progress,
-            stop_after=stop_after,
-            order=order,
-            report=report,
-            study=study,
-            study_text=study_text,
-            runner=runner,
-            started=started,
-        )
-    finally:
-        if started is not None:
-            started.close()  # unless run_dask took it over (then this is a no-op)
+        from .driver import DEFAULT_FMU
 
+        fmu = os.path.abspath(fmu or DEFAULT_FMU)
+        if not os.path.exists(fmu):
+            raise SweepError(f"{fmu} is missing: build it with `cargo run --release -p fmu-build`")
+        if dashboard:
+            import importlib.util
 
-def _checked(
-    study_path: str | None,
-    out: str,
-    *,
-    workers: int,
-    scheduler: str | None,
-    fmu: str | None,
-    batch: int | None,
-    dashboard: bool,
-    progress: bool,
-    stop_after: int | None,
-    order: Sequence[int] | None,
-    report: bool,
-    study: Study | None,
-    study_text: str | None,
-    runner: str | None,
-    started: LocalStart | None,
-) -> SweepResult:
-    """`sweep`: its arguments checked, the study loaded, the LocalCluster (if any) started."""
-    from .driver import DEFAULT_FMU
+            if importlib.util.find_spec("bokeh") is None:
+                raise SweepError(
+                    "--dashboard needs bokeh (pip install 'bokeh>=3.1'), which requirements.txt does not pin"
+                )
+        runner = runner or default_runner()
+        if runner not in RUNNERS:
+            raise SweepError(f"unknown runner {runner!r} (one of {', '.join(RUNNERS)})")
+        if runner == "compiled":
+            from .compiled import available
 
-    fmu = os.path.abspath(fmu or DEFAULT_FMU)
-    if not os.path.exists(fmu):
-        raise SweepError(f"{fmu} is missing: build it with `cargo run --release -p fmu-build`")
-    if dashboard:
-        import importlib.util
-
-        if importlib.util.find_spec("bokeh") is None:
-            raise SweepError("--dashboard needs bokeh (pip install 'bokeh>=3.1'), which requirements.txt does not pin")
-    runner = runner or default_runner()
-    if runner not in RUNNERS:
-        raise SweepError(f"unknown runner {runner!r} (one of {', '.join(RUNNERS)})")
-    if runner == "compiled":
-        from .compiled import available
-
-        if not available():
-            raise SweepError(
-                "the compiled runner (uuvtmv_sweep_runner) is not installed: run scripts/setup.sh, or use --runner fmpy"
-            )
-    t_start = time.perf_counter()
-    if study is None:
-        if study_path is None:
-            raise SweepError("give a study file or a Study")
-        study, study_text = read_study(study_path, fmu)
-    # A fresh sweep on a LocalCluster: the cluster starts now (if it has not yet), in the
-    # background, and the workers boot while this process plans the cases and prepares DIR
-    if started is None and wants_local_cluster(out, workers, scheduler):
-        started = LocalStart(workers, dashboard)
-    try:
+            if not available():
+                raise SweepError(
+                    "the compiled runner (uuvtmv_sweep_runner) is not installed: run scripts/setup.sh,"
+                    " or use --runner fmpy"
+                )
+        t_start = time.perf_counter()
+        if study is None:
+            if study_path is None:
+                raise SweepError("give a study file or a Study")
+            study, study_text = read_study(study_path, fmu)
+        # A fresh sweep on a LocalCluster: the cluster starts now (if it has not yet), in the
+        # background, and the workers boot while this process plans the cases and prepares DIR
+        if started is None and wants_local_cluster(out, workers, scheduler):
+            started = LocalStart(workers, dashboard)
         return _sweep(
             study,
             study_text,
