@@ -44,6 +44,21 @@
 /* The best (least) time of one repeat's step loop, ns; printed per step. */
 static double best_ns = 1e300;
 
+/* The reference scenario: 830 steps of 1 ms, f_sep = 145.6 kN from step 300 to 360. */
+#define STEPS 830
+#define PULSE_ON 300
+#define PULSE_OFF 360
+#define PULSE_FORCE 145600.0
+
+/* The pulse at step k: f_sep into *f_sep; whether the pulse has an edge there. */
+static int pulse(int k, double *f_sep) {
+    *f_sep = (k >= PULSE_ON && k < PULSE_OFF) ? PULSE_FORCE : 0.0;
+    return k == PULSE_ON || k == PULSE_OFF;
+}
+
+/* The closed loop's M_elev at step k: its start value `base` +/- 5 N m, alternating. */
+static double moment(int k, double base) { return base + (k % 2 == 0 ? 5.0 : -5.0); }
+
 static double now_ns(void) {
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
@@ -151,11 +166,11 @@ static int run3(void *lib, const char *md, int closed, int repeats, const char *
         double last;
         double t0 = now_ns();
         CALLGRIND_TOGGLE_COLLECT;
-        for (int k = 0; k < 830; k++) {
-            int edge = k == 300 || k == 360;
-            double f_sep = (k >= 300 && k < 360) ? 145600.0 : 0.0;
+        for (int k = 0; k < STEPS; k++) {
+            double f_sep;
+            int edge = pulse(k, &f_sep);
             if (closed) {
-                double v[2] = {f_sep, base + (k % 2 == 0 ? 5.0 : -5.0)};
+                double v[2] = {f_sep, moment(k, base)};
                 CHECK(edge ? fmi3SetFloat64(c, both, 2, v, 2) : fmi3SetFloat64(c, &vr_melev, 1, &v[1], 1));
             } else if (edge) {
                 CHECK(fmi3SetFloat64(c, &vr_fsep, 1, &f_sep, 1));
@@ -211,8 +226,8 @@ int main(int argc, char **argv) {
         int rc = run3(lib, md, closed, repeats, res3, argc > 6 && strcmp(argv[6], "events") == 0,
                       &checksum);
         if (rc == 0)
-            printf("%s: %d x 830 steps, final eta %.17g, best %.1f ns per step\n", argv[3], repeats,
-                   checksum / repeats, best_ns / 830);
+            printf("%s: %d x %d steps, final eta %.17g, best %.1f ns per step\n", argv[3], repeats, STEPS,
+                   checksum / repeats, best_ns / STEPS);
         free(md);
         return rc;
     }
@@ -247,11 +262,11 @@ int main(int argc, char **argv) {
         const unsigned both[2] = {vr_fsep, vr_melev};
         double t0 = now_ns();
         CALLGRIND_TOGGLE_COLLECT;
-        for (int k = 0; k < 830; k++) {
-            int edge = k == 300 || k == 360;
-            double f_sep = (k >= 300 && k < 360) ? 145600.0 : 0.0;
+        for (int k = 0; k < STEPS; k++) {
+            double f_sep;
+            int edge = pulse(k, &f_sep);
             if (closed) {
-                double v[2] = {f_sep, base + (k % 2 == 0 ? 5.0 : -5.0)};
+                double v[2] = {f_sep, moment(k, base)};
                 CHECK(edge ? fmi2SetReal(c, both, 2, v) : fmi2SetReal(c, &vr_melev, 1, &v[1]));
             } else if (edge) {
                 CHECK(fmi2SetReal(c, &vr_fsep, 1, &f_sep));
@@ -269,8 +284,8 @@ int main(int argc, char **argv) {
         checksum += eta;
         fmi2FreeInstance(c);
     }
-    printf("%s: %d x 830 steps, final eta %.17g, best %.1f ns per step\n", argv[3], repeats,
-           checksum / repeats, best_ns / 830);
+    printf("%s: %d x %d steps, final eta %.17g, best %.1f ns per step\n", argv[3], repeats, STEPS,
+           checksum / repeats, best_ns / STEPS);
     free(md);
     return 0;
 }
