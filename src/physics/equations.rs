@@ -192,8 +192,12 @@ impl TubeKinematics {
     /// ρ = R(η)(x_sp + s cos σ, y_sp + s sin σ), e = R(η)(cos σ, sin σ) and
     /// v_t = ṙ_u + η̇ b3 × ρ + ṡ e at the state `y`.
     pub fn new(p: &Params, y: &State) -> Self {
+        Self::with_sigma(p, y, p.sigma_sin_cos())
+    }
+
+    /// [`Self::new`] with (sin σ, cos σ) = `sigma_sc` given.
+    fn with_sigma(p: &Params, y: &State, (ss, cs): (f64, f64)) -> Self {
         let (eta, s) = (y[ix::ETA], y[ix::S]);
-        let (ss, cs) = p.sigma_sin_cos();
         let (se, ce) = eta.sin_cos();
         let rot = |v: Vec2| [ce * v[0] - se * v[1], se * v[0] + ce * v[1]];
         let rho = rot([p.x_sp + s * cs, p.y_sp + s * ss]);
@@ -243,7 +247,7 @@ impl Coupled {
             rho,
             e,
             v_t,
-        } = TubeKinematics::new(p, y);
+        } = TubeKinematics::with_sigma(p, y, (ss, cs));
         Self {
             eta_sc,
             rho,
