@@ -126,50 +126,68 @@ def src(t: pa.Table, factors: Sequence[str], metric: str) -> tuple[dict[str, flo
     return src_all(t, factors, [metric])[metric]
 
 
+def _standardised_fit(Xs: np.ndarray, qr: tuple[np.ndarray, np.ndarray] | None, ys: np.ndarray) -> np.ndarray:
+    """β minimising |ys - Xs β|: from the thin QR factorisation Xs = Q R when it is given
+    (R⁻¹ Qᵀ ys, one triangular solve), or by LAPACK's least squares (the minimum-norm
+    solution) when Xs is rank-deficient (`qr` None)."""
+    if qr is None:
+        return np.linalg.lstsq(Xs, ys, rcond=None)[0]
+    Q, R = qr
+    return np.linalg.solve(R, Q.T @ ys)
+
+
+def _full_rank_qr(Xs: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+    """Thin QR of Xs, or None when a column is (numerically) a combination of the others:
+    |R_ii| <= n eps max|R_jj|, LAPACK's rank test."""
+    Q, R = np.linalg.qr(Xs)
+    d = np.abs(np.diag(R))
+    if d.size == 0 or d.min() <= max(Xs.shape) * np.finfo(float).eps * d.max():
+        return None
+    return Q, R
+
+
 def src_all(
     t: pa.Table,
     factors: Sequence[str],
     metrics: Iterable[str],
     columns: Callable[[str], np.ndarray] | None = None,
-    threads: int | None = None,
 ) -> dict[str, tuple[dict[str, float], float] | None]:
-    """`src` of each of `metrics`, with the factors' columns converted once and their
-    standardised matrix computed once for the metrics finite in every row: the same
-    numbers as metric by metric. `columns`: name -> `numeric(t, name)`, if at hand.
-    The metrics' regressions run side by side on `threads` threads (default: one per
-    core, at most 4): NumPy's array operations and LAPACK's least squares release the
-    GIL, and each metric's numbers are computed as they would be alone."""
+    """`src` of each of `metrics`: the same numbers as metric by metric, with the factors'
+    columns converted once, and for each set of rows (those where the factors and the
+    metric are finite) the standardised factor matrix and its QR factorisation
+    (Householder, as stable as the SVD when X has full rank) computed once, for every
+    metric finite on the same rows. `columns`: name -> `numeric(t, name)`, if at hand."""
     col = columns or (lambda name: numeric(t, name))
-    metrics = list(metrics)
     X_all = np.column_stack([col(f) for f in factors]) if factors else np.empty((t.num_rows, 0))
     x_finite = np.isfinite(X_all).all(axis=1)
-    ys_all = {metric: col(metric) for metric in metrics}  # converted here, not in the threads
-    # the standardised X of every row, for the metrics finite in every row
-    Xs_all = (X_all - X_all.mean(0)) / X_all.std(0) if x_finite.all() and len(X_all) else None
+    # (rows, standardised X on them, its thin QR or None if rank-deficient), by first use
+    fits: list[tuple[np.ndarray, np.ndarray, tuple[np.ndarray, np.ndarray] | None]] = []
+
+    def design(rows: np.ndarray) -> tuple[np.ndarray, tuple[np.ndarray, np.ndarray] | None]:
+        for r, Xs, qr in fits:
+            if np.array_equal(r, rows):
+                return Xs, qr
+        X = X_all if rows.all() else X_all[rows]
+        Xs = (X - X.mean(0)) / X.std(0)
+        qr = _full_rank_qr(Xs)
+        fits.append((rows, Xs, qr))
+        return Xs, qr
 
     def one(metric: str) -> tuple[dict[str, float], float] | None:
-        y = ys_all[metric]
-        m = np.isfinite(y) & x_finite
-        if m.all():
-            X = X_all
-        else:
-            X, y = X_all[m], y[m]
+        y = col(metric)
+        rows = np.isfinite(y) & x_finite
+        if not rows.all():
+            y = y[rows]
         sd = np.std(y) if len(y) >= len(factors) + 2 else 0.0
         if sd == 0:
             return None
-        Xs = Xs_all if X is X_all and Xs_all is not None else (X - X.mean(0)) / X.std(0)
+        Xs, qr = design(rows)
         ys = (y - y.mean()) / sd
-        beta, *_ = np.linalg.lstsq(Xs, ys, rcond=None)
+        beta = _standardised_fit(Xs, qr, ys)
         r2 = 1.0 - np.sum((ys - Xs @ beta) ** 2) / np.sum(ys**2)
         return {f: float(b) for f, b in zip(factors, beta)}, float(r2)
 
-    n = threads if threads is not None else min(4, os.cpu_count() or 1)
-    if n <= 1 or len(metrics) <= 1:
-        return {metric: one(metric) for metric in metrics}
-    from concurrent.futures import ThreadPoolExecutor
-
-    with ThreadPoolExecutor(max_workers=min(n, len(metrics)), thread_name_prefix="uuvtmv-src") as pool:
-        return dict(zip(metrics, pool.map(one, metrics)))
+    return {metric: one(metric) for metric in metrics}
 
 
 def summarize(out: str, t: pa.Table, manifest: dict[str, Any], extra: dict[str, Any] | None = None) -> dict[str, Any]:

@@ -1,0 +1,98 @@
+"""Standardised regression coefficients (`stats.src`, `stats.src_all`), the sensitivity
+ranking of the sweeps' summary and plots/sensitivity.png: checked against an ordinary
+least-squares fit of the raw data (SRC_i = b_i s_i / s_y), on their own rows for a metric
+with non-finite values, and for a rank-deficient factor matrix."""
+
+import numpy as np
+import pyarrow as pa
+import pytest
+from conftest import ROOT  # noqa: F401  (puts python/ on the path)
+
+from uuvtmv.stats import src, src_all
+
+N = 4000
+
+
+def table(seed=5):
+    """Three independent factors of different scales and a few linear-plus-noise metrics."""
+    rng = np.random.default_rng(seed)
+    x1 = rng.uniform(5.0, 40.0, N)  # a depth, m
+    x2 = rng.normal(1.0e5, 2.0e4, N)  # a force, N
+    x3 = rng.uniform(0.01, 0.1, N)  # a duration, s
+    noise = rng.normal(0.0, 0.1, N)
+    lin = 0.3 * x1 - 4.0e-5 * x2 + 20.0 * x3 + noise
+    holes = lin.copy()
+    holes[rng.random(N) < 0.3] = np.nan  # e.g. a time that exists only for some cases
+    return pa.table(
+        {
+            "x1": x1,
+            "x2": x2,
+            "x3": x3,
+            "lin": lin,
+            "holes": holes,
+            "quad": (x1 - 20.0) ** 2 + noise,
+            "same_rows": np.where(np.isnan(holes), np.nan, 2.0 * x3 - x1),
+            "flat": np.full(N, 7.0),
+        }
+    )
+
+
+def ols_src(t, factors, metric):
+    """SRC and R² from ordinary least squares on the raw values with an intercept."""
+    y = t.column(metric).to_numpy()
+    X = np.column_stack([t.column(f).to_numpy() for f in factors])
+    rows = np.isfinite(y)
+    X, y = X[rows], y[rows]
+    A = np.column_stack([np.ones(len(y)), X])
+    b, *_ = np.linalg.lstsq(A, y, rcond=None)
+    r2 = 1.0 - np.sum((y - A @ b) ** 2) / np.sum((y - y.mean()) ** 2)
+    return {f: b[1 + i] * X[:, i].std() / y.std() for i, f in enumerate(factors)}, r2
+
+
+@pytest.mark.parametrize("metric", ["lin", "holes", "quad", "same_rows"])
+def test_the_coefficients_are_those_of_least_squares_on_the_raw_data(metric):
+    t = table()
+    factors = ["x1", "x2", "x3"]
+    got, r2 = src(t, factors, metric)
+    want, want_r2 = ols_src(t, factors, metric)
+    for f in factors:
+        assert got[f] == pytest.approx(want[f], abs=1e-12)
+    assert r2 == pytest.approx(want_r2, abs=1e-12)
+
+
+def test_a_linear_response_is_ranked_by_its_coefficients_times_the_spreads():
+    t = table()
+    s, r2 = src(t, ["x1", "x2", "x3"], "lin")
+    sd = {f: t.column(f).to_numpy().std() for f in ("x1", "x2", "x3")}
+    sy = t.column("lin").to_numpy().std()
+    # the noise is small against the factors' effects (its standard errors on b_i are
+    # below 0.3 %): SRC ≈ b_i s_i / s_y, R² near 1
+    assert s["x1"] == pytest.approx(0.3 * sd["x1"] / sy, rel=0.02)
+    assert s["x2"] == pytest.approx(-4.0e-5 * sd["x2"] / sy, rel=0.02)
+    assert s["x3"] == pytest.approx(20.0 * sd["x3"] / sy, rel=0.02)
+    assert 0.99 < r2 < 1.0
+    assert sorted(s, key=lambda f: -abs(s[f])) == ["x1", "x2", "x3"]
+
+
+def test_all_at_once_gives_the_same_bits_as_one_by_one():
+    t = table()
+    factors = ["x1", "x2", "x3"]
+    metrics = ["lin", "holes", "quad", "same_rows", "flat"]
+    together = src_all(t, factors, metrics)
+    for m in metrics:
+        assert together[m] == src(t, factors, m)
+    assert together["flat"] is None  # a constant metric has no coefficients
+
+
+def test_a_rank_deficient_design_gets_the_minimum_norm_solution():
+    t = table()
+    x1 = t.column("x1").to_numpy()
+    t = t.append_column("x1_again", pa.array(x1 * 2.0 + 1.0))  # collinear with x1
+    s, r2 = src(t, ["x1", "x1_again", "x2"], "lin")
+    # the minimum-norm solution shares x1's coefficient between the two equal columns
+    alone, r2_alone = src(t, ["x1", "x2"], "lin")
+    assert s["x1"] == pytest.approx(alone["x1"] / 2, rel=1e-9)
+    assert s["x1_again"] == pytest.approx(alone["x1"] / 2, rel=1e-9)
+    assert s["x2"] == pytest.approx(alone["x2"], rel=1e-9)
+    assert r2 == pytest.approx(r2_alone, rel=1e-9)
+    assert np.isfinite(list(s.values())).all()
