@@ -266,7 +266,114 @@ def _check_value(v, target: Target | None, key):
 # ---------------------------------------------------------------- factors
 
 _ND = NormalDist()
-_inv = np.vectorize(_ND.inv_cdf, otypes=[float])
+
+# Wichura's AS241 (Applied Statistics 37 (3), 477-484, 1988): the standard normal's
+# inverse CDF as rational functions in r, highest power first, for the centre
+# (|p - 1/2| <= 0.425), the near tail (r = sqrt(-log(min(p, 1 - p))) <= 5) and the far one
+_AS241 = {
+    "centre": (
+        (
+            2.5090809287301226727e3,
+            3.3430575583588128105e4,
+            6.7265770927008700853e4,
+            4.5921953931549871457e4,
+            1.3731693765509461125e4,
+            1.9715909503065514427e3,
+            1.3314166789178437745e2,
+            3.3871328727963666080e0,
+        ),
+        (
+            5.2264952788528545610e3,
+            2.8729085735721942674e4,
+            3.9307895800092710610e4,
+            2.1213794301586595867e4,
+            5.3941960214247511077e3,
+            6.8718700749205790830e2,
+            4.2313330701600911252e1,
+            1.0,
+        ),
+    ),
+    "near": (
+        (
+            7.7454501427834140764e-4,
+            2.2723844989269184583e-2,
+            2.4178072517745061177e-1,
+            1.2704582524523683826e0,
+            3.6478483247632046050e0,
+            5.7694972214606914055e0,
+            4.6303378461565452959e0,
+            1.4234371107496835773e0,
+        ),
+        (
+            1.0507500716444168432e-9,
+            5.4759380849953449460e-4,
+            1.5198666563616457197e-2,
+            1.4810397642748007459e-1,
+            6.8976733498510000455e-1,
+            1.6763848301838038494e0,
+            2.0531916266377588219e0,
+            1.0,
+        ),
+    ),
+    "far": (
+        (
+            2.0103343992922881327e-7,
+            2.7115555687434875782e-5,
+            1.2426609473880784386e-3,
+            2.6532189526576123093e-2,
+            2.9656057182850489123e-1,
+            1.7848265399172913358e0,
+            5.4637849111641143699e0,
+            6.6579046435011037772e0,
+        ),
+        (
+            2.0442631033899397856e-15,
+            1.4215117583164458887e-7,
+            1.8463183175100546818e-5,
+            7.8686913114561325910e-4,
+            1.4875361290850614853e-2,
+            1.3692988092273580531e-1,
+            5.9983220655588793769e-1,
+            1.0,
+        ),
+    ),
+}
+
+
+def _horner(coefs: tuple[float, ...], r: np.ndarray) -> np.ndarray:
+    out = np.full_like(r, coefs[0])
+    for c in coefs[1:]:
+        out = out * r + c
+    return out
+
+
+def _inv(p: np.ndarray) -> np.ndarray:
+    """The standard normal's inverse CDF at `p` in (0, 1), element by element: AS241, each
+    value the same bits as `statistics.NormalDist().inv_cdf` (the same operations in the
+    same order), for whole arrays at once."""
+    p = np.asarray(p, dtype=np.float64)
+    q = p - 0.5
+    x = np.empty_like(p)
+    c = np.abs(q) <= 0.425
+    if c.any():
+        qc = q[c]
+        r = 0.180625 - qc * qc
+        num, den = _AS241["centre"]
+        x[c] = (_horner(num, r) * qc) / _horner(den, r)
+    t = ~c
+    if t.any():
+        qt, pt = q[t], p[t]
+        r = np.sqrt(-np.log(np.where(qt <= 0.0, pt, 1.0 - pt)))
+        xt = np.empty_like(r)
+        for near, shift, key in ((r <= 5.0, 1.6, "near"), (r > 5.0, 5.0, "far")):
+            if near.any():
+                rs = r[near] - shift
+                num, den = _AS241[key]
+                xt[near] = _horner(num, rs) / _horner(den, rs)
+        x[t] = np.where(qt < 0.0, -xt, xt)
+    return x
+
+
 _U_EPS = 1e-16
 
 

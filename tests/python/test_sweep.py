@@ -135,6 +135,26 @@ weights = [1, 3]
     assert abs(np.sum(d["pulse_duration"] == 0.05) - n / 4) <= 1
 
 
+def test_the_normal_quantiles_are_the_standard_librarys():
+    """The designs' normal quantiles (AS241 over whole arrays) against the standard
+    library's NormalDist.inv_cdf (the same algorithm, value by value): the same bits in
+    the centre, where only + - * / enter; in the tails through log(p) (NumPy's against
+    the C library's: the same here, within an ulp of it where NumPy has its own)."""
+    from statistics import NormalDist
+
+    from uuvtmv.study import _clip_u, _inv
+
+    rng = np.random.default_rng(11)
+    u = _clip_u(np.concatenate([rng.random(200_000), rng.random(50_000) ** 40, 1 - rng.random(50_000) ** 40]))
+    u = np.concatenate([u, [1e-16, 0.075, 0.925, 0.5, 1 - 1e-16, np.exp(-25.0), 1 - np.exp(-25.0)]])
+    want = np.array([NormalDist().inv_cdf(float(v)) for v in u])
+    got = _inv(u)
+    centre = np.abs(u - 0.5) <= 0.425
+    assert np.array_equal(got[centre], want[centre])
+    assert np.all(np.abs(got - want) <= 4 * np.spacing(np.abs(want)))
+    assert (u <= 0.075).sum() > 1000 and (np.sqrt(-np.log(np.minimum(u, 1 - u))) > 5).sum() > 1000
+
+
 def test_monte_carlo_samples_the_distributions(info):
     d = study(mc(cases=20000, seed=1), info).design()
     n = 20000
