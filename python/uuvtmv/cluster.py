@@ -193,29 +193,36 @@ def run_dask(
 
         # a bounded number of batches in flight: the client holds no more than that many
         # batches' cases (a million-case study does not sit in memory), the workers stay fed
-        n_workers = max(1, len(client.scheduler_info().get("workers", {})))
+        workers_now = list(client.scheduler_info().get("workers", {}))
+        n_workers = max(1, len(workers_now))
         keep_open = keep_open and cluster is not None
         warm: list[Any] = []
+        pending = iter(batches)
+        handed_out = False  # every batch submitted
 
         def warm_up() -> None:
-            # once every batch is handed out: a task per worker that imports matplotlib,
-            # queued behind the batches (lower priority), for the report's figures
-            if keep_open and not warm:
+            # a task on each worker that imports matplotlib for the report's figures, once
+            # fewer batches are left than workers: a worker takes it instead of idling while
+            # the others end their last batches (not before them: it was seen to run ahead
+            # of queued batches despite a lower priority, 0.4 s on every worker)
+            if keep_open and not warm and handed_out and len(attempt) < n_workers:
                 from .report import warm_drawing
 
-                warm.extend(client.submit(warm_drawing, pure=False, priority=-1) for _ in range(n_workers))
+                warm.extend(
+                    client.submit(warm_drawing, pure=False, workers=[w], allow_other_workers=False) for w in workers_now
+                )
 
-        pending = iter(batches)
         ac = as_completed([submit(c) for c in itertools.islice(pending, 3 * n_workers + 1)])
-        if len(batches) <= 3 * n_workers + 1:
-            warm_up()
+        handed_out = len(batches) <= 3 * n_workers + 1
+        warm_up()
         for fut in ac:
             nxt = next(pending, None)
             if nxt is not None:
                 ac.add(submit(nxt))
             else:
-                warm_up()
+                handed_out = True
             cases, k = attempt.pop(fut.key)
+            warm_up()
             try:
                 cols = fut.result()
                 table = plan.table(cols)
