@@ -167,7 +167,11 @@ def combine(out: str, n: int, known: dict[str, pa.Table] | None = None, write: b
         if not keep.all():
             t = t.filter(pa.array(keep))
             cases = cases[keep]
-    missing = np.setdiff1d(np.arange(n), cases)
+    # the cases are strictly increasing here: those of 0..n-1 not among them (a mask, not
+    # np.setdiff1d, whose hashing unique took 0.45 s at 5e5 cases)
+    present = np.zeros(n, dtype=bool)
+    present[cases[(cases >= 0) & (cases < n)]] = True
+    missing = np.flatnonzero(~present)
     if missing.size:
         raise SweepError(
             f"{missing.size} of {n} cases have no result (first: {missing[:10].tolist()}); "

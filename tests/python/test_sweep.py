@@ -434,6 +434,25 @@ def test_interrupted_sweep_resumes_with_every_case_once(info, src, fmu_path, tmp
         run(mc(cases=40, seed=4), info, tmp_path, scheduler=cluster, fmu=fmu_path)
 
 
+def test_combining_the_parts_drops_repeats_and_names_the_missing_cases(info, tmp_path):
+    from uuvtmv.store import combine, write_part
+
+    plan = make_plan(study(mc(cases=40, seed=3), info))
+    (tmp_path / "parts").mkdir()
+    for cases in ([30, 31, 32, 33, 34, 35, 36, 37, 38, 39], list(range(0, 12)), list(range(10, 20))):
+        write_part(str(tmp_path), plan.failed_table(cases, "test"))  # 10 and 11 twice, 20..29 absent
+    with pytest.raises(
+        SweepError, match=r"10 of 40 cases have no result \(first: \[20, 21, 22, 23, 24, 25, 26, 27, 28, 29\]\)"
+    ):
+        combine(str(tmp_path), 40)
+    write_part(str(tmp_path), plan.failed_table(list(range(20, 30)), "test"))
+    t = combine(str(tmp_path), 40)
+    assert t.column("case").to_pylist() == list(range(40))
+    assert pq.read_table(tmp_path / "results.parquet").column("case").to_pylist() == list(range(40))
+    with pytest.raises(SweepError, match=r"2 of 42 cases have no result \(first: \[40, 41\]\)"):
+        combine(str(tmp_path), 42)
+
+
 WIDE = """
 [design]
 kind = "mc"
