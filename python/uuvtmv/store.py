@@ -99,7 +99,7 @@ def prepare_dir(out: str, plan: Plan, fmu_sha256: str, study_text: str | None) -
                 **{k: (v.tolist() if v.dtype == object else v) for k, v in plan.design.items()},
             }
         )
-        atomic_write_table(dt, os.path.join(out, "design.parquet"))
+        atomic_write_table(dt, os.path.join(out, "design.parquet"), **PARQUET_OPTIONS)
     for tmp in glob.glob(os.path.join(out, "parts", "*.tmp")):
         os.remove(tmp)
     return done_cases(out)
@@ -131,10 +131,11 @@ def done_cases(out: str) -> set[int]:
     return done
 
 
-#: A part's Parquet encoding: a dictionary for the status and message strings only (the
-#: metrics' floats are nearly all distinct: trying a dictionary for them cost the client
-#: two thirds of a part's writing, 20 of 30 ms a 20 000-case batch, for a larger file).
-PART_OPTIONS: dict[str, Any] = {"use_dictionary": ["status", "message"]}
+#: The Parquet encoding of the parts and of results.parquet: a dictionary for the status
+#: and message strings only (the metrics' floats are nearly all distinct: trying a
+#: dictionary for them cost two thirds of the writing, 20 of 30 ms a 20 000-case part and
+#: 0.15 of 0.32 s for results.parquet at 5e5 cases, for a larger file).
+PARQUET_OPTIONS: dict[str, Any] = {"use_dictionary": ["status", "message"]}
 
 
 def write_part(out: str, table: pa.Table) -> str:
@@ -142,7 +143,7 @@ def write_part(out: str, table: pa.Table) -> str:
     c = table.column("case")
     first, last = pc.min_max(c).values()
     path = os.path.join(out, "parts", f"part-{first.as_py():08d}-{last.as_py():08d}.parquet")
-    atomic_write_table(table, path, **PART_OPTIONS)
+    atomic_write_table(table, path, **PARQUET_OPTIONS)
     return path
 
 
@@ -178,7 +179,7 @@ def combine(out: str, n: int, known: dict[str, pa.Table] | None = None, write: b
             "run the same command again to finish them"
         )
     if write:
-        atomic_write_table(t, os.path.join(out, "results.parquet"))
+        atomic_write_table(t, os.path.join(out, "results.parquet"), **PARQUET_OPTIONS)
     return t
 
 
@@ -196,7 +197,7 @@ class ResultsWriter:
 
     def _write(self, table: pa.Table, path: str) -> None:
         try:
-            atomic_write_table(table, path)
+            atomic_write_table(table, path, **PARQUET_OPTIONS)
         except BaseException as e:  # handed to join()
             self._error = e
 
