@@ -436,18 +436,27 @@ impl<const N: usize> Dense<N> {
     /// y = y0 + θ(r0 + (1−θ)(r1 + θ(r2 + (1−θ)(r3 + θ(r4 + (1−θ)(r5 + θ r6)))))).
     /// Accurate to 7th order for t in [t0, t0 + h] (4th or 3rd for a low-order step).
     pub fn eval(&self, t: f64) -> [f64; N] {
-        let x = (t - self.t0) / self.h;
         let mut y = [0.0; N];
+        self.eval_span_into::<0, N>(t, &mut y);
+        y
+    }
+
+    /// [`Self::eval`]'s components A..B only, written into `y[A..B]` (the same bits; the
+    /// other components of `y` are left as they are).
+    #[inline]
+    pub fn eval_span_into<const A: usize, const B: usize>(&self, t: f64, y: &mut [f64; N]) {
+        let x = (t - self.t0) / self.h;
+        let y = &mut y[A..B];
+        y.fill(0.0);
         for (i, row) in self.rows.iter().rev().enumerate() {
             let w = if i % 2 == 0 { x } else { 1.0 - x };
-            for (yi, ri) in y.iter_mut().zip(row) {
+            for (yi, ri) in y.iter_mut().zip(&row[A..B]) {
                 *yi = (*yi + ri) * w;
             }
         }
-        for (yi, y0) in y.iter_mut().zip(&self.y0) {
+        for (yi, y0) in y.iter_mut().zip(&self.y0[A..B]) {
             *yi += y0;
         }
-        y
     }
 }
 

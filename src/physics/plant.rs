@@ -466,15 +466,31 @@ impl Plant {
                 && la.inputs == self.inputs
                 && la.mode == self.h.mode
             {
-                let (t0, y0) = (self.h.t, self.h.y);
-                self.h.y = la.dense.eval(t_end);
+                let t0 = self.h.t;
+                // only a validity stop fails here: the state to go back to, for it alone
+                let saved = if self.h.params.validity_action == ValidityAction::Stop {
+                    Some((self.h.y, self.h.metrics))
+                } else {
+                    None
+                };
+                if self.h.mode.phase == Phase::Separated {
+                    self.h.y = la.dense.eval(t_end);
+                } else {
+                    // the TMV's body states follow the tube (sync_tmv_body): the others only
+                    const _: () = assert!(ix::QT == ix::XT + 5, "the TMV's body states in a row");
+                    la.dense
+                        .eval_span_into::<0, { ix::XT }>(t_end, &mut self.h.y);
+                    la.dense
+                        .eval_span_into::<{ ix::QT + 1 }, N_STATE>(t_end, &mut self.h.y);
+                }
                 self.h.t = t_end;
                 self.h.sync_tmv_body();
-                let metrics = self.h.metrics;
                 let times = Self::stationary(&self.h, &la.ends, t0, t_end);
                 Self::track(&mut self.h, times.map(|t| (t, &la.dense)));
                 if let Err(e) = self.observe() {
-                    (self.h.t, self.h.y, self.h.metrics) = (t0, y0, metrics);
+                    if let Some((y0, metrics)) = saved {
+                        (self.h.t, self.h.y, self.h.metrics) = (t0, y0, metrics);
+                    }
                     return Err(e);
                 }
                 self.last_inputs = Some(self.inputs);
