@@ -11,7 +11,9 @@ ways in one run, side by side, and the ratios the sweeps are held to (docs/sweep
 4. the native plant on every case, in-process Rust with no FMI layer
    (`cargo build --release -p uuv-tmv-fmu --example native_cases`);
 5. `uuvtmv sweep STUDY --workers 1` and `--workers 2` as a user runs them (this checkout's
-   package): the command's wall time from start to exit, with the interpreter's start-up,
+   package), --sweep-repeats times each, alternating, the best of each compared (as the
+   plain loop of 1. is the best of as many runs; every run is printed):
+   the command's wall time from start to exit, with the interpreter's start-up,
    the Dask LocalCluster, the Parquet parts, results.parquet, the summary and the plots;
    the CPU time of all its processes; and where the wall time went (its summary's timing);
 6. the compiled runner at a 1-s step on 2000 cases: the same metrics as at --step.
@@ -24,6 +26,7 @@ import argparse
 import json
 import os
 import resource
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -252,6 +255,12 @@ def main():
     ap.add_argument("--fmu", default=DEFAULT_FMU)
     ap.add_argument("--step", type=float, default=0.01, help="communication step, s")
     ap.add_argument(
+        "--sweep-repeats",
+        type=int,
+        default=3,
+        help="runs of `uuvtmv sweep --workers 1` and `--workers 2`, alternating; the best of each is compared",
+    )
+    ap.add_argument(
         "--memory",
         action="store_true",
         help="only the worker memory growth over one sweep of --cases on 2 warmed workers",
@@ -281,7 +290,8 @@ def main():
         )
         return
     print(f"{'':<40}{'cases/min':>11}{'CPU µs/case':>13}")
-    dt, cpu, _, ref = plain_loop(plan, a.fmu, nb)
+    # the baseline as the best of as many runs as the sweeps get (below)
+    dt, cpu, _, ref = min((plain_loop(plan, a.fmu, nb) for _ in range(a.sweep_repeats)), key=lambda r: r[0])
     plain_rate = 60 * nb / dt
     print(f"{f'plain FMPy loop, 1 process ({nb})':<40}{plain_rate:>11.0f}{1e6 * cpu / nb:>13.0f}")
     dt, cpu, d = fmpy_runner(plan, src, nb)
@@ -311,18 +321,26 @@ def main():
         sp = os.path.join(tmp, "study.toml")
         with open(sp, "w") as f:
             f.write(text)
-        runs = {}
-        for w in (1, 2):
-            dt, cpu, timing, d = cli(sp, a.fmu, w, os.path.join(tmp, f"w{w}"))
-            runs[w] = (dt, timing, cpu)
-            tail = f", the last round of {timing['tail_batch']}" if "tail_batch" in timing else ""
-            print(
-                f"{f'uuvtmv sweep --workers {w} ({n})':<40}{60 * n / dt:>11.0f}{1e6 * cpu / n:>13.0f}  "
-                f"wall {dt:.2f} s, CPU {cpu:.2f} s in all processes; cases {timing['run_s']:.2f} s = "
-                f"{timing['cases_per_min']:.0f} cases/min in batches of {timing['batch']}{tail}; "
-                f"same d_eta bits as in process: {same(d, d_c)}"
-            )
-            print(f"{'':<42}{phases(dt, timing)}")
+        runs = {}  # workers -> the run with the least wall time: (wall, timing, cpu)
+        pairs = []  # each round's (wall with 1 worker, wall with 2)
+        for k in range(a.sweep_repeats):
+            walls = {}
+            for w in (1, 2):
+                out = os.path.join(tmp, f"w{w}-{k}")
+                dt, cpu, timing, d = cli(sp, a.fmu, w, out)
+                walls[w] = dt
+                if w not in runs or dt < runs[w][0]:
+                    runs[w] = (dt, timing, cpu)
+                tail = f", the last round of {timing['tail_batch']}" if "tail_batch" in timing else ""
+                print(
+                    f"{f'uuvtmv sweep --workers {w} ({n})':<40}{60 * n / dt:>11.0f}{1e6 * cpu / n:>13.0f}  "
+                    f"wall {dt:.2f} s, CPU {cpu:.2f} s in all processes; cases {timing['run_s']:.2f} s = "
+                    f"{timing['cases_per_min']:.0f} cases/min in batches of {timing['batch']}{tail}; "
+                    f"same d_eta bits as in process: {same(d, d_c)}"
+                )
+                print(f"{'':<42}{phases(dt, timing)}")
+                shutil.rmtree(out)
+            pairs.append((walls[1], walls[2]))
     # results independent of the step
     m = min(2000, n)
     t1 = load_study(with_settings(text, step=1.0), study.info, text=True)
@@ -349,7 +367,9 @@ def main():
         )
     print(
         f"uuvtmv sweep --workers 2 / --workers 1 = {runs[1][0] / runs[2][0]:.2f}x end to end, "
-        f"{runs[1][1]['run_s'] / runs[2][1]['run_s']:.2f}x the cases' phase (target >= 1.8x)"
+        f"{runs[1][1]['run_s'] / runs[2][1]['run_s']:.2f}x the cases' phase (target >= 1.8x; the best of "
+        f"{len(pairs)} runs of each, alternating; round by round "
+        f"{', '.join(f'{w1 / w2:.2f}x' for w1, w2 in pairs)} end to end)"
     )
     for w in (1, 2):
         dt, timing, cpu = runs[w]
