@@ -168,7 +168,12 @@ def src_all(
             if np.array_equal(r, rows):
                 return Xs, qr
         X = X_all if rows.all() else X_all[rows]
-        Xs = (X - X.mean(0)) / X.std(0)
+        # a factor constant on these rows (e.g. a grid level where alone the metric is
+        # finite) is a zero column: no effect to measure, SRC 0 (the minimum-norm fit)
+        varying = np.ptp(X, axis=0) > 0 if len(X) else np.zeros(X.shape[1], dtype=bool)
+        Xs = np.zeros_like(X)
+        Xv = X[:, varying]
+        Xs[:, varying] = (Xv - Xv.mean(0)) / Xv.std(0)
         qr = _full_rank_qr(Xs)
         fits.append((rows, Xs, qr))
         return Xs, qr

@@ -96,3 +96,18 @@ def test_a_rank_deficient_design_gets_the_minimum_norm_solution():
     assert s["x2"] == pytest.approx(alone["x2"], rel=1e-9)
     assert r2 == pytest.approx(r2_alone, rel=1e-9)
     assert np.isfinite(list(s.values())).all()
+
+
+def test_a_factor_constant_on_the_metrics_rows_gets_zero():
+    t = table()
+    x3 = t.column("x3").to_numpy()
+    lin = t.column("lin").to_numpy()
+    only = np.where(x3 > 0.05, np.nan, lin)  # finite only where x3 is below 0.05 ...
+    level = np.where(x3 > 0.05, x3, 0.03)  # ... where this factor is constant
+    t = t.append_column("only", pa.array(only)).append_column("level", pa.array(level))
+    s, r2 = src(t, ["x1", "x2", "level"], "only")
+    alone, r2_alone = src(t.filter(pa.array(np.isfinite(only))), ["x1", "x2"], "only")
+    assert s["level"] == 0.0
+    assert s["x1"] == pytest.approx(alone["x1"], rel=1e-12)
+    assert s["x2"] == pytest.approx(alone["x2"], rel=1e-12)
+    assert r2 == pytest.approx(r2_alone, rel=1e-12)
