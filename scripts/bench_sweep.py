@@ -266,6 +266,8 @@ def main():
         help="only the worker memory growth over one sweep of --cases on 2 warmed workers",
     )
     a = ap.parse_args()
+    if a.sweep_repeats < 1:
+        ap.error("--sweep-repeats must be >= 1")
     if not compiled.available():
         raise SystemExit("the compiled runner is not installed: scripts/setup.sh builds it")
     with open(EXAMPLE) as f:
@@ -367,7 +369,7 @@ def main():
         )
     print(
         f"uuvtmv sweep --workers 2 / --workers 1 = {runs[1][0] / runs[2][0]:.2f}x end to end, "
-        f"{runs[1][1]['run_s'] / runs[2][1]['run_s']:.2f}x the cases' phase (target >= 1.8x; the best of "
+        f"{runs[1][1]['run_s'] / runs[2][1]['run_s']:.2f}x their cases' phases (target >= 1.8x; the best of "
         f"{len(pairs)} runs of each, alternating; round by round "
         f"{', '.join(f'{w1 / w2:.2f}x' for w1, w2 in pairs)} end to end)"
     )

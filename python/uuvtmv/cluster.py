@@ -193,8 +193,7 @@ def run_dask(
 
         # a bounded number of batches in flight: the client holds no more than that many
         # batches' cases (a million-case study does not sit in memory), the workers stay fed
-        workers_now = list(client.scheduler_info().get("workers", {}))
-        n_workers = max(1, len(workers_now))
+        n_workers = max(1, len(client.scheduler_info().get("workers", {})))
         keep_open = keep_open and cluster is not None
         warm: list[Any] = []
         pending = iter(batches)
@@ -208,8 +207,9 @@ def run_dask(
             if keep_open and not warm and handed_out and len(attempt) < n_workers:
                 from .report import warm_drawing
 
+                now = list(client.scheduler_info().get("workers", {}))  # a restarted worker has a new address
                 warm.extend(
-                    client.submit(warm_drawing, pure=False, workers=[w], allow_other_workers=False) for w in workers_now
+                    client.submit(warm_drawing, pure=False, workers=[w], allow_other_workers=False) for w in now
                 )
 
         ac = as_completed([submit(c) for c in itertools.islice(pending, 3 * n_workers + 1)])

@@ -137,13 +137,28 @@ def _standardised_fit(Xs: np.ndarray, qr: tuple[np.ndarray, np.ndarray] | None, 
 
 
 def _full_rank_qr(Xs: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
-    """Thin QR of Xs, or None when a column is (numerically) a combination of the others:
-    |R_ii| <= n eps max|R_jj|, LAPACK's rank test."""
+    """Thin QR of Xs, or None where least squares would cut a singular value: σ_min <=
+    max(n, k) ε σ_max, LAPACK's test with NumPy's default rcond (R has the singular values
+    of Xs; the diagonal of R alone can pass a nearly collinear Xs)."""
     Q, R = np.linalg.qr(Xs)
-    d = np.abs(np.diag(R))
-    if d.size == 0 or d.min() <= max(Xs.shape) * np.finfo(float).eps * d.max():
+    if R.size == 0:
+        return None
+    sv = np.linalg.svd(R, compute_uv=False)
+    if sv[-1] <= max(Xs.shape) * np.finfo(float).eps * sv[0]:
         return None
     return Q, R
+
+
+def _standardised(X: np.ndarray) -> np.ndarray:
+    """(X - x̄)/s column by column; a column constant on these rows (a grid level where
+    alone the metric is finite, say) is a zero column: no effect to measure, SRC 0."""
+    varying = np.ptp(X, axis=0) > 0 if len(X) else np.zeros(X.shape[1], dtype=bool)
+    if varying.all():
+        return (X - X.mean(0)) / X.std(0)
+    Xs = np.zeros(X.shape)
+    Xv = X[:, varying]
+    Xs[:, varying] = (Xv - Xv.mean(0)) / Xv.std(0)
+    return Xs
 
 
 def src_all(
@@ -152,47 +167,45 @@ def src_all(
     metrics: Iterable[str],
     columns: Callable[[str], np.ndarray] | None = None,
 ) -> dict[str, tuple[dict[str, float], float] | None]:
-    """`src` of each of `metrics`: the same numbers as metric by metric, with the factors'
-    columns converted once, and for each set of rows (those where the factors and the
-    metric are finite) the standardised factor matrix and its QR factorisation
-    (Householder, as stable as the SVD when X has full rank) computed once, for every
-    metric finite on the same rows. `columns`: name -> `numeric(t, name)`, if at hand."""
+    """`src` of each of `metrics`, the same numbers as metric by metric: the factors'
+    columns converted once; the metrics grouped by their rows (where the factors and the
+    metric are finite), and for each group the standardised factor matrix and its QR
+    factorisation (Householder, as stable as the SVD when X has full rank) made once,
+    one group's at a time. `columns`: name -> `numeric(t, name)`, if at hand."""
     col = columns or (lambda name: numeric(t, name))
-    X_all = np.column_stack([col(f) for f in factors]) if factors else np.empty((t.num_rows, 0))
+    metrics = list(metrics)
+    cols = [np.asarray(col(f), dtype=np.float64) for f in factors]
+    X_all = np.column_stack(cols) if factors else np.empty((t.num_rows, 0))
     x_finite = np.isfinite(X_all).all(axis=1)
-    # (rows, standardised X on them, its thin QR or None if rank-deficient), by first use
-    fits: list[tuple[np.ndarray, np.ndarray, tuple[np.ndarray, np.ndarray] | None]] = []
-
-    def design(rows: np.ndarray) -> tuple[np.ndarray, tuple[np.ndarray, np.ndarray] | None]:
-        for r, Xs, qr in fits:
-            if np.array_equal(r, rows):
-                return Xs, qr
-        X = X_all if rows.all() else X_all[rows]
-        # a factor constant on these rows (e.g. a grid level where alone the metric is
-        # finite) is a zero column: no effect to measure, SRC 0 (the minimum-norm fit)
-        varying = np.ptp(X, axis=0) > 0 if len(X) else np.zeros(X.shape[1], dtype=bool)
-        Xs = np.zeros_like(X)
-        Xv = X[:, varying]
-        Xs[:, varying] = (Xv - Xv.mean(0)) / Xv.std(0)
-        qr = _full_rank_qr(Xs)
-        fits.append((rows, Xs, qr))
-        return Xs, qr
-
-    def one(metric: str) -> tuple[dict[str, float], float] | None:
+    out: dict[str, tuple[dict[str, float], float] | None] = {}
+    groups: list[tuple[np.ndarray, list[tuple[str, np.ndarray]]]] = []  # (rows, [(metric, y)])
+    for metric in metrics:
         y = col(metric)
         rows = np.isfinite(y) & x_finite
-        if not rows.all():
-            y = y[rows]
-        sd = np.std(y) if len(y) >= len(factors) + 2 else 0.0
-        if sd == 0:
-            return None
-        Xs, qr = design(rows)
-        ys = (y - y.mean()) / sd
-        beta = _standardised_fit(Xs, qr, ys)
-        r2 = 1.0 - np.sum((ys - Xs @ beta) ** 2) / np.sum(ys**2)
-        return {f: float(b) for f, b in zip(factors, beta)}, float(r2)
-
-    return {metric: one(metric) for metric in metrics}
+        if int(rows.sum()) < len(factors) + 2:
+            out[metric] = None
+            continue
+        for r, members in groups:
+            if np.array_equal(r, rows):
+                members.append((metric, y))
+                break
+        else:
+            groups.append((rows, [(metric, y)]))
+    for rows, members in groups:
+        every = bool(rows.all())
+        Xs = _standardised(X_all if every else X_all[rows])
+        qr = _full_rank_qr(Xs)
+        for metric, y in members:
+            y = y if every else y[rows]
+            sd = np.std(y)
+            if sd == 0:
+                out[metric] = None
+                continue
+            ys = (y - y.mean()) / sd
+            beta = _standardised_fit(Xs, qr, ys)
+            r2 = 1.0 - np.sum((ys - Xs @ beta) ** 2) / np.sum(ys**2)
+            out[metric] = {f: float(b) for f, b in zip(factors, beta)}, float(r2)
+    return {metric: out[metric] for metric in metrics}
 
 
 def summarize(out: str, t: pa.Table, manifest: dict[str, Any], extra: dict[str, Any] | None = None) -> dict[str, Any]:

@@ -111,3 +111,50 @@ def test_a_factor_constant_on_the_metrics_rows_gets_zero():
     assert s["x1"] == pytest.approx(alone["x1"], rel=1e-12)
     assert s["x2"] == pytest.approx(alone["x2"], rel=1e-12)
     assert r2 == pytest.approx(r2_alone, rel=1e-12)
+
+
+def test_nearly_collinear_factors_are_cut_where_least_squares_cuts_them():
+    """Between a factor exactly collinear with another and one independent of it, the fit
+    switches to the minimum-norm solution where LAPACK's least squares does (σ_min <=
+    max(n, k) ε σ_max of the standardised matrix), not earlier or later."""
+    rng = np.random.default_rng(0)
+    n = 4000
+    x1, z, x3 = rng.random(n), rng.standard_normal(n), rng.random(n)
+    y = x1 + x3 + 0.1 * rng.standard_normal(n)
+    cut = kept = 0
+    for delta in np.geomspace(1e-14, 1e-11, 16):
+        x2 = x1 + delta * z
+        t = pa.table({"x1": x1, "x2": x2, "x3": x3, "y": y})
+        got, r2 = src(t, ["x1", "x2", "x3"], "y")
+        Xs = np.column_stack([(c - c.mean()) / c.std() for c in (x1, x2, x3)])
+        ys = (y - y.mean()) / y.std()
+        want = np.linalg.lstsq(Xs, ys, rcond=None)[0]
+        want_r2 = 1.0 - np.sum((ys - Xs @ want) ** 2) / np.sum(ys**2)
+        sv = np.linalg.svd(Xs, compute_uv=False)
+        if sv[-1] <= n * np.finfo(float).eps * sv[0]:
+            cut += 1  # the minimum-norm solution: x1 and x2 share one coefficient
+            assert [got[f] for f in ("x1", "x2", "x3")] == pytest.approx(want, rel=1e-9)
+            assert got["x1"] == pytest.approx(got["x2"], rel=1e-9)
+        else:
+            # the full-rank solution: σ_max/σ_min ~ 1e12, so only what the data determine
+            # compares (the fit, the sum of the two coefficients, the third), not each of
+            # the two huge opposite coefficients
+            kept += 1
+            assert r2 == pytest.approx(want_r2, abs=1e-9)
+            assert got["x1"] + got["x2"] == pytest.approx(want[0] + want[1], abs=1e-3)
+            assert got["x3"] == pytest.approx(want[2], rel=1e-6)
+            assert got["x1"] * got["x2"] < 0  # two large, opposite, noise-driven values
+    assert cut >= 4 and kept >= 4
+
+
+def test_integer_and_boolean_columns_are_taken_as_numbers():
+    rng = np.random.default_rng(2)
+    a, b = rng.integers(0, 5, N), rng.random(N) < 0.4
+    y = 2.0 * a - 3.0 * b + rng.normal(0.0, 0.1, N)
+    t = pa.table({"a": a, "b": b, "y": y})
+    as_given = {"a": a, "b": b, "y": y}
+    as_float = {k: v.astype(np.float64) for k, v in as_given.items()}
+    got = src_all(t, ["a", "b"], ["y"], columns=as_given.__getitem__)["y"]
+    want = src_all(t, ["a", "b"], ["y"], columns=as_float.__getitem__)["y"]
+    assert got == want
+    assert got[0]["a"] > 0 > got[0]["b"]
