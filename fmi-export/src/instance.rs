@@ -250,6 +250,7 @@ impl<M: Model> Instance<M> {
     }
 
     /// Log an error and return the status to report.
+    #[cold]
     pub fn error(&self, msg: impl AsRef<str>) -> Status {
         self.log(Status::Error, LOG_STATUS_ERROR, msg.as_ref());
         Status::Error
@@ -592,36 +593,61 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    /// DoStep's checks of the call; the end of the step.
+    /// DoStep's checks of the call; the end of the step. The checks of
+    /// [`Self::step_checks_explained`] as one condition of comparisons (a NaN or an
+    /// infinite `t` or `h` fails them too), so that a good call's path is a few
+    /// instructions, and the messages are out of its way: with a master in Python
+    /// between the calls, each cache line of the step's code comes from L2 at every
+    /// step (docs/performance.md).
     fn step_checks(&self, func: &'static str, t: f64, h: f64) -> Res<f64> {
+        let now = self.time;
+        let t_end = t + h;
+        let good = allowed::DO_STEP.contains(&self.machine)
+            && h > 0.0
+            && h < f64::INFINITY
+            && (t - now).abs() <= 1e-9 * now.abs().max(1.0)
+            && t_end > t
+            && t_end > now
+            && !self
+                .experiment
+                .stop_time
+                .is_some_and(|stop| t_end > stop + 1e-9 * stop.abs().max(1.0));
+        if good {
+            Ok(t_end)
+        } else {
+            Err(self.step_checks_explained(func, t, h))
+        }
+    }
+
+    /// The first of DoStep's checks that a call fails, logged as an error: the state,
+    /// then the step size, the communication point, the step's end and the stop time.
+    #[cold]
+    #[inline(never)]
+    fn step_checks_explained(&self, func: &'static str, t: f64, h: f64) -> Status {
         #[allow(non_snake_case)]
         let F = func;
-        self.check(F, allowed::DO_STEP)?;
+        if let Err(s) = self.check(F, allowed::DO_STEP) {
+            return s;
+        }
         if !(h > 0.0 && h.is_finite()) {
-            return Err(self.error(format!(
+            return self.error(format!(
                 "{F}: communicationStepSize = {h} must be a finite number > 0"
-            )));
+            ));
         }
         let now = self.time;
         if !t.is_finite() || (t - now).abs() > 1e-9 * now.abs().max(1.0) {
-            return Err(self.error(format!(
+            return self.error(format!(
                 "{F}: currentCommunicationPoint = {t} s does not match the FMU time {now} s"
-            )));
+            ));
         }
         let t_end = t + h;
         if t_end <= t || t_end <= now {
-            return Err(self.error(format!(
+            return self.error(format!(
                 "{F}: communicationStepSize = {h} s is too small to advance the time {t} s in double precision"
-            )));
+            ));
         }
-        if let Some(stop) = self.experiment.stop_time {
-            if t_end > stop + 1e-9 * stop.abs().max(1.0) {
-                return Err(
-                    self.error(format!("{F}: step to {t_end} s passes stopTime = {stop} s"))
-                );
-            }
-        }
-        Ok(t_end)
+        let stop = self.experiment.stop_time.unwrap_or(f64::INFINITY);
+        self.error(format!("{F}: step to {t_end} s passes stopTime = {stop} s"))
     }
 
     /// A failed step: Discard or Error, logged; the status to return.

@@ -11,6 +11,7 @@
 //! clip the flow, so the right-hand side is smooth between events. The driver that
 //! integrates between events and locates them is [`super::plant`].
 
+use crate::physics::trig;
 use nalgebra::Vector4;
 use serde::{Deserialize, Serialize};
 
@@ -145,7 +146,7 @@ pub fn rhs(p: &Params, mode: &Mode, u: &Inputs, y: &State, dy: &mut State) -> f6
 pub fn moment_response(p: &Params, mode: &Mode, u: &Inputs, y: &State, dm: f64) -> [f64; 4] {
     match mode.phase {
         Phase::Separated => {
-            let eta_sc = y[ix::ETA].sin_cos();
+            let eta_sc = trig::sin_cos(y[ix::ETA]);
             let tank = Tank::at_pitch(p, y, eta_sc);
             let with = tank.active(mode.ballast_flow(p, u)).then_some(&tank);
             let [a, b, c] =
@@ -217,6 +218,7 @@ impl Hybrid {
     }
 
     /// Keep the TMV body states equal to the coupled kinematics while it rides the tube.
+    #[inline]
     pub fn sync_tmv_body(&mut self) {
         if self.mode.phase == Phase::Separated {
             return;
@@ -326,7 +328,7 @@ impl Hybrid {
                 self.sync_tmv_body();
                 let a11 = AddedMass::tmv(&self.params).a11;
                 if a11 != 0.0 {
-                    let (sp, cp) = self.y[ix::PITCH_T].sin_cos();
+                    let (sp, cp) = trig::sin_cos(self.y[ix::PITCH_T]);
                     let cur = u.current();
                     let u_a = (self.y[ix::VXT] - cur[0]) * cp + (self.y[ix::VYT] - cur[1]) * sp;
                     let dv = -a11 * u_a / (self.params.m_t + a11);

@@ -5,6 +5,7 @@
 
 use super::frames::{cross, dot, omega_cross, unrotate, wrap_angle, Vec2};
 use super::params::{Params, WaterPressureModel};
+use crate::physics::trig;
 use records::Range;
 
 records::record! {
@@ -71,7 +72,7 @@ pub struct UuvHydro {
 pub fn uuv_hydrodynamics(p: &Params, eta: f64, omega: f64, v_rel: Vec2) -> UuvHydro {
     let v2 = dot(v_rel, v_rel);
     let theta = if v2 > 0.0 {
-        v_rel[1].atan2(v_rel[0])
+        trig::atan2(v_rel[1], v_rel[0])
     } else {
         eta
     };
@@ -110,7 +111,7 @@ pub fn uuv_hydrodynamics(p: &Params, eta: f64, omega: f64, v_rel: Vec2) -> UuvHy
             return out;
         }
     }
-    let cf = crossflow_hull_load(p, eta.sin_cos(), omega, v_rel);
+    let cf = crossflow_hull_load(p, trig::sin_cos(eta), omega, v_rel);
     let k = 1.0 - weight;
     out.force_a = [
         k * out.force_a[0] + weight * cf.force[0],

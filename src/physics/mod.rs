@@ -28,6 +28,7 @@ pub mod params;
 pub mod plant;
 pub mod report;
 pub mod scenario;
+pub mod trig;
 pub mod trim;
 pub mod validity;
 

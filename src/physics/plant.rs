@@ -278,21 +278,31 @@ impl Plant {
             return Ok(());
         }
         if p.validity_action == ValidityAction::Stop {
-            let bit: u32 = 1 << new.trailing_zeros();
-            return Err(PlantError::Validity {
-                flag: validity::first_name(new),
-                t: h.t,
-                detail: validity::measure(bit, p, &h.metrics, y, u),
-            });
+            return Err(Self::validity_stop(h, new, h.t, u));
         }
         h.validity.raise(new, h.t);
         Ok(())
+    }
+
+    /// The error of a validity stop: the first of the flags `raised`, at time `t`, with
+    /// its measured value in the present state. Out of the step's way (`cold`): the
+    /// answer of a DoStep stays a few cache lines of code.
+    #[cold]
+    #[inline(never)]
+    fn validity_stop(h: &Hybrid, raised: u32, t: f64, u: &Inputs) -> PlantError {
+        let bit: u32 = 1 << raised.trailing_zeros();
+        PlantError::Validity {
+            flag: validity::first_name(raised),
+            t,
+            detail: validity::measure(bit, &h.params, &h.metrics, &h.y, u),
+        }
     }
 
     /// Update the least pitch rate and the deepest sinking since the release with the
     /// present state and, for the part (ta, tb) of a step, with the extrema inside it:
     /// `inside` are the step's stationary times there ([`StepEnds::stationary`]) with
     /// its dense output to evaluate them on ([`super::extrema`]).
+    #[inline]
     fn track(h: &mut Hybrid, inside: Option<([Option<f64>; 4], &Dense<N_STATE>)>) {
         let m = &mut h.metrics;
         if !m.t_release.is_finite() {
@@ -434,26 +444,12 @@ impl Plant {
         stop_at_event: bool,
     ) -> Result<bool, PlantError> {
         if !t_end.is_finite() || t_end < self.h.t {
-            return Err(PlantError::BadTarget {
-                now: self.h.t,
-                target: t_end,
-            });
+            return Err(Self::bad_target(self.h.t, t_end));
         }
-        let changed = self.last_inputs.is_some_and(|u| u != self.inputs);
         if self.h.params.validity_action == ValidityAction::Stop && self.h.validity.ever != 0 {
             let ever = self.h.validity.ever;
-            let bit: u32 = 1 << ever.trailing_zeros();
-            return Err(PlantError::Validity {
-                flag: validity::first_name(ever),
-                t: self.h.validity.first[bit.trailing_zeros() as usize],
-                detail: validity::measure(
-                    bit,
-                    &self.h.params,
-                    &self.h.metrics,
-                    &self.h.y,
-                    &self.inputs,
-                ),
-            });
+            let first = self.h.validity.first[ever.trailing_zeros() as usize];
+            return Err(Self::validity_stop(&self.h, ever, first, &self.inputs));
         }
         // Fast path: the look-ahead step covers t_end and nothing has changed since.
         let releasing = self.h.mode.phase == Phase::Stowed && self.inputs.f_sep > 0.0;
@@ -499,6 +495,29 @@ impl Plant {
                 return Ok(false);
             }
         }
+        self.advance_undoable(t_end, releasing, events, stop_at_event)
+    }
+
+    /// The error of an advance to `target` from `now` (before it, or not finite).
+    #[cold]
+    #[inline(never)]
+    fn bad_target(now: f64, target: f64) -> PlantError {
+        PlantError::BadTarget { now, target }
+    }
+
+    /// [`Self::advance_work`] with the plant put back as it was if it fails. Out of line
+    /// (`inline(never)`), so that the look-ahead's answer above, the path of most DoSteps,
+    /// is a few cache lines of code: with a Python master between the calls, each line
+    /// of it comes from L2 at every step.
+    #[inline(never)]
+    fn advance_undoable(
+        &mut self,
+        t_end: f64,
+        releasing: bool,
+        events: &mut Vec<Event>,
+        stop_at_event: bool,
+    ) -> Result<bool, PlantError> {
+        let changed = self.last_inputs.is_some_and(|u| u != self.inputs);
         // Work in place, keeping what the advance may change (not the parameters nor the
         // inputs) so that a failed advance leaves the plant as it was; a look-ahead made
         // with other inputs or in another mode is of no use to the advance, and is only

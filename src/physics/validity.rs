@@ -9,6 +9,7 @@
 //! advance that raises a flag fails ([`super::PlantError::Validity`]). See the
 //! "Validity envelope" section of `docs/physics.md`.
 
+use crate::physics::trig;
 use serde::{Deserialize, Serialize};
 
 use super::equations::{ix, State};
@@ -48,7 +49,7 @@ pub fn first_name(bits: u32) -> &'static str {
 /// highest point of the hull envelope (|x_B| ≤ hull_length/2, |y_B| ≤ D/2,
 /// D = hull_diameter) at pitch η.
 pub fn hull_top(p: &Params, y: &State) -> f64 {
-    let (se, ce) = y[ix::ETA].sin_cos();
+    let (se, ce) = trig::sin_cos(y[ix::ETA]);
     y[ix::Y] + p.hull_half_length() * se.abs() + 0.5 * p.hull_diameter * ce.abs()
 }
 
@@ -58,7 +59,7 @@ pub fn alpha(y: &State, u: &Inputs) -> f64 {
     if v[0] == 0.0 && v[1] == 0.0 {
         0.0
     } else {
-        wrap_angle(y[ix::ETA] - v[1].atan2(v[0]))
+        wrap_angle(y[ix::ETA] - trig::atan2(v[1], v[0]))
     }
 }
 
@@ -79,6 +80,7 @@ pub fn flags(p: &Params, metrics: &Metrics, y: &State, u: &Inputs) -> u32 {
 /// hull_top ≤ y_u + √((l_ref/2)² + (D/2)²) (Cauchy–Schwarz on l_ref/2 |sin η| + D/2 |cos η|),
 /// and, for a forward relative velocity (v_x > 0), |α| ≤ |η| + |v_y|/v_x
 /// (|atan z| ≤ |z|, and no wrap below π).
+#[inline]
 pub fn flags_among(wanted: u32, p: &Params, metrics: &Metrics, y: &State, u: &Inputs) -> u32 {
     let mut f = 0;
     let d = p.hull_diameter;

@@ -19,7 +19,7 @@ use serde::{Deserialize, Serialize};
 use uuv_tmv::hydro_db::{self, HydroDatabase};
 use uuv_tmv::physics::trim::{full_trim, trim_at};
 use uuv_tmv::physics::validity;
-use uuv_tmv::physics::{EventKind, Inputs, Params, Plant, PlantError, Report};
+use uuv_tmv::physics::{Event, EventKind, Inputs, Params, Plant, PlantError, Report};
 
 /// File in `resources/` that holds the default parameters (a JSON object of
 /// [`Params`] fields; absent fields take the built-in defaults).
@@ -801,17 +801,8 @@ impl Separation {
         match plant.advance_into_with(t + h, &mut self.events, stop_at_event) {
             Ok(stopped) => {
                 let new = plant.validity_log().ever & !before;
-                if new != 0 && log.enabled(fmi_export::logging::LOG_STATUS_WARNING) {
-                    warn_validity(plant, new, log);
-                }
-                if !self.events.is_empty() && log.enabled(LOG_EVENTS) {
-                    for e in &self.events {
-                        log.log(
-                            LOG_EVENTS,
-                            fmi_export::Status::Ok,
-                            &event_message(e.kind, e.t, plant),
-                        );
-                    }
+                if new != 0 || !self.events.is_empty() {
+                    report_step(plant, new, &self.events, log);
                 }
                 Ok(if stopped {
                     StepEnd::Event { time: plant.time() }
@@ -819,15 +810,44 @@ impl Separation {
                     StepEnd::Complete
                 })
             }
-            // The plant is left where it was: a usable state the master may rewind to.
-            Err(
-                e @ (PlantError::WorkLimit { now, .. } | PlantError::StepSizeCollapse { now, .. }),
-            ) => Err(StepError::Discard {
+            Err(e) => Err(step_error(e)),
+        }
+    }
+}
+
+/// The log of a step that raised validity flags (`new`) or met events: out of the way
+/// of the plain step (`cold`), whose code stays a few cache lines (a master in Python
+/// brings each line of it from L2 at every step).
+#[cold]
+#[inline(never)]
+fn report_step(plant: &Plant, new: u32, events: &[Event], log: &Logger<'_>) {
+    if new != 0 && log.enabled(fmi_export::logging::LOG_STATUS_WARNING) {
+        warn_validity(plant, new, log);
+    }
+    if !events.is_empty() && log.enabled(LOG_EVENTS) {
+        for e in events {
+            log.log(
+                LOG_EVENTS,
+                fmi_export::Status::Ok,
+                &event_message(e.kind, e.t, plant),
+            );
+        }
+    }
+}
+
+/// A failed advance as the step's error. The work limit and a collapsed step size leave
+/// the plant where it was, a usable state the master may rewind to: Discard.
+#[cold]
+#[inline(never)]
+fn step_error(e: PlantError) -> StepError {
+    match e {
+        PlantError::WorkLimit { now, .. } | PlantError::StepSizeCollapse { now, .. } => {
+            StepError::Discard {
                 reached: now,
                 message: e.to_string(),
-            }),
-            Err(e) => Err(StepError::Error(e.to_string())),
+            }
         }
+        e => StepError::Error(e.to_string()),
     }
 }
 

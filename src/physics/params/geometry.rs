@@ -2,6 +2,7 @@
 //! the bottom stop and the exit, the tube mouth, and the hull envelope.
 
 use super::Params;
+use crate::physics::trig;
 
 impl Params {
     /// TMV cross-section area S_t = π d_t² / 4, m².
@@ -54,7 +55,7 @@ impl Params {
             if b == bits {
                 return (s, c);
             }
-            let (s, c) = self.sigma.sin_cos();
+            let (s, c) = trig::sin_cos(self.sigma);
             last.set((bits, s, c));
             (s, c)
         })
