@@ -593,34 +593,23 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    /// DoStep's checks of the call; the end of the step. The checks of
-    /// [`Self::step_checks_explained`] as one condition of comparisons (a NaN or an
-    /// infinite `t` or `h` fails them too), so that a good call's path is a few
-    /// instructions, and the messages are out of its way: with a master in Python
-    /// between the calls, each cache line of the step's code comes from L2 at every
-    /// step (docs/performance.md).
+    /// DoStep's checks of the call; the end of the step. A good call's path is the state
+    /// and [`step_fits`], comparisons only; the message of the check a call fails comes
+    /// from a `cold` function ([`step_failure`]), out of the way: with a master in Python
+    /// between the calls, each cache line of the step's code comes from L2 at every step
+    /// (docs/performance.md).
     fn step_checks(&self, func: &'static str, t: f64, h: f64) -> Res<f64> {
-        let now = self.time;
-        let t_end = t + h;
-        let good = allowed::DO_STEP.contains(&self.machine)
-            && h > 0.0
-            && h < f64::INFINITY
-            && (t - now).abs() <= 1e-9 * now.abs().max(1.0)
-            && t_end > t
-            && t_end > now
-            && !self
-                .experiment
-                .stop_time
-                .is_some_and(|stop| t_end > stop + 1e-9 * stop.abs().max(1.0));
-        if good {
-            Ok(t_end)
+        if allowed::DO_STEP.contains(&self.machine)
+            && step_fits(self.time, self.experiment.stop_time, t, h)
+        {
+            Ok(t + h)
         } else {
             Err(self.step_checks_explained(func, t, h))
         }
     }
 
     /// The first of DoStep's checks that a call fails, logged as an error: the state,
-    /// then the step size, the communication point, the step's end and the stop time.
+    /// then those of [`step_failure`].
     #[cold]
     #[inline(never)]
     fn step_checks_explained(&self, func: &'static str, t: f64, h: f64) -> Status {
@@ -629,25 +618,25 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.check(F, allowed::DO_STEP) {
             return s;
         }
-        if !(h > 0.0 && h.is_finite()) {
-            return self.error(format!(
-                "{F}: communicationStepSize = {h} must be a finite number > 0"
-            ));
-        }
         let now = self.time;
-        if !t.is_finite() || (t - now).abs() > 1e-9 * now.abs().max(1.0) {
-            return self.error(format!(
-                "{F}: currentCommunicationPoint = {t} s does not match the FMU time {now} s"
-            ));
-        }
         let t_end = t + h;
-        if t_end <= t || t_end <= now {
-            return self.error(format!(
+        match step_failure(now, self.experiment.stop_time, t, h) {
+            Some(StepFailure::StepSize) => self.error(format!(
+                "{F}: communicationStepSize = {h} must be a finite number > 0"
+            )),
+            Some(StepFailure::NotAtTime) => self.error(format!(
+                "{F}: currentCommunicationPoint = {t} s does not match the FMU time {now} s"
+            )),
+            Some(StepFailure::TooSmall) => self.error(format!(
                 "{F}: communicationStepSize = {h} s is too small to advance the time {t} s in double precision"
-            ));
+            )),
+            Some(StepFailure::PastStop(stop)) => {
+                self.error(format!("{F}: step to {t_end} s passes stopTime = {stop} s"))
+            }
+            None => self.error(format!(
+                "{F}: the step from {t} s by {h} s failed a check that none explains"
+            )),
         }
-        let stop = self.experiment.stop_time.unwrap_or(f64::INFINITY);
-        self.error(format!("{F}: step to {t_end} s passes stopTime = {stop} s"))
     }
 
     /// A failed step: Discard or Error, logged; the status to return.
@@ -827,5 +816,124 @@ impl<M: Model> Drop for Instance<M> {
             // SAFETY: every registered pointer is a live box owned by this instance.
             drop(unsafe { Box::from_raw(ptr as *mut Snapshot<M::State>) });
         }
+    }
+}
+
+/// Why a DoStep from the FMU time `now` fails, its state aside ([`step_failure`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum StepFailure {
+    /// The step size is not a finite number > 0.
+    StepSize,
+    /// The communication point is not the FMU time (to 1e-9 relative, at least 1e-9 s).
+    NotAtTime,
+    /// t + h rounds to t (or to the FMU time).
+    TooSmall,
+    /// t + h passes the experiment's stop time (to the same tolerance).
+    PastStop(f64),
+}
+
+/// The first of DoStep's checks of (t, h) that fails, in the order the messages give
+/// them: the step size, the communication point, the step's end, the stop time.
+fn step_failure(now: f64, stop: Option<f64>, t: f64, h: f64) -> Option<StepFailure> {
+    if !(h > 0.0 && h.is_finite()) {
+        return Some(StepFailure::StepSize);
+    }
+    if !t.is_finite() || (t - now).abs() > 1e-9 * now.abs().max(1.0) {
+        return Some(StepFailure::NotAtTime);
+    }
+    let t_end = t + h;
+    if t_end <= t || t_end <= now {
+        return Some(StepFailure::TooSmall);
+    }
+    match stop {
+        Some(stop) if t_end > stop + 1e-9 * stop.abs().max(1.0) => {
+            Some(StepFailure::PastStop(stop))
+        }
+        _ => None,
+    }
+}
+
+/// [`step_failure`] is None: the same checks as one condition of comparisons (a NaN or an
+/// infinite `t` or `h` fails them), for the path of a good DoStep.
+#[inline]
+fn step_fits(now: f64, stop: Option<f64>, t: f64, h: f64) -> bool {
+    let t_end = t + h;
+    h > 0.0
+        && h < f64::INFINITY
+        && (t - now).abs() <= 1e-9 * now.abs().max(1.0)
+        && t_end > t
+        && t_end > now
+        && !stop.is_some_and(|stop| t_end > stop + 1e-9 * stop.abs().max(1.0))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The fast condition and the explained checks agree on every combination of
+    /// ordinary, boundary and non-finite values of the FMU time, the stop time, the
+    /// communication point and the step size.
+    #[test]
+    fn the_step_checks_condition_is_the_explained_checks() {
+        let times = [
+            0.0,
+            -0.0,
+            1e-300,
+            1e-9,
+            0.5,
+            1.0,
+            1e6,
+            1e300,
+            -2.0,
+            f64::MAX,
+            f64::MIN_POSITIVE,
+        ];
+        let nasty = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY];
+        let mut cases = 0;
+        for &now in &times {
+            let mut ts: Vec<f64> = nasty.to_vec();
+            for d in [0.0, 5e-10, 9.99e-10, 1e-9, 1.01e-9, 2e-9, -1e-9, 1e-3] {
+                ts.push(now + d * now.abs().max(1.0));
+            }
+            let mut hs: Vec<f64> = nasty.to_vec();
+            hs.extend([0.0, -0.0, -1e-3, 1e-320, 1e-16, 1e-3, 1.0, 1e300, f64::MAX]);
+            let mut stops: Vec<Option<f64>> = vec![None, Some(f64::INFINITY)];
+            for d in [0.0, 1e-3, 1.0, -1.0] {
+                stops.push(Some(now + d));
+            }
+            for &t in &ts {
+                for &h in &hs {
+                    for &stop in &stops {
+                        let fits = step_fits(now, stop, t, h);
+                        let failure = step_failure(now, stop, t, h);
+                        assert_eq!(
+                            fits,
+                            failure.is_none(),
+                            "now {now:e} stop {stop:?} t {t:e} h {h:e}: {failure:?}"
+                        );
+                        cases += 1;
+                    }
+                }
+            }
+        }
+        assert!(cases > 5000, "{cases}");
+        // each failure is reachable
+        assert_eq!(
+            step_failure(0.0, None, 0.0, f64::NAN),
+            Some(StepFailure::StepSize)
+        );
+        assert_eq!(
+            step_failure(0.0, None, 1.0, 1e-3),
+            Some(StepFailure::NotAtTime)
+        );
+        assert_eq!(
+            step_failure(1e300, None, 1e300, 1e-3),
+            Some(StepFailure::TooSmall)
+        );
+        assert_eq!(
+            step_failure(0.0, Some(5e-4), 0.0, 1e-3),
+            Some(StepFailure::PastStop(5e-4))
+        );
+        assert_eq!(step_failure(0.0, Some(1e-3), 0.0, 1e-3), None);
     }
 }
