@@ -554,7 +554,7 @@ impl Plant {
         r
     }
 
-    /// The advance proper, on the plant itself ([`Self::advance_events`] puts it back
+    /// The advance proper, on the plant itself ([`Self::advance_undoable`] puts it back
     /// when this fails); whether it stopped at an event inside the advance.
     fn advance_work(
         &mut self,
