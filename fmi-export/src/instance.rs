@@ -875,6 +875,9 @@ mod tests {
     /// communication point and the step size.
     #[test]
     fn the_step_checks_condition_is_the_explained_checks() {
+        // A NaN FMU time cannot arise (a finite start time, finite steps, a state with a
+        // finite time): the two forms differ there (the condition rejects it), so it is not
+        // among the times.
         let times = [
             0.0,
             -0.0,
@@ -887,6 +890,8 @@ mod tests {
             -2.0,
             f64::MAX,
             f64::MIN_POSITIVE,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
         ];
         let nasty = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY];
         let mut cases = 0;
@@ -896,7 +901,19 @@ mod tests {
                 ts.push(now + d * now.abs().max(1.0));
             }
             let mut hs: Vec<f64> = nasty.to_vec();
-            hs.extend([0.0, -0.0, -1e-3, 1e-320, 1e-16, 1e-3, 1.0, 1e300, f64::MAX]);
+            // 1e-9 from 1 - 1e-9 rounds to the FMU time 1 exactly: too small to advance
+            hs.extend([
+                0.0,
+                -0.0,
+                -1e-3,
+                1e-320,
+                1e-16,
+                1e-9,
+                1e-3,
+                1.0,
+                1e300,
+                f64::MAX,
+            ]);
             let mut stops: Vec<Option<f64>> = vec![None, Some(f64::INFINITY)];
             for d in [0.0, 1e-3, 1.0, -1.0] {
                 stops.push(Some(now + d));
@@ -928,6 +945,10 @@ mod tests {
         );
         assert_eq!(
             step_failure(1e300, None, 1e300, 1e-3),
+            Some(StepFailure::TooSmall)
+        );
+        assert_eq!(
+            step_failure(1.0, None, 1.0 - 1e-9, 1e-9),
             Some(StepFailure::TooSmall)
         );
         assert_eq!(

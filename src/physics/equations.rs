@@ -33,7 +33,7 @@
 //! Hence d/dt(total momentum) = F_ext + q v_c. The same block and loads join the UUV's
 //! 3-DOF equations after separation.
 
-use crate::physics::trig;
+use crate::physics::math;
 use nalgebra::{Matrix3, Matrix4, Vector3, Vector4};
 
 use super::frames::{cross, dot, omega_cross, Vec2};
@@ -120,7 +120,7 @@ pub struct Tank {
 impl Tank {
     /// The tank at the state `y`.
     pub fn new(p: &Params, y: &State) -> Self {
-        Self::at_pitch(p, y, trig::sin_cos(y[ix::ETA]))
+        Self::at_pitch(p, y, math::sin_cos(y[ix::ETA]))
     }
 
     /// The tank at the state `y` whose pitch's (sin η, cos η) is `eta_sc`.
@@ -199,7 +199,7 @@ impl TubeKinematics {
     /// [`Self::new`] with (sin σ, cos σ) = `sigma_sc` given.
     fn with_sigma(p: &Params, y: &State, (ss, cs): (f64, f64)) -> Self {
         let (eta, s) = (y[ix::ETA], y[ix::S]);
-        let (se, ce) = trig::sin_cos(eta);
+        let (se, ce) = math::sin_cos(eta);
         let rot = |v: Vec2| [ce * v[0] - se * v[1], se * v[0] + ce * v[1]];
         let rho = rot([p.x_sp + s * cs, p.y_sp + s * ss]);
         let e = rot([cs, ss]);
@@ -541,11 +541,11 @@ pub fn separated_loads(p: &Params, y: &State, u: &Inputs) -> SeparatedLoads {
         y[ix::ETAD],
         [y[ix::VX] - cur[0], y[ix::VY] - cur[1]],
     );
-    let eta_sc = trig::sin_cos(y[ix::ETA]);
+    let eta_sc = math::sin_cos(y[ix::ETA]);
     let v_rel = [y[ix::VX] - cur[0], y[ix::VY] - cur[1]];
     let uuv = uuv_load(p, eta_sc, &hydro, u)
         + AddedMass::of(p).velocity_wrench(eta_sc, v_rel, y[ix::ETAD]);
-    let tmv_sc = trig::sin_cos(y[ix::PITCH_T]);
+    let tmv_sc = math::sin_cos(y[ix::PITCH_T]);
     let tmv_water = free_tmv_water_load(p, tmv_sc, y[ix::QT], [y[ix::VXT], y[ix::VYT]], cur);
     SeparatedLoads {
         hydro,
@@ -717,7 +717,7 @@ impl Impulse {
         let r_u = [y[ix::X], y[ix::Y]];
         let v_u = [y[ix::VX], y[ix::VY]];
         let v_rel = [v_u[0] - current[0], v_u[1] - current[1]];
-        let sc = trig::sin_cos(y[ix::ETA]);
+        let sc = math::sin_cos(y[ix::ETA]);
         let tank = Tank::new(p, y);
         out.add_body(p.m_u, p.J_u, r_u, v_u, y[ix::ETAD]);
         out.add_body(
@@ -733,7 +733,7 @@ impl Impulse {
             let v_t = [y[ix::VXT], y[ix::VYT]];
             out.add_body(p.m_t, p.J_t, r_t, v_t, y[ix::QT]);
             let v_rel_t = [v_t[0] - current[0], v_t[1] - current[1]];
-            let sc_t = trig::sin_cos(y[ix::PITCH_T]);
+            let sc_t = math::sin_cos(y[ix::PITCH_T]);
             out.add_added_mass(&AddedMass::tmv(p), sc_t, r_t, v_rel_t, y[ix::QT]);
         } else {
             let kin = Coupled::new(p, y);

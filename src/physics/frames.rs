@@ -2,7 +2,7 @@
 //! body frame rotated by the pitch η, C the tube frame rotated by σ from B, D the UUV
 //! velocity frame rotated by the trajectory angle θ. Vectors are `[x, y]` arrays.
 
-use crate::physics::trig;
+use crate::physics::math;
 
 /// A planar vector, components in whichever frame the name says.
 pub type Vec2 = [f64; 2];
@@ -11,14 +11,14 @@ pub type Vec2 = [f64; 2];
 /// (T_AB of the paper's Eq. 2 with φ = η).
 #[inline]
 pub fn rotate(phi: f64, v: Vec2) -> Vec2 {
-    let (s, c) = trig::sin_cos(phi);
+    let (s, c) = math::sin_cos(phi);
     [c * v[0] - s * v[1], s * v[0] + c * v[1]]
 }
 
 /// R(φ)ᵀ·v: parent-frame components → rotated-frame components.
 #[inline]
 pub fn unrotate(phi: f64, v: Vec2) -> Vec2 {
-    let (s, c) = trig::sin_cos(phi);
+    let (s, c) = math::sin_cos(phi);
     [c * v[0] + s * v[1], -s * v[0] + c * v[1]]
 }
 

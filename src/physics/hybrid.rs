@@ -11,7 +11,7 @@
 //! clip the flow, so the right-hand side is smooth between events. The driver that
 //! integrates between events and locates them is [`super::plant`].
 
-use crate::physics::trig;
+use crate::physics::math;
 use nalgebra::Vector4;
 use serde::{Deserialize, Serialize};
 
@@ -146,7 +146,7 @@ pub fn rhs(p: &Params, mode: &Mode, u: &Inputs, y: &State, dy: &mut State) -> f6
 pub fn moment_response(p: &Params, mode: &Mode, u: &Inputs, y: &State, dm: f64) -> [f64; 4] {
     match mode.phase {
         Phase::Separated => {
-            let eta_sc = trig::sin_cos(y[ix::ETA]);
+            let eta_sc = math::sin_cos(y[ix::ETA]);
             let tank = Tank::at_pitch(p, y, eta_sc);
             let with = tank.active(mode.ballast_flow(p, u)).then_some(&tank);
             let [a, b, c] =
@@ -328,7 +328,7 @@ impl Hybrid {
                 self.sync_tmv_body();
                 let a11 = AddedMass::tmv(&self.params).a11;
                 if a11 != 0.0 {
-                    let (sp, cp) = trig::sin_cos(self.y[ix::PITCH_T]);
+                    let (sp, cp) = math::sin_cos(self.y[ix::PITCH_T]);
                     let cur = u.current();
                     let u_a = (self.y[ix::VXT] - cur[0]) * cp + (self.y[ix::VYT] - cur[1]) * sp;
                     let dv = -a11 * u_a / (self.params.m_t + a11);
@@ -341,7 +341,7 @@ impl Hybrid {
                 m.t_L = self.t - m.t_release;
                 m.d_eta = y[ix::ETA] - m.eta_release;
                 m.v_s = y[ix::SD];
-                m.tmv_speed_exit = y[ix::VXT].hypot(y[ix::VYT]);
+                m.tmv_speed_exit = math::hypot(y[ix::VXT], y[ix::VYT]);
                 m.impulse = y[ix::IMPULSE];
                 self.mode = Mode {
                     phase: Phase::Separated,

@@ -5,7 +5,7 @@
 
 use super::frames::{cross, dot, omega_cross, unrotate, wrap_angle, Vec2};
 use super::params::{Params, WaterPressureModel};
-use crate::physics::trig;
+use crate::physics::math;
 use records::Range;
 
 records::record! {
@@ -72,7 +72,7 @@ pub struct UuvHydro {
 pub fn uuv_hydrodynamics(p: &Params, eta: f64, omega: f64, v_rel: Vec2) -> UuvHydro {
     let v2 = dot(v_rel, v_rel);
     let theta = if v2 > 0.0 {
-        trig::atan2(v_rel[1], v_rel[0])
+        math::atan2(v_rel[1], v_rel[0])
     } else {
         eta
     };
@@ -111,7 +111,7 @@ pub fn uuv_hydrodynamics(p: &Params, eta: f64, omega: f64, v_rel: Vec2) -> UuvHy
             return out;
         }
     }
-    let cf = crossflow_hull_load(p, trig::sin_cos(eta), omega, v_rel);
+    let cf = crossflow_hull_load(p, math::sin_cos(eta), omega, v_rel);
     let k = 1.0 - weight;
     out.force_a = [
         k * out.force_a[0] + weight * cf.force[0],
@@ -493,7 +493,7 @@ impl AddedMass {
 /// and k₁ = α₀/(2 − α₀) (Lamb, Hydrodynamics, §373).
 pub fn lamb_k1(ratio: f64) -> f64 {
     let e = (1.0 - 1.0 / (ratio * ratio)).sqrt();
-    let a0 = 2.0 * (1.0 - e * e) / e.powi(3) * (0.5 * ((1.0 + e) / (1.0 - e)).ln() - e);
+    let a0 = 2.0 * (1.0 - e * e) / e.powi(3) * (0.5 * math::ln((1.0 + e) / (1.0 - e)) - e);
     a0 / (2.0 - a0)
 }
 

@@ -22,13 +22,13 @@ pub mod frames;
 pub mod hybrid;
 pub mod integrator;
 pub mod loads;
+pub mod math;
 pub mod metrics;
 pub mod paper;
 pub mod params;
 pub mod plant;
 pub mod report;
 pub mod scenario;
-pub mod trig;
 pub mod trim;
 pub mod validity;
 

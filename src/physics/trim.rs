@@ -16,7 +16,7 @@
 use super::equations::{coupled_rhs, ix, Slide, State, N_STATE};
 use super::loads::Inputs;
 use super::params::Params;
-use crate::physics::trig;
+use crate::physics::math;
 use thiserror::Error;
 
 /// A cruise trim of the stowed plant at pitch η: the thrust T and elevator moment M_δe
@@ -76,7 +76,7 @@ fn stowed_balance(p: &Params, eta: f64) -> ([f64; 2], f64) {
 
 /// Trim at the given pitch η: T and M_δe from the horizontal and pitch balances.
 pub fn trim_at(p: &Params, eta: f64) -> Result<Trim, TrimError> {
-    let (se, ce) = trig::sin_cos(eta);
+    let (se, ce) = math::sin_cos(eta);
     if ce.abs() < 1e-9 {
         return Err(TrimError::VerticalBody);
     }

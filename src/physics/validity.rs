@@ -9,7 +9,7 @@
 //! advance that raises a flag fails ([`super::PlantError::Validity`]). See the
 //! "Validity envelope" section of `docs/physics.md`.
 
-use crate::physics::trig;
+use crate::physics::math;
 use serde::{Deserialize, Serialize};
 
 use super::equations::{ix, State};
@@ -49,7 +49,7 @@ pub fn first_name(bits: u32) -> &'static str {
 /// highest point of the hull envelope (|x_B| ≤ hull_length/2, |y_B| ≤ D/2,
 /// D = hull_diameter) at pitch η.
 pub fn hull_top(p: &Params, y: &State) -> f64 {
-    let (se, ce) = trig::sin_cos(y[ix::ETA]);
+    let (se, ce) = math::sin_cos(y[ix::ETA]);
     y[ix::Y] + p.hull_half_length() * se.abs() + 0.5 * p.hull_diameter * ce.abs()
 }
 
@@ -59,7 +59,7 @@ pub fn alpha(y: &State, u: &Inputs) -> f64 {
     if v[0] == 0.0 && v[1] == 0.0 {
         0.0
     } else {
-        wrap_angle(y[ix::ETA] - trig::atan2(v[1], v[0]))
+        wrap_angle(y[ix::ETA] - math::atan2(v[1], v[0]))
     }
 }
 

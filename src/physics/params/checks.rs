@@ -2,7 +2,7 @@
 //! water, the tube and the tank inside the hull, masses and inertias plausible.
 
 use super::{ParamError, Params};
-use crate::physics::trig;
+use crate::physics::math;
 
 impl Params {
     /// Check every field against its declared range, then the fields against each
@@ -41,8 +41,8 @@ impl Params {
         }
         // The stowed TMV's nose, in A at the initial pose: it must start under water.
         let nose = self.s0 + self.tmv_nose();
-        let (se, ce) = trig::sin_cos(self.eta0);
-        let (ss, cs) = trig::sin_cos(self.sigma);
+        let (se, ce) = math::sin_cos(self.eta0);
+        let (ss, cs) = math::sin_cos(self.sigma);
         let (bx, by) = (self.x_sp + nose * cs, self.y_sp + nose * ss);
         let nose_y = -self.depth0 + se * bx + ce * by;
         if nose_y >= 0.0 {

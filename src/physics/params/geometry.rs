@@ -2,7 +2,7 @@
 //! the bottom stop and the exit, the tube mouth, and the hull envelope.
 
 use super::Params;
-use crate::physics::trig;
+use crate::physics::math;
 
 impl Params {
     /// TMV cross-section area S_t = π d_t² / 4, m².
@@ -42,7 +42,7 @@ impl Params {
     /// (sin σ, cos σ) of the tube angle σ: the tube axis in B. Every evaluation of the
     /// coupled kinematics needs it; the last angle's pair is kept per thread, so a
     /// plant pays σ's sincos once, not at every right-hand side (the same bits as
-    /// `sigma.sin_cos()`).
+    /// `math::sin_cos(sigma)`).
     pub fn sigma_sin_cos(&self) -> (f64, f64) {
         thread_local! {
             /// (σ's bits, sin σ, cos σ) of the last call.
@@ -55,7 +55,7 @@ impl Params {
             if b == bits {
                 return (s, c);
             }
-            let (s, c) = trig::sin_cos(self.sigma);
+            let (s, c) = math::sin_cos(self.sigma);
             last.set((bits, s, c));
             (s, c)
         })
