@@ -838,7 +838,7 @@ fn step_failure(now: f64, stop: Option<f64>, t: f64, h: f64) -> Option<StepFailu
     if !(h > 0.0 && h.is_finite()) {
         return Some(StepFailure::StepSize);
     }
-    if !t.is_finite() || (t - now).abs() > 1e-9 * now.abs().max(1.0) {
+    if !t.is_finite() || (t - now).abs() > time_tolerance(now) {
         return Some(StepFailure::NotAtTime);
     }
     let t_end = t + h;
@@ -846,9 +846,7 @@ fn step_failure(now: f64, stop: Option<f64>, t: f64, h: f64) -> Option<StepFailu
         return Some(StepFailure::TooSmall);
     }
     match stop {
-        Some(stop) if t_end > stop + 1e-9 * stop.abs().max(1.0) => {
-            Some(StepFailure::PastStop(stop))
-        }
+        Some(stop) if t_end > stop + time_tolerance(stop) => Some(StepFailure::PastStop(stop)),
         _ => None,
     }
 }
@@ -860,10 +858,17 @@ fn step_fits(now: f64, stop: Option<f64>, t: f64, h: f64) -> bool {
     let t_end = t + h;
     h > 0.0
         && h < f64::INFINITY
-        && (t - now).abs() <= 1e-9 * now.abs().max(1.0)
+        && (t - now).abs() <= time_tolerance(now)
         && t_end > t
         && t_end > now
-        && !stop.is_some_and(|stop| t_end > stop + 1e-9 * stop.abs().max(1.0))
+        && !stop.is_some_and(|stop| t_end > stop + time_tolerance(stop))
+}
+
+/// How far a communication point or a step's end may be from a time `x` (s) and still
+/// be taken as it: 1e-9 relative, at least 1e-9 s.
+#[inline]
+fn time_tolerance(x: f64) -> f64 {
+    1e-9 * x.abs().max(1.0)
 }
 
 #[cfg(test)]
