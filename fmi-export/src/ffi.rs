@@ -71,9 +71,14 @@ pub fn guard<T>(f: impl FnOnce() -> T) -> Result<T, String> {
     // A hook that is a plain function allocates nothing, so a library unloaded by
     // the host leaves nothing behind.
     HOOK.call_once(|| std::panic::set_hook(Box::new(panic_hook)));
-    IN_GUARD.with(|g| g.set(g.get() + 1));
-    let r = catch_unwind(AssertUnwindSafe(f));
-    IN_GUARD.with(|g| g.set(g.get().saturating_sub(1)));
+    // One look-up of the thread-local for both updates: in a shared library each is a
+    // call into the dynamic loader (`__tls_get_addr`), on every FMI call.
+    let r = IN_GUARD.with(|depth| {
+        depth.set(depth.get() + 1);
+        let r = catch_unwind(AssertUnwindSafe(f));
+        depth.set(depth.get().saturating_sub(1));
+        r
+    });
     r.map_err(|p| panic_message(p.as_ref()))
 }
 

@@ -424,11 +424,32 @@ impl<M: Model> Instance<M> {
     /// Enumeration (fmi3GetInt64), never through fmi3GetInt32.
     fn variable(&self, func: &str, vr: u32, ty: VarType) -> Res<&Variable<M>> {
         let i = self.by_vr.get(vr as usize).copied().unwrap_or(u32::MAX);
-        let fmi2_integer = |v: &Variable<M>| {
-            self.fmi3.is_none() && ty == VarType::Integer && v.ty == VarType::Enumeration
-        };
         match self.vars.get(i as usize) {
-            Some(v) if v.ty == ty || fmi2_integer(v) => Ok(v),
+            // FMI 2.0 calls an enumeration an Integer.
+            Some(v)
+                if v.ty == ty
+                    || (self.fmi3.is_none()
+                        && ty == VarType::Integer
+                        && v.ty == VarType::Enumeration) =>
+            {
+                Ok(v)
+            }
+            found => Err(self.no_such_variable(func, vr, ty, found)),
+        }
+    }
+
+    /// The error of [`variable`](Self::variable): `found` is the variable of `vr`, of
+    /// another type than `ty`, or `None` when `vr` names none.
+    #[cold]
+    #[inline(never)]
+    fn no_such_variable(
+        &self,
+        func: &str,
+        vr: u32,
+        ty: VarType,
+        found: Option<&Variable<M>>,
+    ) -> Status {
+        match found {
             Some(v) => {
                 // FMI 2.0 calls an enumeration an Integer.
                 let shown = if self.fmi3.is_none() && v.ty == VarType::Enumeration {
@@ -436,12 +457,12 @@ impl<M: Model> Instance<M> {
                 } else {
                     v.ty
                 };
-                Err(self.error(format!(
+                self.error(format!(
                     "{func}: value reference {vr} (`{}`) is of type {shown:?}, not {ty:?}",
                     v.name
-                )))
+                ))
             }
-            None => Err(self.error(format!("{func}: unknown value reference {vr}"))),
+            None => self.error(format!("{func}: unknown value reference {vr}")),
         }
     }
 
@@ -490,39 +511,26 @@ impl<M: Model> Instance<M> {
     ) -> Res<()> {
         self.check(func, allowed::SET)?;
         let before_init = matches!(self.machine, S::Instantiated | S::InitializationMode);
+        // The messages are built out of line ([`refuse_set`](Self::refuse_set)): a closed
+        // loop sets an input at every communication step, and only the checks are in
+        // the path of a good call.
         for (&vr, &raw) in vrs.iter().zip(values) {
             let value = conv(raw);
             if self.is_time(vr, ty) {
-                return Err(self.error(format!(
-                    "{func}: `{TIME_NAME}` is the independent variable and cannot be set; nothing was set"
-                )));
+                return Err(self.refuse_set(func, SetRefusal::Time));
             }
             let v = self.variable(func, vr, ty)?;
             match v.causality {
                 Causality::Parameter if !before_init => {
-                    return Err(self.error(format!(
-                        "{func}: `{}` is a fixed parameter and cannot be set after initialization; nothing was set",
-                        v.name
-                    )))
+                    return Err(self.refuse_set(func, SetRefusal::Fixed(v)))
                 }
                 Causality::Output | Causality::CalculatedParameter => {
-                    let what = if v.causality == Causality::Output {
-                        "an output"
-                    } else {
-                        "a calculated parameter"
-                    };
-                    return Err(self.error(format!(
-                        "{func}: `{}` is {what} and cannot be set; nothing was set",
-                        v.name
-                    )));
+                    return Err(self.refuse_set(func, SetRefusal::Computed(v)))
                 }
                 _ => {}
             }
             if let Err(why) = v.validate(value) {
-                return Err(self.error(format!(
-                    "{func}: `{}` = {value} {why}; nothing was set",
-                    v.name
-                )));
+                return Err(self.refuse_set(func, SetRefusal::Value(v, value, why)));
             }
         }
         for (&vr, &raw) in vrs.iter().zip(values) {
@@ -535,6 +543,32 @@ impl<M: Model> Instance<M> {
             self.model.after_set();
         }
         Ok(())
+    }
+
+    /// The error of a set call that [`set_converted`](Self::set_converted) refuses, logged;
+    /// nothing was set.
+    #[cold]
+    #[inline(never)]
+    fn refuse_set(&self, func: &str, why: SetRefusal<'_, M>) -> Status {
+        let msg = match why {
+            SetRefusal::Time => {
+                format!("`{TIME_NAME}` is the independent variable and cannot be set")
+            }
+            SetRefusal::Fixed(v) => format!(
+                "`{}` is a fixed parameter and cannot be set after initialization",
+                v.name
+            ),
+            SetRefusal::Computed(v) => {
+                let what = if v.causality == Causality::Output {
+                    "an output"
+                } else {
+                    "a calculated parameter"
+                };
+                format!("`{}` is {what} and cannot be set", v.name)
+            }
+            SetRefusal::Value(v, value, why) => format!("`{}` = {value} {why}", v.name),
+        };
+        self.error(format!("{func}: {msg}; nothing was set"))
     }
 
     /// fmi2DoStep from `t` to `t + h`.
@@ -869,6 +903,18 @@ fn step_fits(now: f64, stop: Option<f64>, t: f64, h: f64) -> bool {
 #[inline]
 fn time_tolerance(x: f64) -> f64 {
     1e-9 * x.abs().max(1.0)
+}
+
+/// Why a set call is refused (the first offending value reference decides).
+enum SetRefusal<'a, M> {
+    /// The FMI 3.0 time variable.
+    Time,
+    /// A parameter after initialization.
+    Fixed(&'a Variable<M>),
+    /// An output or a calculated parameter.
+    Computed(&'a Variable<M>),
+    /// A value the variable refuses: the value and the reason.
+    Value(&'a Variable<M>, f64, String),
 }
 
 #[cfg(test)]

@@ -226,20 +226,23 @@ impl<M> Variable<M> {
     /// Check a value the master wants to set: finite, integral for Integer, inside
     /// `min ..= max`, and the variable's own check. The error is the reason.
     pub fn validate(&self, v: f64) -> Result<(), String> {
+        // The reasons are built out of line (`cold`): a closed loop sets an input at
+        // every communication step, and only the comparisons are in the path of a good
+        // value.
         if !v.is_finite() {
-            return Err("is not a finite number".into());
+            return Err(refusal("is not a finite number"));
         }
         if matches!(self.ty, VarType::Integer | VarType::Enumeration) && v.fract() != 0.0 {
-            return Err("is not an integer".into());
+            return Err(refusal("is not an integer"));
         }
         if let Some(lo) = self.min {
             if v < lo {
-                return Err(format!("is below the minimum {lo}"));
+                return Err(bound_refusal("below the minimum", lo));
             }
         }
         if let Some(hi) = self.max {
             if v > hi {
-                return Err(format!("is above the maximum {hi}"));
+                return Err(bound_refusal("above the maximum", hi));
             }
         }
         match &self.check {
@@ -247,6 +250,20 @@ impl<M> Variable<M> {
             None => Ok(()),
         }
     }
+}
+
+/// Why [`Variable::validate`] refuses a value.
+#[cold]
+#[inline(never)]
+fn refusal(why: &str) -> String {
+    why.to_string()
+}
+
+/// "is `side` `bound`", the reason [`Variable::validate`] refuses a value out of range.
+#[cold]
+#[inline(never)]
+fn bound_refusal(side: &str, bound: f64) -> String {
+    format!("is {side} {bound}")
 }
 
 /// Edit one record inside a model through a closure: the model decides what an edit

@@ -218,40 +218,57 @@ impl<R> fmt::Debug for FieldInfo<R> {
     }
 }
 
+/// A field's requirement as the error of [`FieldInfo::check`].
+#[cold]
+#[inline(never)]
+fn requirement(what: &str) -> String {
+    what.to_string()
+}
+
+/// "must be" the range, the error of [`FieldInfo::check`].
+#[cold]
+#[inline(never)]
+fn range_requirement(range: &Range) -> String {
+    format!("must be {range}")
+}
+
+/// "must be one of" the options, numbered, the error of [`FieldInfo::check`].
+#[cold]
+#[inline(never)]
+fn choice_requirement(opts: &[&str]) -> String {
+    let list: Vec<String> = opts
+        .iter()
+        .enumerate()
+        .map(|(i, o)| format!("{i} ({o})"))
+        .collect();
+    format!("must be one of {}", list.join(", "))
+}
+
 impl<R> FieldInfo<R> {
     /// Check a value against the field: a number of the right kind inside its range.
     /// The error is the requirement, e.g. "must be > 0".
     pub fn check(&self, v: f64) -> Result<(), String> {
+        // The messages are built out of line (`cold`): a closed loop checks its input at
+        // every communication step, and only the comparisons are in the path of a good value.
         if !v.is_finite() {
-            return Err("must be a finite number".into());
+            return Err(requirement("must be a finite number"));
         }
         match self.kind {
-            FieldKind::Real => {
-                if self.range.contains(v) {
-                    Ok(())
-                } else {
-                    Err(format!("must be {}", self.range))
-                }
-            }
+            FieldKind::Real if self.range.contains(v) => Ok(()),
+            FieldKind::Real => Err(range_requirement(&self.range)),
             FieldKind::Count if v.fract() != 0.0 || v < 0.0 => {
-                Err("must be a whole number >= 0".into())
+                Err(requirement("must be a whole number >= 0"))
             }
             FieldKind::Count if self.range.contains(v) => Ok(()),
-            FieldKind::Count => Err(format!("must be {}", self.range)),
+            FieldKind::Count => Err(range_requirement(&self.range)),
             FieldKind::Switch if v == 0.0 || v == 1.0 => Ok(()),
-            FieldKind::Switch => Err("must be 0 (off) or 1 (on)".into()),
-            FieldKind::Choice(opts) => {
-                if v >= 0.0 && v.fract() == 0.0 && (v as usize) < opts.len() {
-                    Ok(())
-                } else {
-                    let list: Vec<String> = opts
-                        .iter()
-                        .enumerate()
-                        .map(|(i, o)| format!("{i} ({o})"))
-                        .collect();
-                    Err(format!("must be one of {}", list.join(", ")))
-                }
+            FieldKind::Switch => Err(requirement("must be 0 (off) or 1 (on)")),
+            FieldKind::Choice(opts)
+                if v >= 0.0 && v.fract() == 0.0 && (v as usize) < opts.len() =>
+            {
+                Ok(())
             }
+            FieldKind::Choice(opts) => Err(choice_requirement(opts)),
         }
     }
 }
@@ -347,6 +364,19 @@ macro_rules! record {
                     f.check(v).map_err(|why| (f.name, v, why))?;
                 }
                 Ok(())
+            }
+
+            /// The first field whose value is no finite number, by name; `None` when
+            /// every one is finite. Each field is read in place (no table, no call
+            /// through a pointer): a closed loop asks this at every communication step.
+            #[inline]
+            pub fn first_non_finite(&self) -> Option<&'static str> {
+                $(
+                    if !$crate::FieldValue::to_f64(self.$field).is_finite() {
+                        return Some(stringify!($field));
+                    }
+                )*
+                None
             }
         }
 
@@ -610,5 +640,83 @@ fn json_kind(v: &serde_json::Value) -> &'static str {
         serde_json::Value::String(_) => "a string",
         serde_json::Value::Array(_) => "an array",
         serde_json::Value::Object(_) => "an object",
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    record! {
+        /// A record of each kind of field.
+        #[derive(Debug, Clone, Copy, PartialEq)]
+        pub struct Sample {
+            /// A length, m.
+            length: f64 = 1.0, unit "m", range Range::open_closed(0.0, 10.0);
+            /// A free number.
+            free: f64 = 0.0;
+            /// A count.
+            count: u32 = 3, range Range::closed(1.0, 5.0);
+            /// A switch.
+            on: bool = false;
+        }
+    }
+
+    /// `first_non_finite` names the first field, in declaration order, whose value is no
+    /// finite number: the same verdict as reading every field through the table.
+    #[test]
+    fn the_first_non_finite_field_is_named_in_declaration_order() {
+        let mut r = Sample::default();
+        assert_eq!(r.first_non_finite(), None);
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            r.free = bad;
+            assert_eq!(r.first_non_finite(), Some("free"));
+            r.length = bad;
+            assert_eq!(r.first_non_finite(), Some("length"));
+            let by_table = Sample::FIELDS
+                .iter()
+                .find(|f| !(f.get)(&r).is_finite())
+                .map(|f| f.name);
+            assert_eq!(r.first_non_finite(), by_table);
+            r = Sample::default();
+        }
+    }
+
+    /// Each kind of field accepts its values and names what it requires of others.
+    #[test]
+    fn a_field_check_accepts_its_values_and_states_its_requirement() {
+        let f = |name| Sample::field(name).unwrap();
+        assert_eq!(f("length").check(10.0), Ok(()));
+        assert_eq!(f("length").check(0.0), Err("must be in (0, 10]".into()));
+        assert_eq!(
+            f("length").check(f64::NAN),
+            Err("must be a finite number".into())
+        );
+        assert_eq!(f("free").check(-1e300), Ok(()));
+        assert_eq!(f("count").check(5.0), Ok(()));
+        assert_eq!(
+            f("count").check(2.5),
+            Err("must be a whole number >= 0".into())
+        );
+        assert_eq!(f("count").check(6.0), Err("must be in [1, 5]".into()));
+        assert_eq!(f("on").check(1.0), Ok(()));
+        assert_eq!(f("on").check(0.5), Err("must be 0 (off) or 1 (on)".into()));
+        let choice = FieldInfo::<Sample> {
+            kind: FieldKind::Choice(&["paper", "strip"]),
+            ..*f("count")
+        };
+        assert_eq!(choice.check(1.0), Ok(()));
+        assert_eq!(
+            choice.check(2.0),
+            Err("must be one of 0 (paper), 1 (strip)".into())
+        );
+        let mut r = Sample::default();
+        assert_eq!(r.check_fields(), Ok(()));
+        r.count = 6;
+        r.length = 0.0;
+        assert_eq!(
+            r.check_fields(),
+            Err(("length", 0.0, "must be in (0, 10]".into()))
+        );
     }
 }

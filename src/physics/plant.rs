@@ -385,10 +385,8 @@ impl Plant {
 
     /// Set the piecewise-constant inputs for the coming advance.
     pub fn set_inputs(&mut self, u: Inputs) -> Result<(), PlantError> {
-        for f in Inputs::FIELDS {
-            if !(f.get)(&u).is_finite() {
-                return Err(PlantError::BadInput(f.name));
-            }
+        if let Some(name) = u.first_non_finite() {
+            return Err(PlantError::BadInput(name));
         }
         self.inputs = u;
         Ok(())
