@@ -1,7 +1,10 @@
 """Cost of a 1-ms DoStep of UuvTmvSeparation.fmu through FMPy, beside the same calls on a
 trivial FMU (benches/trivial_fmu, built here with gcc), in one run on this machine.
 
-    .venv/bin/python scripts/bench_dostep.py [--repeat 20]
+    .venv/bin/python scripts/bench_dostep.py [--repeat 20] [--fmu-dir target/fmu]
+
+--fmu-dir is where the plant's two archives are: UuvTmvSeparation.fmu (FMI 2.0) and
+fmi3/UuvTmvSeparation.fmu, e.g. target/fmu-pgo for the build of scripts/pgo_fmu.sh.
 
 Plant and trivial FMU are timed in the same process, one after the other in every repeat,
 over the paper's 830-step scenario at 1 ms; each figure is the best of the repeats
@@ -100,10 +103,14 @@ def restart(s):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeat", type=int, default=20, help="reference scenarios per measurement")
+    ap.add_argument("--fmu-dir", default=os.path.dirname(DEFAULT_FMU), help="the plant's FMI 2.0 and fmi3/ archives")
     args = ap.parse_args()
+    fmu2 = os.path.join(args.fmu_dir, "UuvTmvSeparation.fmu")
+    fmu3 = os.path.join(args.fmu_dir, "fmi3", "UuvTmvSeparation.fmu")
+    print(f"the plant: {fmu2}")
     with tempfile.TemporaryDirectory() as d:
         trivial_path = build_trivial(d)
-        plant, pvr = slave(DEFAULT_FMU, "plant")
+        plant, pvr = slave(fmu2, "plant")
         trivial, _ = slave(trivial_path, "trivial")
         T, M = plant.getReal([pvr["T_trim"], pvr["M_elev_trim"]])
         k0, k1 = step_plan(1e-3)
@@ -130,20 +137,20 @@ def main():
         for mode, label in labels.items():
             p, t = results[mode]
             print(f"  {label:<40} plant {p:7.2f} µs   trivial {t:7.2f} µs   ratio {p / t:5.2f}  {targets[mode]}")
-        fmi3_beside_fmi2(plant, pvr, T, M, n, k0, k1, args.repeat)
-        c_host_fmi3_beside_fmi2(d, args.repeat)
+        fmi3_beside_fmi2(fmu3, plant, pvr, T, M, n, k0, k1, args.repeat)
+        c_host_fmi3_beside_fmi2(fmu2, d, args.repeat)
     native()
 
 
-def c_host_fmi3_beside_fmi2(out_dir, repeat, rounds=5):
+def c_host_fmi3_beside_fmi2(fmu, out_dir, repeat, rounds=5):
     """fmi3DoStep beside fmi2DoStep in a C host (benches/layer_cost.c): the plant FMU's
-    binary from DEFAULT_FMU, plain (doStep alone) and closed loop (setFloat64/setReal of
+    binary from `fmu` (its FMI 2.0 archive), plain (doStep alone) and closed loop (setFloat64/setReal of
     M_elev + doStep), FMI 3.0 without event mode; the two ABIs' processes alternate
     `rounds` times, each runs the 830-step scenario `repeat` times and reports its best
     loop; the best of the rounds is printed."""
     host = os.path.join(out_dir, "layer_cost")
     subprocess.run(["gcc", "-O2", "-o", host, os.path.join(ROOT, "benches", "layer_cost.c"), "-ldl"], check=True)
-    d = extract(DEFAULT_FMU)
+    d = extract(fmu)
     lib = os.path.join(d, "binaries", "linux64", "UuvTmvSeparation.so")
     md = {
         2: os.path.join(d, "modelDescription.xml"),
@@ -169,8 +176,8 @@ def c_host_fmi3_beside_fmi2(out_dir, repeat, rounds=5):
         print(f"    {label:<36} fmi2 {a / 1000:6.3f} µs   fmi3 {b / 1000:6.3f} µs   ratio {b / a:5.2f} (target <= 1)")
 
 
-def fmi3_beside_fmi2(plant2, pvr, T, M, n, k0, k1, repeat):
-    """The same plant's FMI 3.0 build (target/fmu/fmi3: the same binary through its
+def fmi3_beside_fmi2(path3, plant2, pvr, T, M, n, k0, k1, repeat):
+    """The same plant's FMI 3.0 build (`path3`, e.g. target/fmu/fmi3: the same binary through its
     fmi3* functions) beside the FMI 2.0 instance, doStep over the reference scenario,
     the two ABIs interleaved run by run (issue #15, target: FMI 3 <= FMI 2). Measured
     twice: through FMPy's doStep methods (FMPy's FMU3Slave.doStep builds four ctypes
@@ -182,7 +189,6 @@ def fmi3_beside_fmi2(plant2, pvr, T, M, n, k0, k1, repeat):
 
     from fmpy.fmi3 import FMU3Slave
 
-    path3 = os.path.join(ROOT, "target", "fmu", "fmi3", "UuvTmvSeparation.fmu")
     if not os.path.exists(path3):
         print(f"  FMI 3.0: {path3} is missing (cargo run --release -p fmu-build)")
         return
