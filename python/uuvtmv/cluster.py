@@ -88,13 +88,19 @@ class Drawing:
         self.client = client
         self.figs: list[Figure] = []
         self.futures: list[Any] = []
+        # The figures go to the workers in turn. Left to the scheduler, a figure goes to
+        # the worker with the least work it knows of, and a worker still importing
+        # matplotlib after the last batch looks busier than one just given a figure of
+        # unknown cost: two figures were seen queued on one worker while the other idled.
+        self.workers = list(client.scheduler_info().get("workers", {}))
 
     def add(self, fig: Figure) -> None:
-        """Start drawing `fig`."""
+        """Start drawing `fig`, on the next worker in turn (another if that one is gone)."""
         from .report import draw
 
         self.figs.append(fig)
-        self.futures.append(self.client.submit(draw, fig, pure=False))
+        turn = [self.workers[len(self.futures) % len(self.workers)]] if self.workers else None
+        self.futures.append(self.client.submit(draw, fig, pure=False, workers=turn, allow_other_workers=True))
 
     def result(self) -> list[bytes]:
         """The PNGs."""
