@@ -1,8 +1,9 @@
 //! Criterion benches of the physics core (issue #2's speed targets):
 //! one right-hand-side evaluation, one 1-ms macro step (answered from the look-ahead
-//! step), one closed-loop 1-ms step in the tube (new inputs: a low-order step, about 3–6
-//! evaluations, see docs/performance.md), and the whole k_m = 5
-//! reference scenario (0.83 s simulated) at rtol 1e-9.
+//! step), one closed-loop 1-ms step in the tube (new inputs: a low-order step, 6
+//! evaluations for Dormand–Prince 5(4), 9 when Bogacki–Shampine 3(2) is tried and
+//! rejected first; docs/performance.md), and the whole k_m = 5 reference scenario
+//! (0.83 s simulated) at rtol 1e-9.
 
 // `criterion_group!` generates `pub fn plant()` and takes no attributes, so its function
 // cannot carry a doc comment.
