@@ -7,7 +7,8 @@
 #
 #   scripts/pgo_fmu.sh [OUT_DIR]        # default target/fmu-pgo; needs scripts/setup.sh
 #
-# 1. the plant's library instrumented (-Cprofile-generate), in target/pgo/gen;
+# 1. the plant's library instrumented (-Cprofile-generate), in target/pgo/gen (target/ is
+#    $CARGO_TARGET_DIR where that is set);
 # 2. trained by benches/layer_cost.c, a C host: the reference scenario at 1 ms, plain
 #    (doStep alone) and closed loop (setReal(M_elev) + doStep), through FMI 2 and FMI 3;
 # 3. the profile merged by llvm-profdata (rustup's llvm-tools component, added here);
@@ -25,7 +26,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$PWD
 out=$(realpath -m "${1:-target/fmu-pgo}")
-pgo=$root/target/pgo
+usual_target=${CARGO_TARGET_DIR:-$root/target} # the usual build's, for fmu-build and the comparison
+pgo=$usual_target/pgo
 
 rustup component add llvm-tools-preview >/dev/null 2>&1 || true
 profdata=$(rustc --print sysroot)/lib/rustlib/$(rustc -vV | sed -n 's/^host: //p')/bin/llvm-profdata
@@ -53,10 +55,10 @@ done
 echo "pgo_fmu: 3/4 the optimised build"
 cargo build -q --release -p fmu-build
 RUSTFLAGS="-Cprofile-use=$pgo/merged.profdata" CARGO_TARGET_DIR=$pgo/use \
-  target/release/fmu-build --fmu UuvTmvSeparation --platform linux64 --out-dir "$out" --osp
+  "$usual_target/release/fmu-build" --fmu UuvTmvSeparation --platform linux64 --out-dir "$out" --osp
 echo "pgo_fmu: 4/4 the same bits as the usual build"
 cargo build -q --release -p uuv-tmv-fmu --lib
-usual=$root/target/release/libuuv_tmv_fmu.so
+usual=$usual_target/release/libuuv_tmv_fmu.so
 optimised=$pgo/use/release/libuuv_tmv_fmu.so
 status=0
 for mode in plain closed plain3 closed3; do
