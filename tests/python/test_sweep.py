@@ -627,3 +627,36 @@ def test_wilson_interval():
     assert lo == 0.0 and abs(hi - 0.03699) < 1e-4
     lo, hi = wilson(50, 100)
     assert abs(lo - 0.4038) < 1e-4 and abs(hi - 0.5962) < 1e-4
+
+
+def test_the_figures_are_drawn_on_the_workers_in_turn():
+    """`Drawing` hands the figures to the workers in turn, not where the scheduler guesses
+    the least work is: here one worker is busy with a task whose kind it has timed at 1 s
+    (as a worker importing matplotlib after the last batch is), and the scheduler would
+    queue both figures on the other. The PNGs are those drawn in this process."""
+    import time
+
+    import dask
+    from distributed import Client, LocalCluster, wait
+
+    from uuvtmv.cluster import Drawing
+    from uuvtmv.localcluster import cluster_config
+    from uuvtmv.report import Figure, draw
+
+    with (
+        dask.config.set(cluster_config(dashboard=False)),  # the sweeps' scheduler settings
+        LocalCluster(n_workers=2, threads_per_worker=1, processes=False, dashboard_address=None) as lc,
+        Client(lc) as client,
+    ):
+        busy = list(client.scheduler_info()["workers"])[1]
+        client.submit(time.sleep, 1.0, workers=[busy], pure=False).result()  # the scheduler learns 1 s
+        sleeping = client.submit(time.sleep, 1.0, workers=[busy], pure=False)
+        time.sleep(0.1)
+        drawing = Drawing(client)
+        figs = [Figure(f"plots/f{i}.png", "warm") for i in range(2)]
+        for f in figs:
+            drawing.add(f)
+        wait([*drawing.futures, sleeping])
+        where = [next(iter(client.who_has([fut])[fut.key])) for fut in drawing.futures]
+        assert where[0] != where[1], where
+        assert drawing.result() == [draw(f) for f in figs]
