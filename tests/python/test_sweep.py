@@ -645,7 +645,7 @@ def test_the_figures_are_drawn_on_the_workers_in_turn():
 
     with (
         dask.config.set(cluster_config(dashboard=False)),  # the sweeps' scheduler settings
-        LocalCluster(n_workers=2, threads_per_worker=1, processes=False, dashboard_address=None) as lc,
+        LocalCluster(n_workers=2, threads_per_worker=1, processes=False, dashboard_address=":0") as lc,
         Client(lc) as client,
     ):
         busy = list(client.scheduler_info()["workers"])[1]
