@@ -11,15 +11,15 @@
 #    $CARGO_TARGET_DIR where that is set);
 # 2. trained by benches/layer_cost.c, a C host: the reference scenario at 1 ms, plain
 #    (doStep alone) and closed loop (setReal(M_elev) + doStep), through FMI 2 and FMI 3;
-# 3. the profile merged by llvm-profdata (rustup's llvm-tools component, added here);
-# 4. the FMU built with -Cprofile-use by fmu-build in target/pgo/use (CARGO_TARGET_DIR:
+#    the profile merged by llvm-profdata (rustup's llvm-tools component, added here);
+# 3. the FMU built with -Cprofile-use by fmu-build in target/pgo/use (CARGO_TARGET_DIR:
 #    the usual target/ is left alone), written to OUT_DIR;
-# 5. checked: layer_cost's final pitch, plain and closed loop, FMI 2 and FMI 3, must have
+# 4. checked: layer_cost's final pitch, plain and closed loop, FMI 2 and FMI 3, must have
 #    the same 17 digits as the usual build's (target/release), else the script fails.
 #    It prints both builds' time per step beside each other (best of 20 runs, one after
 #    the other: a figure, not a test).
 #
-# About 3 minutes on 2 cores (two release builds of the plant and its dependencies with
+# About 2.5 minutes on 2 cores (two release builds of the plant and its dependencies with
 # other flags). Not part of scripts/test.sh; the FMU it writes passes the Python suites
 # with UUVTMV_FMU=OUT_DIR/UuvTmvSeparation.fmu.
 set -euo pipefail

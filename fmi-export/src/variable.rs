@@ -230,10 +230,10 @@ impl<M> Variable<M> {
         // every communication step, and only the comparisons are in the path of a good
         // value.
         if !v.is_finite() {
-            return Err(refusal("is not a finite number"));
+            return Err(records::message("is not a finite number"));
         }
         if matches!(self.ty, VarType::Integer | VarType::Enumeration) && v.fract() != 0.0 {
-            return Err(refusal("is not an integer"));
+            return Err(records::message("is not an integer"));
         }
         if let Some(lo) = self.min {
             if v < lo {
@@ -250,13 +250,6 @@ impl<M> Variable<M> {
             None => Ok(()),
         }
     }
-}
-
-/// Why [`Variable::validate`] refuses a value.
-#[cold]
-#[inline(never)]
-fn refusal(why: &str) -> String {
-    why.to_string()
 }
 
 /// "is `side` `bound`", the reason [`Variable::validate`] refuses a value out of range.

@@ -218,10 +218,12 @@ impl<R> fmt::Debug for FieldInfo<R> {
     }
 }
 
-/// A field's requirement as the error of [`FieldInfo::check`].
+/// A fixed error message as a `String`, built out of line (`cold`): for checks on a hot
+/// path, such as [`FieldInfo::check`] on a closed loop's input at every communication
+/// step, where only the comparisons belong in line.
 #[cold]
 #[inline(never)]
-fn requirement(what: &str) -> String {
+pub fn message(what: &str) -> String {
     what.to_string()
 }
 
@@ -251,18 +253,18 @@ impl<R> FieldInfo<R> {
         // The messages are built out of line (`cold`): a closed loop checks its input at
         // every communication step, and only the comparisons are in the path of a good value.
         if !v.is_finite() {
-            return Err(requirement("must be a finite number"));
+            return Err(message("must be a finite number"));
         }
         match self.kind {
             FieldKind::Real if self.range.contains(v) => Ok(()),
             FieldKind::Real => Err(range_requirement(&self.range)),
             FieldKind::Count if v.fract() != 0.0 || v < 0.0 => {
-                Err(requirement("must be a whole number >= 0"))
+                Err(message("must be a whole number >= 0"))
             }
             FieldKind::Count if self.range.contains(v) => Ok(()),
             FieldKind::Count => Err(range_requirement(&self.range)),
             FieldKind::Switch if v == 0.0 || v == 1.0 => Ok(()),
-            FieldKind::Switch => Err(requirement("must be 0 (off) or 1 (on)")),
+            FieldKind::Switch => Err(message("must be 0 (off) or 1 (on)")),
             FieldKind::Choice(opts)
                 if v >= 0.0 && v.fract() == 0.0 && (v as usize) < opts.len() =>
             {
