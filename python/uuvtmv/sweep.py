@@ -204,9 +204,12 @@ def _sweep(
     plan = make_plan(study)
     src = FmuSource.of(fmu)
     done = prepare_dir(out, plan, src.sha256, study_text)
-    order = list(range(plan.n)) if order is None else [int(i) for i in order]
-    if sorted(order) != list(range(plan.n)):
-        raise SweepError("order must be a permutation of the case indices")
+    if order is None:  # 0..n-1: no list of n Python ints to build and check (0.09 s at 5e5 cases)
+        order = range(plan.n)
+    else:
+        order = [int(i) for i in order]
+        if sorted(order) != list(range(plan.n)):
+            raise SweepError("order must be a permutation of the case indices")
     todo = [i for i in order if i not in done] if done else order
     nw = workers if scheduler is None else max(1, workers)
     b = batch or default_batch(plan.n, nw, runner)
