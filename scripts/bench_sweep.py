@@ -10,13 +10,19 @@ ways in one run, side by side, and the ratios the sweeps are held to (docs/sweep
 3. the compiled case runner (`--runner compiled`, sweep-runner/) in this process, every case;
 4. the native plant on every case, in-process Rust with no FMI layer
    (`cargo build --release -p uuv-tmv-fmu --example native_cases`);
-5. `uuvtmv sweep STUDY --workers 1` and `--workers 2` as a user runs them (this checkout's
+5. the compiled runner in one process alone, then in two processes at once (100 000
+   cases each, this script with --runner-child): the machine's own scaling for two busy
+   processes, which bounds the cases' phase of two workers;
+6. `uuvtmv sweep STUDY --workers 1` and `--workers 2` as a user runs them (this checkout's
    package), --sweep-repeats times each, alternating, the best of each compared (as the
    plain loop of 1. is the best of as many runs; every run is printed):
    the command's wall time from start to exit, with the interpreter's start-up,
    the Dask LocalCluster, the Parquet parts, results.parquet, the summary and the plots;
    the CPU time of all its processes; and where the wall time went (its summary's timing);
-6. the compiled runner at a 1-s step on 2000 cases: the same metrics as at --step.
+7. the compiled runner at a 1-s step on 2000 cases: the same metrics as at --step.
+
+Besides the ratios it prints, for the 2-worker sweep, the most its end-to-end ratio could
+be with the CPU time it took: on C cores its wall time is at least its CPU time / C.
 
 Prints cases/min, CPU µs per case, the ratios against their targets, and the load average
 at the start and the end. A figure, not a test: the machine's other load shows in it.
@@ -151,6 +157,20 @@ def native(plan, fmu):
     return float(dt), float(cpu), float(total)
 
 
+def runner_processes(a, k, n):
+    """The compiled runner over the first `n` cases in `k` processes started at once (this
+    script with --runner-child), each timing its own cases after a warm batch: [(wall,
+    CPU)] per process. Two at once against one alone is the machine's own scaling for
+    two busy processes, the most the cases' phase of two workers can reach."""
+    cmd = [sys.executable, os.path.abspath(__file__), "--runner-child", "--cases", str(n)]
+    cmd += ["--step", repr(a.step), "--fmu", a.fmu]
+    procs = [subprocess.Popen(cmd, stdout=subprocess.PIPE, text=True) for _ in range(k)]
+    out = [p.communicate()[0] for p in procs]
+    if any(p.returncode for p in procs):
+        raise SystemExit("the compiled runner's child process failed")
+    return [tuple(float(x) for x in o.split()) for o in out]
+
+
 def children_cpu():
     """CPU seconds (user + system) of this process's finished children and theirs."""
     r = resource.getrusage(resource.RUSAGE_CHILDREN)
@@ -191,7 +211,8 @@ def phases(dt, timing):
         f"(LocalCluster start {timing['startup_s']:.2f} beside it, then waited {timing['startup_wait_s']:.2f}), "
         f"cases {timing['run_s']:.2f}, results {timing.get('combine_s', 0.0):.2f}, "
         f"figures and summary {timing.get('report_s', 0.0):.2f}, the workers' shutdown "
-        f"{timing.get('close_wait_s', 0.0):.2f}"
+        f"{timing.get('close_wait_s', 0.0):.2f}; the client's CPU over the cases "
+        f"{timing.get('run_client_cpu_s', float('nan')):.2f}"
     )
 
 
@@ -265,6 +286,7 @@ def main():
         action="store_true",
         help="only the worker memory growth over one sweep of --cases on 2 warmed workers",
     )
+    ap.add_argument("--runner-child", action="store_true", help=argparse.SUPPRESS)  # see runner_processes
     a = ap.parse_args()
     if a.sweep_repeats < 1:
         ap.error("--sweep-repeats must be >= 1")
@@ -275,6 +297,10 @@ def main():
     study = load_study(text, FmuInfo.from_fmu(a.fmu), text=True)
     plan = make_plan(study)
     src = FmuSource.of(a.fmu)
+    if a.runner_child:
+        dt, cpu, *_ = compiled_runner(plan, src)
+        print(dt, cpu)
+        return
     n, nb = plan.n, min(a.baseline_cases, plan.n)
     load0 = os.getloadavg()
     print(
@@ -319,6 +345,19 @@ def main():
             f"{1e6 * ndt / n:.1f} µs/case wall; sum of d_eta native {nsum:.12g}, compiled {csum:.12g} "
             f"(rel. diff {abs(nsum - csum) / abs(csum):.1e})"
         )
+    ns = min(100000, n)
+    alone = runner_processes(a, 1, ns)[0]
+    both = runner_processes(a, 2, ns)
+    print(
+        f"{f'compiled runner alone ({ns})':<40}{60 * ns / alone[0]:>11.0f}{1e6 * alone[1] / ns:>13.0f}  "
+        f"in a process of its own"
+    )
+    print(
+        f"{f'2 compiled runners at once ({ns} each)':<40}{60 * ns * 2 / max(w for w, _ in both):>11.0f}"
+        f"{1e6 * sum(c for _, c in both) / (2 * ns):>13.0f}  "
+        f"{', '.join(f'{1e6 * c / ns:.1f}' for _, c in both)} µs of CPU a case, each in its own process"
+    )
+    scaling = 2 * alone[0] / max(w for w, _ in both)
     with tempfile.TemporaryDirectory() as tmp:
         sp = os.path.join(tmp, "study.toml")
         with open(sp, "w") as f:
@@ -373,12 +412,25 @@ def main():
         f"{len(pairs)} runs of each, alternating; round by round "
         f"{', '.join(f'{w1 / w2:.2f}x' for w1, w2 in pairs)} end to end)"
     )
+    cores = os.cpu_count() or 1
     for w in (1, 2):
         dt, timing, cpu = runs[w]
         print(
             f"  --workers {w}: fixed costs (wall - cases) {dt - timing['run_s']:.2f} s; "
-            f"{1e6 * cpu / n:.1f} µs of CPU a case in all processes"
+            f"{1e6 * cpu / n:.1f} µs of CPU a case in all processes, the {cores} cores "
+            f"{100 * cpu / (cores * dt):.1f} % busy"
         )
+    print(
+        f"  two compiled runners at once / one alone = {scaling:.2f}x (wall, the slower of the two): this "
+        f"machine's own scaling for two busy processes, the most the cases' phase of 2 workers can reach"
+    )
+    # the 2-worker run cannot take less wall time than its CPU time spread over every core
+    dt1, cpu2 = runs[1][0], runs[2][2]
+    print(
+        f"  the most that --workers 2 / --workers 1 can be with that CPU time on {cores} cores: "
+        f"{cores} x {dt1:.2f} s / {cpu2:.2f} s = {cores * dt1 / cpu2:.2f}x (the client and both workers "
+        f"share them; {1e6 * (cpu2 - runs[1][2]) / n:+.1f} µs of CPU a case with 2 workers)"
+    )
     print(f"results at a 1-s step vs {a.step:g} s ({m} cases): {'; '.join(indep)}")
     print(f"load average {load1[0]:.2f} {load1[1]:.2f} {load1[2]:.2f} at the end")
 

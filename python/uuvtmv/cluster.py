@@ -136,11 +136,11 @@ def run_dask(
     LocalCluster of `workers` (the one `started`, if given) or on the scheduler at
     `scheduler`, writing each finished batch to DIR/parts. A batch that fails twice is
     written as failed cases and its reason appended to `failures`. Records startup_s
-    (the cluster's start), startup_wait_s (what of it the sweep waited for) and run_s in
-    `timing`. When all went well the client and the cluster are kept open (`keep_open`,
-    a LocalCluster only: the workers import matplotlib once the last batch is handed out,
-    and the report is drawn on them) or closed in the background (DaskRun.close), else
-    closed before returning."""
+    (the cluster's start), startup_wait_s (what of it the sweep waited for), run_s and
+    run_client_cpu_s (this process's CPU time over the cases) in `timing`. When all went
+    well the client and the cluster are kept open (`keep_open`, a LocalCluster only: the
+    workers import matplotlib once the last batch is handed out, and the report is drawn
+    on them) or closed in the background (DaskRun.close), else closed before returning."""
     from distributed import Client, as_completed
 
     ts = time.perf_counter()
@@ -159,7 +159,7 @@ def run_dask(
     try:
         if dashboard and client.dashboard_link:
             print(f"sweep: dashboard at {client.dashboard_link}", file=sys.stderr)
-        t_run = time.perf_counter()
+        t_run, c_run = time.perf_counter(), time.process_time()
         # the FMU's bytes go to the workers once (they need not share this file system)
         blob = None
         if scheduler:
@@ -247,6 +247,9 @@ def run_dask(
             if progress:
                 progress(n)
         timing["run_s"] = time.perf_counter() - t_run
+        # this process's CPU time over the cases (every thread: the scheduler of a
+        # LocalCluster, the client, the parts): what the client spends to keep workers fed
+        timing["run_client_cpu_s"] = time.process_time() - c_run
         ok = True
     finally:
         if ok:
