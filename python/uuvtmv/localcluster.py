@@ -1,7 +1,8 @@
 """The LocalCluster of a sweep, started in a background thread (`LocalStart`) while the
 client loads the rest of its code, plans the sweep and prepares its folder, so that the
 workers' start-up (an interpreter and its imports each) overlaps that work. Standard
-library only at import: `uuvtmv sweep` starts it before importing pyarrow and the rest.
+library only at import: `uuvtmv sweep` starts it before importing pyarrow and the rest,
+and it imports Dask first, in the caller's thread (see LocalStart).
 
 Its processes are told to skip the monitoring a batch sweep does not use: the
 statistical profiler of the workers (for the dashboard: on with --dashboard), the event
@@ -84,8 +85,9 @@ def local_cluster(workers: int, dashboard: bool) -> Any:
 
 
 class LocalStart:
-    """A LocalCluster of `workers` and its Client, started in a background thread: `get()`
-    waits for it (and re-raises what its start raised), `close()` ends it.
+    """A LocalCluster of `workers` and its Client, started in a background thread once Dask
+    is imported (in the caller's thread): `get()` waits for it (and re-raises what its
+    start raised), `close()` ends it.
 
     The workers must start with SIGINT ignored (see local_cluster), and SIGINT is
     process-wide: it stays ignored from `LocalStart()` until `get()` (or `close()`)
@@ -94,6 +96,13 @@ class LocalStart:
     def __init__(self, workers: int, dashboard: bool):
         if workers < 1:
             raise SweepError("--workers must be >= 1 (0 runs without Dask)")
+        # Dask is imported here, in the caller's thread, before the caller loads the rest
+        # of a sweep: imported in the background beside the client's own imports (pyarrow,
+        # pandas, the plan), it took 2.5 times as long (the two threads take turns at the
+        # GIL: 0.9-1.1 s against 0.4 s), and the workers it starts came up that much later
+        import dask  # noqa: F401
+        import distributed  # noqa: F401
+
         self.workers = workers
         self.dashboard = dashboard
         self.t0 = time.perf_counter()
