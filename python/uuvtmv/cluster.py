@@ -50,17 +50,18 @@ class DaskRun:
     client: Any = None
     cluster: Any = None
     closing: threading.Thread | None = None
-    warm: list[Any] = field(default_factory=list)  # the workers' matplotlib imports, held until close
+    # each worker's matplotlib import (worker -> its task), held until close
+    warm: dict[str, Any] = field(default_factory=dict)
 
     def drawing(self) -> Drawing | None:
         """Figures drawn on the workers (None without a LocalCluster kept open)."""
         if self.client is None or self.cluster is None:
             return None
-        return Drawing(self.client)
+        return Drawing(self.client, self.warm)
 
     def close(self) -> None:
         """Close the client and the cluster in the background (once)."""
-        for f in self.warm:
+        for f in self.warm.values():
             f.release()
         self.warm.clear()
         if self.closing is None and (self.client is not None or self.cluster is not None):
@@ -77,30 +78,51 @@ class DaskRun:
             self.closing.join()
 
 
+def least_given(given: dict[str, float], ready: Callable[[str], bool]) -> str | None:
+    """The worker of `given` (worker -> the drawing handed to it, in CPU seconds) with the
+    least; of those, a `ready` one first, then the first in `given`'s order."""
+    if not given:
+        return None
+    order = {w: k for k, w in enumerate(given)}
+    return min(given, key=lambda w: (given[w], not ready(w), order[w]))
+
+
 class Drawing:
     """Figures drawn on a LocalCluster's workers, each handed out as soon as its numbers
     are done (`add`); `result()` gives their PNGs in the order they were added, each
     figure a worker failed to draw drawn here instead. The workers have the same
     installation and fonts as this process, so a figure's PNG is the same wherever it is
-    drawn."""
+    drawn. `warm`: each worker's matplotlib import (worker -> its task), if any."""
 
-    def __init__(self, client: Any):
+    def __init__(self, client: Any, warm: dict[str, Any] | None = None):
         self.client = client
         self.figs: list[Figure] = []
         self.futures: list[Any] = []
-        # The figures go to the workers in turn. Left to the scheduler, a figure goes to
-        # the worker with the least work it knows of, and a worker still importing
-        # matplotlib after the last batch looks busier than one just given a figure of
-        # unknown cost: two figures were seen queued on one worker while the other idled.
-        self.workers = list(client.scheduler_info().get("workers", {}))
+        self.warm = warm or {}
+        # Each figure goes to the worker with the least drawing given so far (the figures'
+        # estimated cost, report.draw_cost), of those one whose import is done first. Left
+        # to the scheduler, a figure goes to the worker with the least work it knows of,
+        # and a worker still importing matplotlib after the last batch looks busier than
+        # one just given a figure of unknown cost: two figures were seen queued on one
+        # worker while the other idled. Handed out in turn, the histograms (the costliest)
+        # could go to the worker still importing, and the sensitivity after them.
+        self.given = dict.fromkeys(client.scheduler_info().get("workers", {}), 0.0)
+
+    def _ready(self, worker: str) -> bool:
+        f = self.warm.get(worker)
+        return f is None or f.done()
 
     def add(self, fig: Figure) -> None:
-        """Start drawing `fig`, on the next worker in turn (another if that one is gone)."""
-        from .report import draw
+        """Start drawing `fig` on the worker with the least drawing given (another if that
+        one is gone)."""
+        from .report import draw, draw_cost
 
         self.figs.append(fig)
-        turn = [self.workers[len(self.futures) % len(self.workers)]] if self.workers else None
-        self.futures.append(self.client.submit(draw, fig, pure=False, workers=turn, allow_other_workers=True))
+        w = least_given(self.given, self._ready)
+        if w is not None:
+            self.given[w] += draw_cost(fig)
+        where = [w] if w is not None else None
+        self.futures.append(self.client.submit(draw, fig, pure=False, workers=where, allow_other_workers=True))
 
     def result(self) -> list[bytes]:
         """The PNGs."""
@@ -201,7 +223,7 @@ def run_dask(
         # batches' cases (a million-case study does not sit in memory), the workers stay fed
         n_workers = max(1, len(client.scheduler_info().get("workers", {})))
         keep_open = keep_open and cluster is not None
-        warm: list[Any] = []
+        warm: dict[str, Any] = {}
         pending = iter(batches)
         handed_out = False  # every batch submitted
 
@@ -214,8 +236,8 @@ def run_dask(
                 from .report import warm_drawing
 
                 now = list(client.scheduler_info().get("workers", {}))  # a restarted worker has a new address
-                warm.extend(
-                    client.submit(warm_drawing, pure=False, workers=[w], allow_other_workers=False) for w in now
+                warm.update(
+                    (w, client.submit(warm_drawing, pure=False, workers=[w], allow_other_workers=False)) for w in now
                 )
 
         ac = as_completed([submit(c) for c in itertools.islice(pending, 3 * n_workers + 1)])

@@ -277,6 +277,26 @@ def _surface(
 
 # ---------------------------------------------------------------- drawing
 
+#: What drawing a figure costs: kind -> (the data whose length is its number of panels, or
+#: None for one panel; CPU seconds a panel). Measured on the worked example (2026-12-23,
+#: one core): 11 histograms 0.82 s, 2 exceedance curves 0.60 s, the sensitivity 0.26 s, the
+#: surface 0.18 s, 12 Sobol panels 0.92 s. Only the ratios matter: a sweep hands each figure
+#: to the worker with the least drawing given so far (cluster.Drawing).
+DRAW_COST: dict[str, tuple[str | None, float]] = {
+    "histograms": ("hists", 0.075),
+    "exceedance": ("curves", 0.3),
+    "sensitivity": (None, 0.25),
+    "sobol": ("bars", 0.075),
+    "surface": (None, 0.2),
+    "warm": (None, 0.01),
+}
+
+
+def draw_cost(fig: Figure) -> float:
+    """About the CPU seconds `draw(fig)` takes (DRAW_COST)."""
+    panels, per_panel = DRAW_COST[fig.kind]
+    return per_panel * (len(fig.data[panels]) if panels else 1)
+
 
 def draw(fig: Figure) -> bytes:
     """The PNG of `fig` (matplotlib's Agg canvas, no pyplot)."""

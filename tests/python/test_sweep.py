@@ -629,11 +629,13 @@ def test_wilson_interval():
     assert abs(lo - 0.4038) < 1e-4 and abs(hi - 0.5962) < 1e-4
 
 
-def test_the_figures_are_drawn_on_the_workers_in_turn():
-    """`Drawing` hands the figures to the workers in turn, not where the scheduler guesses
-    the least work is: here one worker is busy with a task whose kind it has timed at 1 s
-    (as a worker importing matplotlib after the last batch is), and the scheduler would
-    queue both figures on the other. The PNGs are those drawn in this process."""
+def test_the_figures_are_spread_over_the_workers_a_ready_one_first():
+    """`Drawing` hands each figure to the worker with the least drawing given, not where
+    the scheduler guesses the least work is: here the first worker is busy with a task
+    whose kind it has timed at 1 s (as a worker importing matplotlib after the last batch
+    is: it is the one `warm` names), and the scheduler would queue both figures on the
+    other. The first figure goes to the ready worker, the second to the busy one, which has
+    been given less; the PNGs are those drawn in this process."""
     import time
 
     import dask
@@ -648,15 +650,44 @@ def test_the_figures_are_drawn_on_the_workers_in_turn():
         LocalCluster(n_workers=2, threads_per_worker=1, processes=False, dashboard_address=":0") as lc,
         Client(lc) as client,
     ):
-        busy = list(client.scheduler_info()["workers"])[1]
+        busy, free = list(client.scheduler_info()["workers"])
         client.submit(time.sleep, 1.0, workers=[busy], pure=False).result()  # the scheduler learns 1 s
         sleeping = client.submit(time.sleep, 1.0, workers=[busy], pure=False)
         time.sleep(0.1)
-        drawing = Drawing(client)
+        drawing = Drawing(client, {busy: sleeping})
         figs = [Figure(f"plots/f{i}.png", "warm") for i in range(2)]
         for f in figs:
             drawing.add(f)
         wait([*drawing.futures, sleeping])
         where = [next(iter(client.who_has([fut])[fut.key])) for fut in drawing.futures]
-        assert where[0] != where[1], where
+        assert where == [free, busy], (where, free, busy)
         assert drawing.result() == [draw(f) for f in figs]
+
+
+def test_the_figures_go_where_the_least_drawing_was_given():
+    """The worked example's four figures on two workers, by their estimated cost: the
+    histograms (the costliest) to the ready worker, the exceedance curves to the other,
+    the sensitivity after the exceedance curves (less given there), the surface after
+    the histograms. Handed out in turn, one worker would have the histograms and the
+    sensitivity, 1.08 s against 0.8."""
+    from uuvtmv.cluster import least_given
+    from uuvtmv.report import Figure, draw_cost
+
+    figs = [
+        Figure("h", "histograms", {"hists": [None] * 11}),
+        Figure("e", "exceedance", {"curves": [None] * 2}),
+        Figure("s", "sensitivity"),
+        Figure("r", "surface"),
+    ]
+    given = {"a": 0.0, "b": 0.0}
+    ready = {"a": False, "b": True}
+    where = []
+    for f in figs:
+        w = least_given(given, ready.__getitem__)
+        assert w is not None
+        given[w] += draw_cost(f)
+        where.append(w)
+        ready["a"] = True  # its import is done by then
+    assert where == ["b", "a", "a", "b"], where
+    assert max(given.values()) == pytest.approx(11 * 0.075 + 0.2)
+    assert least_given({}, ready.__getitem__) is None
