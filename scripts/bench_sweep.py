@@ -11,8 +11,9 @@ ways in one run, side by side, and the ratios the sweeps are held to (docs/sweep
 4. the native plant on every case, in-process Rust with no FMI layer
    (`cargo build --release -p uuv-tmv-fmu --example native_cases`);
 5. the compiled runner in one process alone, then in two processes at once (100 000
-   cases each, this script with --runner-child): the machine's own scaling for two busy
-   processes, which bounds the cases' phase of two workers;
+   cases each, this script with --runner-child), alternating --sweep-repeats times, the
+   best of each: the machine's own scaling for two busy processes, which bounds the
+   cases' phase of two workers;
 6. `uuvtmv sweep STUDY --workers 1` and `--workers 2` as a user runs them (this checkout's
    package), --sweep-repeats times each, alternating, the best of each compared (as the
    plain loop of 1. is the best of as many runs; every run is printed):
@@ -346,8 +347,11 @@ def main():
             f"(rel. diff {abs(nsum - csum) / abs(csum):.1e})"
         )
     ns = min(100000, n)
-    alone = runner_processes(a, 1, ns)[0]
-    both = runner_processes(a, 2, ns)
+    # alternating, --sweep-repeats times, the best of each (the machine's speed drifts)
+    alone, both = (float("inf"), 0.0), [(float("inf"), 0.0)] * 2
+    for _ in range(a.sweep_repeats):
+        alone = min(alone, runner_processes(a, 1, ns)[0])
+        both = min(both, runner_processes(a, 2, ns), key=lambda r: max(w for w, _ in r))
     print(
         f"{f'compiled runner alone ({ns})':<40}{60 * ns / alone[0]:>11.0f}{1e6 * alone[1] / ns:>13.0f}  "
         f"in a process of its own"
@@ -410,7 +414,8 @@ def main():
         f"uuvtmv sweep --workers 2 / --workers 1 = {runs[1][0] / runs[2][0]:.2f}x end to end, "
         f"{runs[1][1]['run_s'] / runs[2][1]['run_s']:.2f}x their cases' phases (target >= 1.8x; the best of "
         f"{len(pairs)} runs of each, alternating; round by round "
-        f"{', '.join(f'{w1 / w2:.2f}x' for w1, w2 in pairs)} end to end)"
+        f"{', '.join(f'{w1 / w2:.2f}x' for w1, w2 in pairs)} end to end, median "
+        f"{float(np.median([w1 / w2 for w1, w2 in pairs])):.2f}x)"
     )
     cores = os.cpu_count() or 1
     for w in (1, 2):

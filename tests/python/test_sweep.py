@@ -671,7 +671,9 @@ def test_the_figures_go_where_the_least_drawing_was_given():
     the histograms. Handed out in turn, one worker would have the histograms and the
     sensitivity, 1.08 s against 0.8."""
     from uuvtmv.cluster import least_given
-    from uuvtmv.report import Figure, draw_cost
+    from uuvtmv.report import DRAW, DRAW_COST, Figure, draw_cost
+
+    assert set(DRAW_COST) == set(DRAW)  # every kind of figure has its cost
 
     figs = [
         Figure("h", "histograms", {"hists": [None] * 11}),
