@@ -419,21 +419,24 @@ impl<M: Model> Instance<M> {
         Ok(())
     }
 
-    /// The variable of `vr` if a call for values of type `ty` may access it. FMI 2.0
-    /// accesses an enumeration as an Integer (fmi2GetInteger); FMI 3.0 only as an
-    /// Enumeration (fmi3GetInt64), never through fmi3GetInt32.
+    /// The type under which this instance's standard accesses a variable of type `ty`:
+    /// FMI 2.0 accesses an enumeration as an Integer (fmi2GetInteger); FMI 3.0 only as
+    /// an Enumeration (fmi3GetInt64), never through fmi3GetInt32.
+    #[inline]
+    fn accessed_as(&self, ty: VarType) -> VarType {
+        if self.fmi3.is_none() && ty == VarType::Enumeration {
+            VarType::Integer
+        } else {
+            ty
+        }
+    }
+
+    /// The variable of `vr` if a call for values of type `ty` may access it
+    /// ([`accessed_as`](Self::accessed_as)).
     fn variable(&self, func: &str, vr: u32, ty: VarType) -> Res<&Variable<M>> {
         let i = self.by_vr.get(vr as usize).copied().unwrap_or(u32::MAX);
         match self.vars.get(i as usize) {
-            // FMI 2.0 calls an enumeration an Integer.
-            Some(v)
-                if v.ty == ty
-                    || (self.fmi3.is_none()
-                        && ty == VarType::Integer
-                        && v.ty == VarType::Enumeration) =>
-            {
-                Ok(v)
-            }
+            Some(v) if v.ty == ty || self.accessed_as(v.ty) == ty => Ok(v),
             found => Err(self.no_such_variable(func, vr, ty, found)),
         }
     }
@@ -451,12 +454,7 @@ impl<M: Model> Instance<M> {
     ) -> Status {
         match found {
             Some(v) => {
-                // FMI 2.0 calls an enumeration an Integer.
-                let shown = if self.fmi3.is_none() && v.ty == VarType::Enumeration {
-                    VarType::Integer
-                } else {
-                    v.ty
-                };
+                let shown = self.accessed_as(v.ty);
                 self.error(format!(
                     "{func}: value reference {vr} (`{}`) is of type {shown:?}, not {ty:?}",
                     v.name
