@@ -160,16 +160,18 @@ def native(plan, fmu):
 
 def runner_processes(a, k, n):
     """The compiled runner over the first `n` cases in `k` processes started at once (this
-    script with --runner-child), each timing its own cases after a warm batch: [(wall,
-    CPU)] per process. Two at once against one alone is the machine's own scaling for
-    two busy processes, the most the cases' phase of two workers can reach."""
+    script with --runner-child), each timing its own cases after a warm batch: (the
+    slowest process's wall time, [each process's CPU time]). Two at once against one
+    alone is the machine's own scaling for two busy processes, the most the cases' phase
+    of two workers can reach."""
     cmd = [sys.executable, os.path.abspath(__file__), "--runner-child", "--cases", str(n)]
     cmd += ["--step", repr(a.step), "--fmu", a.fmu]
     procs = [subprocess.Popen(cmd, stdout=subprocess.PIPE, text=True) for _ in range(k)]
     out = [p.communicate()[0] for p in procs]
     if any(p.returncode for p in procs):
         raise SystemExit("the compiled runner's child process failed")
-    return [tuple(float(x) for x in o.split()) for o in out]
+    runs = [[float(x) for x in o.split()] for o in out]
+    return max(w for w, _ in runs), [c for _, c in runs]
 
 
 def children_cpu():
@@ -348,20 +350,18 @@ def main():
         )
     ns = min(100000, n)
     # alternating, --sweep-repeats times, the best of each (the machine's speed drifts)
-    alone, both = (float("inf"), 0.0), [(float("inf"), 0.0)] * 2
-    for _ in range(a.sweep_repeats):
-        alone = min(alone, runner_processes(a, 1, ns)[0])
-        both = min(both, runner_processes(a, 2, ns), key=lambda r: max(w for w, _ in r))
+    rounds = [(runner_processes(a, 1, ns), runner_processes(a, 2, ns)) for _ in range(a.sweep_repeats)]
+    (alone_wall, (alone_cpu,)), (both_wall, both_cpu) = min(r[0] for r in rounds), min(r[1] for r in rounds)
     print(
-        f"{f'compiled runner alone ({ns})':<40}{60 * ns / alone[0]:>11.0f}{1e6 * alone[1] / ns:>13.0f}  "
+        f"{f'compiled runner alone ({ns})':<40}{60 * ns / alone_wall:>11.0f}{1e6 * alone_cpu / ns:>13.0f}  "
         f"in a process of its own"
     )
     print(
-        f"{f'2 compiled runners at once ({ns} each)':<40}{60 * ns * 2 / max(w for w, _ in both):>11.0f}"
-        f"{1e6 * sum(c for _, c in both) / (2 * ns):>13.0f}  "
-        f"{', '.join(f'{1e6 * c / ns:.1f}' for _, c in both)} µs of CPU a case, each in its own process"
+        f"{f'2 compiled runners at once ({ns} each)':<40}{60 * ns * 2 / both_wall:>11.0f}"
+        f"{1e6 * sum(both_cpu) / (2 * ns):>13.0f}  "
+        f"{', '.join(f'{1e6 * c / ns:.1f}' for c in both_cpu)} µs of CPU a case, each in its own process"
     )
-    scaling = 2 * alone[0] / max(w for w, _ in both)
+    scaling = 2 * alone_wall / both_wall
     with tempfile.TemporaryDirectory() as tmp:
         sp = os.path.join(tmp, "study.toml")
         with open(sp, "w") as f:
