@@ -9,11 +9,13 @@ statistical profiler of the workers (for the dashboard: on with --dashboard), th
 loops' 20-ms health tick (once a second instead), the system monitor's samples (every
 2 s) and work stealing (the tasks wait on the scheduler), which cost each worker about
 3 % and the client about 4 % of a core at rest (0.4 % and 1 % without them), taken from
-the cases on 2 cores.
+the cases on 2 cores. And each worker runs `dask_setup` as it starts, which keeps the
+shutdown's race of a heartbeat against the closed scheduler out of the sweep's output.
 """
 
 from __future__ import annotations
 
+import logging
 import os
 import signal
 import threading
@@ -49,7 +51,31 @@ def cluster_config(dashboard: bool) -> dict[str, Any]:
         # the tasks wait on the scheduler until a worker is free (saturation 1.0): there
         # is nothing to steal, and the balancing runs 10 times a second
         "distributed.scheduler.work-stealing": False,
+        # each worker runs this module's dask_setup as it starts
+        "distributed.worker.preload": [__name__],
     }
+
+
+#: What a worker logs, with a traceback, when its heartbeat finds the scheduler's end of
+#: the connection closed (distributed.worker.Worker.heartbeat).
+HEARTBEAT_FAILED = "Failed to communicate with scheduler during heartbeat."
+
+
+class ClosedSchedulerHeartbeat(logging.Filter):
+    """Drops a LocalCluster worker's HEARTBEAT_FAILED record. The scheduler lives in the
+    client's process and closes with it: a heartbeat that meets it closed is the cluster's
+    shutdown racing the heartbeat (seen once in some 50 sweeps, a traceback printed after
+    the sweep's results), not a failure; a batch the client is waiting for and loses is
+    reported by the client itself."""
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        """Whether `record` is kept: every record but HEARTBEAT_FAILED's."""
+        return record.msg != HEARTBEAT_FAILED
+
+
+def dask_setup(worker: Any) -> None:
+    """Run in each LocalCluster worker as it starts (`distributed.worker.preload`)."""
+    logging.getLogger("distributed.worker").addFilter(ClosedSchedulerHeartbeat())
 
 
 def local_cluster(workers: int, dashboard: bool) -> Any:
@@ -58,8 +84,6 @@ def local_cluster(workers: int, dashboard: bool) -> Any:
     Ctrl-C is the client's: the workers start with SIGINT ignored (inherited) and are shut
     down by the client, instead of each printing a KeyboardInterrupt traceback. Called
     from another thread, the caller does that (see LocalStart)."""
-    import logging
-
     import dask
     from distributed import LocalCluster
 

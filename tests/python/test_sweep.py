@@ -693,3 +693,26 @@ def test_the_figures_go_where_the_least_drawing_was_given():
     assert where == ["b", "a", "a", "b"], where
     assert max(given.values()) == pytest.approx(11 * 0.075 + 0.2)
     assert least_given({}, ready.__getitem__) is None
+
+
+def test_a_local_clusters_workers_drop_only_the_heartbeat_that_meets_the_closed_scheduler():
+    """A LocalCluster's workers run localcluster.dask_setup as they start: their
+    "distributed.worker" logger drops the record of a heartbeat that found the scheduler
+    closed (the shutdown racing the heartbeat printed its traceback after a sweep's
+    results) and lets every other record through."""
+    from distributed import Client
+
+    from uuvtmv.localcluster import HEARTBEAT_FAILED, local_cluster
+
+    def passes() -> tuple[bool, bool]:
+        import logging
+
+        log = logging.getLogger("distributed.worker")
+
+        def kept(msg: str) -> bool:
+            return bool(log.filter(log.makeRecord(log.name, logging.ERROR, "worker.py", 1, msg, None, None)))
+
+        return kept(HEARTBEAT_FAILED), kept("Worker stream died during communication")
+
+    with local_cluster(1, dashboard=False) as lc, Client(lc) as client:
+        assert list(client.run(passes).values()) == [(False, True)]
