@@ -29,7 +29,17 @@ from typing import Any
 import numpy as np
 import pyarrow as pa
 
-from .stats import numeric, numeric_factors, ok_rows, sobol_indices, src_all, summarize, varies, wilson
+from .stats import (
+    numeric,
+    numeric_factors,
+    ok_rows,
+    one_blas_thread,
+    sobol_indices,
+    src_all,
+    summarize,
+    varies,
+    wilson,
+)
 from .store import combine, read_manifest
 
 DEG = {"rad": ("deg", 180.0 / math.pi), "rad/s": ("deg/s", 180.0 / math.pi)}
@@ -81,6 +91,7 @@ class _Columns:
         return v
 
 
+@one_blas_thread
 def figures(
     t: pa.Table, manifest: dict[str, Any], ready: Callable[[Figure], None] | None = None
 ) -> tuple[list[Figure], dict[str, Any]]:

@@ -14,10 +14,21 @@ from typing import Any
 import numpy as np
 import pyarrow as pa
 import pyarrow.compute as pc
+from threadpoolctl import threadpool_limits
 
 from .store import atomic_write_text
 
 PCTS = (1, 5, 50, 95, 99)
+
+#: The linear algebra of a sweep's numbers (the SRC, the response surface, the Sobol
+#: indices) runs on one BLAS thread, whatever the caller's: its results are then the same
+#: bits on any number of cores, as the sweep's results are. OpenBLAS splits a large
+#: product differently by its number of threads (an SRC 1.9e-12 apart, relative, on 1 and
+#: 2 threads at 5 × 10⁵ cases), and its second thread bought no time on these tall, thin
+#: matrices: the worked example's figures and summary at 5 × 10⁵ cases took 0.84 s either
+#: way, with 1.23 s of CPU on 2 threads against 0.84 s on one (2026-12-24), CPU that a
+#: sweep's client takes from the workers drawing the plots beside it.
+one_blas_thread = threadpool_limits.wrap(limits=1, user_api="blas")
 
 
 def wilson(k: int, n: int, z: float = 1.959963984540054) -> tuple[float, float]:
@@ -161,6 +172,7 @@ def _standardised(X: np.ndarray) -> np.ndarray:
     return Xs
 
 
+@one_blas_thread
 def src_all(
     t: pa.Table,
     factors: Sequence[str],
@@ -335,6 +347,7 @@ def summary_text(s: dict[str, Any], manifest: dict[str, Any]) -> str:
     return "\n".join(lines) + "\n"
 
 
+@one_blas_thread
 def sobol_indices(
     t: pa.Table, factors: Sequence[str], metrics: Iterable[str], resamples: int = 1000, seed: int = 1
 ) -> dict[str, Any]:

@@ -13,16 +13,16 @@ from uuvtmv.stats import src, src_all
 N = 4000
 
 
-def table(seed=5):
+def table(seed=5, n=N):
     """Three independent factors of different scales and a few linear-plus-noise metrics."""
     rng = np.random.default_rng(seed)
-    x1 = rng.uniform(5.0, 40.0, N)  # a depth, m
-    x2 = rng.normal(1.0e5, 2.0e4, N)  # a force, N
-    x3 = rng.uniform(0.01, 0.1, N)  # a duration, s
-    noise = rng.normal(0.0, 0.1, N)
+    x1 = rng.uniform(5.0, 40.0, n)  # a depth, m
+    x2 = rng.normal(1.0e5, 2.0e4, n)  # a force, N
+    x3 = rng.uniform(0.01, 0.1, n)  # a duration, s
+    noise = rng.normal(0.0, 0.1, n)
     lin = 0.3 * x1 - 4.0e-5 * x2 + 20.0 * x3 + noise
     holes = lin.copy()
-    holes[rng.random(N) < 0.3] = np.nan  # e.g. a time that exists only for some cases
+    holes[rng.random(n) < 0.3] = np.nan  # e.g. a time that exists only for some cases
     return pa.table(
         {
             "x1": x1,
@@ -32,7 +32,7 @@ def table(seed=5):
             "holes": holes,
             "quad": (x1 - 20.0) ** 2 + noise,
             "same_rows": np.where(np.isnan(holes), np.nan, 2.0 * x3 - x1),
-            "flat": np.full(N, 7.0),
+            "flat": np.full(n, 7.0),
         }
     )
 
@@ -82,6 +82,21 @@ def test_all_at_once_gives_the_same_bits_as_one_by_one():
     for m in metrics:
         assert together[m] == src(t, factors, m)
     assert together["flat"] is None  # a constant metric has no coefficients
+
+
+def test_the_coefficients_are_the_same_bits_on_any_number_of_blas_threads():
+    """The caller's BLAS threads do not reach the SRC (stats.one_blas_thread): on rows
+    enough for OpenBLAS to split its products by thread (3 × 10⁵; on 1 and 2 threads the
+    coefficients had come out up to 1e-12 apart), 1 and 2 threads give the same bits."""
+    from threadpoolctl import threadpool_limits
+
+    t = table(n=300_000)
+    factors, metrics = ["x1", "x2", "x3"], ["lin", "holes", "quad", "same_rows"]
+    got = []
+    for threads in (1, 2):
+        with threadpool_limits(limits=threads, user_api="blas"):
+            got.append(src_all(t, factors, metrics))
+    assert got[0] == got[1]
 
 
 def test_a_rank_deficient_design_gets_the_minimum_norm_solution():

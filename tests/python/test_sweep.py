@@ -716,3 +716,25 @@ def test_a_local_clusters_workers_drop_only_the_heartbeat_that_meets_the_closed_
 
     with local_cluster(1, dashboard=False) as lc, Client(lc) as client:
         assert list(client.run(passes).values()) == [(False, True)]
+
+
+def test_the_reports_numbers_are_computed_on_one_blas_thread(info, tmp_path, monkeypatch):
+    """The report's figures (here the response surface's least squares) run on one BLAS
+    thread (stats.one_blas_thread) when the caller allows two: the same bits on any
+    number of cores, and no second thread taking CPU from the workers drawing."""
+    from threadpoolctl import threadpool_info, threadpool_limits
+
+    from uuvtmv import report
+
+    seen = []
+    surface = report._surface
+
+    def spy(*a, **k):
+        seen.append(max(p["num_threads"] for p in threadpool_info() if p["user_api"] == "blas"))
+        return surface(*a, **k)
+
+    monkeypatch.setattr(report, "_surface", spy)
+    with threadpool_limits(limits=2, user_api="blas"):
+        r = run(mc(40), info, tmp_path, workers=0)
+    assert r.complete and (tmp_path / "plots" / "surface.png").exists()
+    assert seen == [1]
