@@ -100,6 +100,10 @@ def local_cluster(workers: int, dashboard: bool) -> Any:
                 threads_per_worker=1,
                 processes=True,
                 dashboard_address=":8787" if dashboard else None,
+                # with no dashboard the scheduler still serves its HTTP routes (health,
+                # metrics), by default on 8787: on a port of its own, so that another Dask
+                # cluster or a second sweep holding 8787 prints no warning into the output
+                scheduler_kwargs=None if dashboard else {"dashboard_address": ":0"},
                 silence_logs=logging.ERROR,
                 memory_limit=0,
             )

@@ -738,3 +738,25 @@ def test_the_reports_numbers_are_computed_on_one_blas_thread(info, tmp_path, mon
         r = run(mc(40), info, tmp_path, workers=0)
     assert r.complete and (tmp_path / "plots" / "surface.png").exists()
     assert seen == [1]
+
+
+def test_a_local_cluster_without_a_dashboard_warns_of_no_port_in_use():
+    """Without --dashboard a sweep's LocalCluster serves the scheduler's HTTP routes on a
+    port of its own: with 8787 (Dask's dashboard port) held, by another Dask cluster or a
+    second sweep, it starts without warning that the port is in use."""
+    import socket
+    import warnings
+
+    from uuvtmv.localcluster import local_cluster
+
+    with socket.socket() as held:
+        try:
+            held.bind(("", 8787))
+            held.listen()
+        except OSError:  # held already, as the test wants it
+            pass
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            with local_cluster(1, dashboard=False):
+                pass
+    assert not [str(w.message) for w in caught if "in use" in str(w.message)]
