@@ -735,6 +735,8 @@ def test_the_reports_numbers_are_computed_on_one_blas_thread(info, tmp_path, mon
 
     monkeypatch.setattr(report, "_surface", spy)
     with threadpool_limits(limits=2, user_api="blas"):
+        if max(p["num_threads"] for p in threadpool_info() if p["user_api"] == "blas") < 2:
+            pytest.skip("one BLAS thread at most on this machine: nothing to limit")
         r = run(mc(40), info, tmp_path, workers=0)
     assert r.complete and (tmp_path / "plots" / "surface.png").exists()
     assert seen == [1]
