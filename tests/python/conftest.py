@@ -67,6 +67,13 @@ PROFILES = {
 }
 
 
+def blas_threads() -> int:
+    """The most threads a loaded BLAS library (OpenBLAS, NumPy's) may use now."""
+    from threadpoolctl import threadpool_info
+
+    return max((p["num_threads"] for p in threadpool_info() if p["user_api"] == "blas"), default=1)
+
+
 @pytest.fixture(scope="session")
 def fmu_path():
     if not os.path.exists(FMU):

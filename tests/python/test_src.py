@@ -88,14 +88,15 @@ def test_the_coefficients_are_the_same_bits_on_any_number_of_blas_threads():
     """The caller's BLAS threads do not reach the SRC (stats.one_blas_thread): on rows
     enough for OpenBLAS to split its products by thread (3 × 10⁵; on 1 and 2 threads the
     coefficients had come out up to 1e-12 apart), 1 and 2 threads give the same bits."""
-    from threadpoolctl import threadpool_info, threadpool_limits
+    from conftest import blas_threads
+    from threadpoolctl import threadpool_limits
 
     t = table(n=300_000)
     factors, metrics = ["x1", "x2", "x3"], ["lin", "holes", "quad", "same_rows"]
     got = []
     for threads in (1, 2):
         with threadpool_limits(limits=threads, user_api="blas"):
-            if max(p["num_threads"] for p in threadpool_info() if p["user_api"] == "blas") < threads:
+            if blas_threads() < threads:
                 pytest.skip("one BLAS thread at most on this machine: nothing to compare")
             got.append(src_all(t, factors, metrics))
     assert got[0] == got[1]

@@ -722,7 +722,8 @@ def test_the_reports_numbers_are_computed_on_one_blas_thread(info, tmp_path, mon
     """The report's figures (here the response surface's least squares) run on one BLAS
     thread (stats.one_blas_thread) when the caller allows two: the same bits on any
     number of cores, and no second thread taking CPU from the workers drawing."""
-    from threadpoolctl import threadpool_info, threadpool_limits
+    from conftest import blas_threads
+    from threadpoolctl import threadpool_limits
 
     from uuvtmv import report
 
@@ -730,12 +731,12 @@ def test_the_reports_numbers_are_computed_on_one_blas_thread(info, tmp_path, mon
     surface = report._surface
 
     def spy(*a, **k):
-        seen.append(max(p["num_threads"] for p in threadpool_info() if p["user_api"] == "blas"))
+        seen.append(blas_threads())
         return surface(*a, **k)
 
     monkeypatch.setattr(report, "_surface", spy)
     with threadpool_limits(limits=2, user_api="blas"):
-        if max(p["num_threads"] for p in threadpool_info() if p["user_api"] == "blas") < 2:
+        if blas_threads() < 2:
             pytest.skip("one BLAS thread at most on this machine: nothing to limit")
         r = run(mc(40), info, tmp_path, workers=0)
     assert r.complete and (tmp_path / "plots" / "surface.png").exists()
