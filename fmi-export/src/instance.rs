@@ -436,7 +436,7 @@ impl<M: Model> Instance<M> {
     fn variable(&self, func: &str, vr: u32, ty: VarType) -> Res<&Variable<M>> {
         let i = self.by_vr.get(vr as usize).copied().unwrap_or(u32::MAX);
         match self.vars.get(i as usize) {
-            Some(v) if v.ty == ty || self.accessed_as(v.ty) == ty => Ok(v),
+            Some(v) if self.accessed_as(v.ty) == ty => Ok(v),
             found => Err(self.no_such_variable(func, vr, ty, found)),
         }
     }
